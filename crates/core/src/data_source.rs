@@ -1,0 +1,314 @@
+//! Data sources: the lazy, shareable tree of a prim's data.
+//!
+//! A prim's data is a [`ContainerDataSource`] whose children are other containers,
+//! [`VectorDataSource`]s, [`SampledDataSource`]s (values over shutter time) or a block (an
+//! overlay marker meaning "no value here, and do not look further"). Handles are `Arc`s inside
+//! the [`DataSource`] enum, so callers `match` instead of downcasting.
+//!
+//! # Contracts
+//!
+//! - **Thread safety.** Every data source is `Send + Sync`; every method may be called from any
+//!   thread at any time, concurrently. Implementations that cache must do so behind the crate's
+//!   [`crate::sync`] primitives.
+//! - **Laziness.** Getting a child hands out a handle; it must not compute values. Values are
+//!   computed when [`SampledDataSource::value`] is called. What an implementation caches, and
+//!   what invalidates it, is written on the implementation.
+//! - **Stable kind.** A sampled data source holds one value kind at every shutter offset, and
+//!   says which through [`SampledDataSource::value_kind`] (or `None` when it cannot know before
+//!   reading, as for a legacy delegate's untyped `get`).
+//! - **Shutter offsets** are `f32` and relative to the current frame, as in Hydra; absolute time
+//!   stays with whoever owns the frame, in `f64`.
+//! - **`names()` and `get()` agree.** Every listed name gives `Some` from `get`, and `get` gives
+//!   `None` for a name that is not listed.
+
+pub mod editor;
+pub mod lazy;
+pub mod overlay;
+pub mod retained;
+
+use std::marker::PhantomData;
+
+use smallvec::SmallVec;
+
+use crate::locator::Locator;
+use crate::sync::Arc;
+use crate::token::Token;
+use crate::value::{Value, ValueKind, ValueType};
+
+/// The names of a container's children; inline up to 8.
+pub type Names = SmallVec<[Token; 8]>;
+
+/// Sample times (shutter offsets) returned by [`SampledDataSource::sample_times`].
+pub type SampleTimes = SmallVec<[f32; 4]>;
+
+/// A node with named children (a prim, or a group of related fields).
+pub trait ContainerDataSource: Send + Sync {
+    /// The names of the children, in the implementation's deterministic order.
+    fn names(&self) -> Names;
+    /// The child called `name`, or `None` if there is none.
+    fn get(&self, name: Token) -> Option<DataSource>;
+}
+
+/// An ordered list of data sources.
+pub trait VectorDataSource: Send + Sync {
+    /// Number of elements.
+    fn len(&self) -> usize;
+    /// The element at `index`; `None` out of range.
+    fn element(&self, index: usize) -> Option<DataSource>;
+    /// True when there are no elements.
+    fn is_empty(&self) -> bool {
+        self.len() == 0
+    }
+}
+
+/// A value that may vary over shutter time.
+pub trait SampledDataSource: Send + Sync {
+    /// The value at `shutter_offset` (relative to the current frame).
+    fn value(&self, shutter_offset: f32) -> Value;
+    /// The kind every value has, or `None` if it is only known once read.
+    fn value_kind(&self) -> Option<ValueKind>;
+    /// The sample times that contribute to values in `[start, end]`, sorted; `None` means the
+    /// value is uniform over the interval (call `value(0.0)`). Returned times may lie outside
+    /// the interval (the samples that bracket its ends).
+    fn sample_times(&self, start: f32, end: f32) -> Option<SampleTimes>;
+}
+
+/// Shared handle to a container.
+pub type ContainerHandle = Arc<dyn ContainerDataSource>;
+/// Shared handle to a vector.
+pub type VectorHandle = Arc<dyn VectorDataSource>;
+/// Shared handle to a sampled data source.
+pub type SampledHandle = Arc<dyn SampledDataSource>;
+
+/// A data source of any kind.
+#[derive(Clone)]
+pub enum DataSource {
+    /// A container of named children.
+    Container(ContainerHandle),
+    /// A vector of elements.
+    Vector(VectorHandle),
+    /// A (possibly time-varying) value.
+    Sampled(SampledHandle),
+    /// Masks weaker opinions in an overlay; has no data.
+    Block,
+}
+
+impl DataSource {
+    /// The container, if this is one.
+    pub fn as_container(&self) -> Option<&ContainerHandle> {
+        match self {
+            DataSource::Container(c) => Some(c),
+            _ => None,
+        }
+    }
+
+    /// The vector, if this is one.
+    pub fn as_vector(&self) -> Option<&VectorHandle> {
+        match self {
+            DataSource::Vector(v) => Some(v),
+            _ => None,
+        }
+    }
+
+    /// The sampled data source, if this is one.
+    pub fn as_sampled(&self) -> Option<&SampledHandle> {
+        match self {
+            DataSource::Sampled(s) => Some(s),
+            _ => None,
+        }
+    }
+
+    /// True for [`DataSource::Block`].
+    pub fn is_block(&self) -> bool {
+        matches!(self, DataSource::Block)
+    }
+
+    /// The kind's name, for messages: `container`, `vector`, `sampled` or `block`.
+    pub fn kind_name(&self) -> &'static str {
+        match self {
+            DataSource::Container(_) => "container",
+            DataSource::Vector(_) => "vector",
+            DataSource::Sampled(_) => "sampled",
+            DataSource::Block => "block",
+        }
+    }
+
+    /// True if both handles point at the same data source (identity, not equality).
+    pub fn ptr_eq(&self, other: &DataSource) -> bool {
+        match (self, other) {
+            (DataSource::Container(a), DataSource::Container(b)) => Arc::ptr_eq(a, b),
+            (DataSource::Vector(a), DataSource::Vector(b)) => Arc::ptr_eq(a, b),
+            (DataSource::Sampled(a), DataSource::Sampled(b)) => Arc::ptr_eq(a, b),
+            (DataSource::Block, DataSource::Block) => true,
+            _ => false,
+        }
+    }
+}
+
+impl std::fmt::Debug for DataSource {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "DataSource::{}", self.kind_name())
+    }
+}
+
+impl From<ContainerHandle> for DataSource {
+    fn from(container: ContainerHandle) -> DataSource {
+        DataSource::Container(container)
+    }
+}
+
+impl From<VectorHandle> for DataSource {
+    fn from(vector: VectorHandle) -> DataSource {
+        DataSource::Vector(vector)
+    }
+}
+
+impl From<SampledHandle> for DataSource {
+    fn from(sampled: SampledHandle) -> DataSource {
+        DataSource::Sampled(sampled)
+    }
+}
+
+/// Walks `locator` down from `container`: the empty locator gives the container itself; a
+/// missing child, or a non-container in the middle, gives `None`.
+pub fn locate(container: &ContainerHandle, locator: &Locator) -> Option<DataSource> {
+    let mut current = DataSource::Container(container.clone());
+    for &name in locator.elements() {
+        current = current.as_container()?.get(name)?;
+    }
+    Some(current)
+}
+
+/// Why a typed read failed.
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+#[non_exhaustive]
+pub enum DataSourceError {
+    /// A sampled data source returned a value of another kind than the reader expects.
+    #[error("expected a {expected} value, the data source returned {found}")]
+    WrongKind {
+        /// The kind the reader asked for.
+        expected: &'static str,
+        /// The kind that came back.
+        found: &'static str,
+    },
+    /// Samples given to a multi-sampled data source were unusable.
+    #[error("invalid samples: {reason}")]
+    InvalidSamples {
+        /// What was wrong.
+        reason: &'static str,
+    },
+}
+
+/// A sampled data source known to hold `T`: what schema getters return.
+///
+/// Construction checks the declared [`SampledDataSource::value_kind`]; a data source that
+/// cannot declare its kind is accepted and checked on every read instead.
+pub struct TypedSampled<T> {
+    source: SampledHandle,
+    marker: PhantomData<fn() -> T>,
+}
+
+impl<T> Clone for TypedSampled<T> {
+    fn clone(&self) -> Self {
+        TypedSampled { source: self.source.clone(), marker: PhantomData }
+    }
+}
+
+impl<T: ValueType> TypedSampled<T> {
+    /// Wraps `source` unless it declares a kind other than `T`'s.
+    pub fn new(source: SampledHandle) -> Option<TypedSampled<T>> {
+        match source.value_kind() {
+            Some(kind) if kind != T::KIND => None,
+            _ => Some(TypedSampled { source, marker: PhantomData }),
+        }
+    }
+
+    /// Wraps `data_source` if it is a sampled data source of kind `T`.
+    pub fn from_data_source(data_source: &DataSource) -> Option<TypedSampled<T>> {
+        TypedSampled::new(data_source.as_sampled()?.clone())
+    }
+
+    /// The value at `shutter_offset`.
+    pub fn value(&self, shutter_offset: f32) -> Result<T, DataSourceError> {
+        let value = self.source.value(shutter_offset);
+        T::from_value(&value).ok_or(DataSourceError::WrongKind {
+            expected: T::KIND.name(),
+            found: value.kind().name(),
+        })
+    }
+
+    /// See [`SampledDataSource::sample_times`].
+    pub fn sample_times(&self, start: f32, end: f32) -> Option<SampleTimes> {
+        self.source.sample_times(start, end)
+    }
+
+    /// The untyped handle.
+    pub fn source(&self) -> &SampledHandle {
+        &self.source
+    }
+}
+
+/// The sorted union of the sample times of `sources` over `[start, end]`; `None` when every
+/// source is uniform there (as Hydra's `HdGetMergedContributingSampleTimesForInterval`).
+pub fn merged_sample_times<'a>(
+    sources: impl IntoIterator<Item = &'a SampledHandle>,
+    start: f32,
+    end: f32,
+) -> Option<SampleTimes> {
+    let mut merged: Option<SampleTimes> = None;
+    for source in sources {
+        if let Some(times) = source.sample_times(start, end) {
+            merged.get_or_insert_with(SampleTimes::new).extend(times);
+        }
+    }
+    let mut merged = merged?;
+    merged.sort_by(f32::total_cmp);
+    merged.dedup();
+    Some(merged)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::retained::{RetainedContainer, RetainedMultiSampled, RetainedSampled};
+    use super::*;
+    use glam::DMat4;
+
+    fn t(text: &str) -> Token {
+        Token::new(text)
+    }
+
+    #[test]
+    fn locate_walks_containers_only() {
+        let leaf = RetainedSampled::data_source(1.5_f64);
+        let inner = RetainedContainer::data_source([(t("leaf"), leaf)]);
+        let root = RetainedContainer::handle([(t("inner"), inner)]);
+        assert!(locate(&root, &Locator::empty()).unwrap().as_container().is_some());
+        let found = locate(&root, &Locator::parse("inner/leaf").unwrap()).unwrap();
+        assert_eq!(found.as_sampled().unwrap().value(0.0), Value::Double(1.5));
+        assert!(locate(&root, &Locator::parse("inner/leaf/below").unwrap()).is_none());
+        assert!(locate(&root, &Locator::parse("missing").unwrap()).is_none());
+    }
+
+    #[test]
+    fn typed_sampled_checks_the_declared_kind() {
+        let matrix = RetainedSampled::data_source(DMat4::IDENTITY);
+        assert!(TypedSampled::<DMat4>::from_data_source(&matrix).is_some());
+        assert!(TypedSampled::<f64>::from_data_source(&matrix).is_none());
+        let typed = TypedSampled::<DMat4>::from_data_source(&matrix).unwrap();
+        assert_eq!(typed.value(0.0), Ok(DMat4::IDENTITY));
+        assert!(TypedSampled::<f64>::from_data_source(&DataSource::Block).is_none());
+    }
+
+    #[test]
+    fn merged_sample_times_is_a_sorted_union() {
+        let a: SampledHandle = Arc::new(
+            RetainedMultiSampled::new(vec![(0.0, Value::Double(0.0)), (0.5, Value::Double(1.0))]).unwrap(),
+        );
+        let b: SampledHandle = Arc::new(
+            RetainedMultiSampled::new(vec![(-0.25, Value::Double(0.0)), (0.5, Value::Double(1.0))]).unwrap(),
+        );
+        let constant: SampledHandle = Arc::new(RetainedSampled::new(Value::Double(2.0)));
+        assert_eq!(merged_sample_times([&a, &b, &constant], -1.0, 1.0).unwrap().as_slice(), &[-0.25, 0.0, 0.5]);
+        assert_eq!(merged_sample_times([&constant], -1.0, 1.0), None);
+    }
+}

@@ -1,0 +1,441 @@
+//! Absolute prim paths.
+//!
+//! A [`Path`] is a shared, immutable chain of nodes (`/`, `/World`, `/World/Chair`), each holding
+//! its parent, its name and a hash of the whole path computed once. Clone, hash and the common
+//! equality case (two handles derived from the same node) are O(1); equality of two separately
+//! built equal paths walks until the chains meet. Ordering is element-wise by token bytes, a
+//! prefix first, so sorting paths gives a pre-order (parents before children).
+//!
+//! Only prim paths are modelled: property paths (`/A.attr`), variant selections and relative
+//! paths are rejected by [`Path::parse`]. A prim name starts with a letter or `_` and continues
+//! with letters, digits or `_` (Unicode letters and digits are accepted, as in USD 24.x).
+//!
+//! Chains of any depth are safe: dropping the last handle to a 100,000-element path unlinks its
+//! nodes in a loop, not by recursion.
+
+use std::cmp::Ordering;
+use std::fmt;
+use std::hash::{Hash, Hasher};
+use std::str::FromStr;
+
+use smallvec::SmallVec;
+
+use crate::sync::{Arc, LazyLock};
+use crate::token::Token;
+
+/// Why a string or a name is not a valid prim path.
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+#[non_exhaustive]
+pub enum PathError {
+    /// The text was empty.
+    #[error("empty path")]
+    Empty,
+    /// The text did not start with `/`.
+    #[error("path {text:?} is not absolute: a prim path starts with '/'")]
+    NotAbsolute {
+        /// The offending text.
+        text: String,
+    },
+    /// The text held `//` or ended with `/`.
+    #[error("path {text:?} has an empty element ('//' or a trailing '/')")]
+    EmptyElement {
+        /// The offending text.
+        text: String,
+    },
+    /// An element was not a valid prim name.
+    #[error("{name:?} is not a valid prim name (letters, digits and '_', not starting with a digit)")]
+    InvalidName {
+        /// The offending element.
+        name: String,
+    },
+}
+
+/// An absolute prim path; see the module docs.
+#[derive(Clone)]
+pub struct Path(Arc<PathNode>);
+
+struct PathNode {
+    parent: Option<Path>,
+    name: Token,
+    element_count: u32,
+    hash: u64,
+}
+
+impl Drop for PathNode {
+    fn drop(&mut self) {
+        // Unlink ancestors we hold the last reference to one at a time, so that dropping a very
+        // deep chain does not recurse once per element.
+        let mut next = self.parent.take();
+        while let Some(Path(node)) = next {
+            next = match Arc::into_inner(node) {
+                Some(mut owned) => owned.parent.take(),
+                None => None,
+            };
+        }
+    }
+}
+
+const ROOT_HASH: u64 = 0x9e37_79b9_7f4a_7c15;
+
+fn combine_hash(parent: u64, name: Token) -> u64 {
+    (parent.rotate_left(5) ^ name.precomputed_hash()).wrapping_mul(0x517c_c1b7_2722_0a95)
+}
+
+static ROOT: LazyLock<Path> = LazyLock::new(|| {
+    Path(Arc::new(PathNode {
+        parent: None,
+        name: Token::empty(),
+        element_count: 0,
+        hash: ROOT_HASH,
+    }))
+});
+
+/// True if `name` can be a prim name: a letter or `_`, then letters, digits or `_`.
+pub fn is_valid_prim_name(name: &str) -> bool {
+    let mut chars = name.chars();
+    match chars.next() {
+        Some(first) if first == '_' || first.is_alphabetic() => {
+            chars.all(|c| c == '_' || c.is_alphanumeric())
+        }
+        _ => false,
+    }
+}
+
+impl Path {
+    /// The absolute root, `/`.
+    pub fn root() -> Path {
+        ROOT.clone()
+    }
+
+    /// Parses an absolute prim path such as `/World/Chair`.
+    pub fn parse(text: &str) -> Result<Path, PathError> {
+        if text.is_empty() {
+            return Err(PathError::Empty);
+        }
+        let Some(rest) = text.strip_prefix('/') else {
+            return Err(PathError::NotAbsolute { text: text.to_owned() });
+        };
+        let mut path = Path::root();
+        if rest.is_empty() {
+            return Ok(path);
+        }
+        for element in rest.split('/') {
+            if element.is_empty() {
+                return Err(PathError::EmptyElement { text: text.to_owned() });
+            }
+            if !is_valid_prim_name(element) {
+                return Err(PathError::InvalidName { name: element.to_owned() });
+            }
+            path = path.child_unchecked(Token::new(element));
+        }
+        Ok(path)
+    }
+
+    /// The child of this path named `name`, checked to be a valid prim name.
+    pub fn append_child(&self, name: Token) -> Result<Path, PathError> {
+        if is_valid_prim_name(name.as_str()) {
+            Ok(self.child_unchecked(name))
+        } else {
+            Err(PathError::InvalidName { name: name.as_str().to_owned() })
+        }
+    }
+
+    /// Appends elements in order, each checked as by [`Path::append_child`].
+    pub fn append_elements(&self, names: &[Token]) -> Result<Path, PathError> {
+        names.iter().try_fold(self.clone(), |path, &name| path.append_child(name))
+    }
+
+    /// The child named `name` without checking the name. Callers pass names that came out of a
+    /// path or a scene index (already valid).
+    pub(crate) fn child_unchecked(&self, name: Token) -> Path {
+        Path(Arc::new(PathNode {
+            parent: Some(self.clone()),
+            name,
+            element_count: self.0.element_count + 1,
+            hash: combine_hash(self.0.hash, name),
+        }))
+    }
+
+    /// True for `/`.
+    pub fn is_root(&self) -> bool {
+        self.0.element_count == 0
+    }
+
+    /// The parent path, or `None` for the root.
+    pub fn parent(&self) -> Option<Path> {
+        self.0.parent.clone()
+    }
+
+    /// The last element; the empty token for the root.
+    pub fn name(&self) -> Token {
+        self.0.name
+    }
+
+    /// Number of elements: 0 for `/`, 2 for `/A/B`.
+    pub fn element_count(&self) -> usize {
+        self.0.element_count as usize
+    }
+
+    /// The elements from the root down: `/A/B` gives `[A, B]`.
+    pub fn elements(&self) -> SmallVec<[Token; 8]> {
+        let mut elements: SmallVec<[Token; 8]> =
+            self.ancestors().take(self.element_count()).map(|p| p.name()).collect();
+        elements.reverse();
+        elements
+    }
+
+    /// This path, then each ancestor up to and including `/`.
+    pub fn ancestors(&self) -> Ancestors {
+        Ancestors { next: Some(self.clone()) }
+    }
+
+    /// The ancestor with `count` elements (this path itself when `count` is its own count), or
+    /// `None` when `count` is larger.
+    pub fn ancestor_with_element_count(&self, count: usize) -> Option<Path> {
+        let own = self.element_count();
+        if count > own {
+            return None;
+        }
+        self.ancestors().nth(own - count)
+    }
+
+    /// True if `prefix` is this path or one of its ancestors. Every path has the prefix `/`.
+    pub fn has_prefix(&self, prefix: &Path) -> bool {
+        self.ancestor_with_element_count(prefix.element_count())
+            .is_some_and(|ancestor| &ancestor == prefix)
+    }
+
+    /// The longest path that is a prefix of both.
+    pub fn common_prefix(&self, other: &Path) -> Path {
+        let count = self.element_count().min(other.element_count());
+        let mut a = self.ancestor_with_element_count(count).unwrap_or_else(Path::root);
+        let mut b = other.ancestor_with_element_count(count).unwrap_or_else(Path::root);
+        while a != b {
+            // Equal element counts, so both have parents until they meet at the root at latest.
+            a = a.parent().unwrap_or_else(Path::root);
+            b = b.parent().unwrap_or_else(Path::root);
+        }
+        a
+    }
+
+    /// Replaces the prefix `old` by `new`; returns this path unchanged when `old` is not a
+    /// prefix of it.
+    pub fn replace_prefix(&self, old: &Path, new: &Path) -> Path {
+        if !self.has_prefix(old) {
+            return self.clone();
+        }
+        let below = self.element_count() - old.element_count();
+        let mut suffix: SmallVec<[Token; 8]> =
+            self.ancestors().take(below).map(|p| p.name()).collect();
+        suffix.reverse();
+        suffix.iter().fold(new.clone(), |path, &name| path.child_unchecked(name))
+    }
+
+    /// True if both handles point at the same node (a cheap check, not equality).
+    pub fn ptr_eq(&self, other: &Path) -> bool {
+        Arc::ptr_eq(&self.0, &other.0)
+    }
+}
+
+/// Iterator over a path and its ancestors, nearest first; see [`Path::ancestors`].
+pub struct Ancestors {
+    next: Option<Path>,
+}
+
+impl Iterator for Ancestors {
+    type Item = Path;
+
+    fn next(&mut self) -> Option<Path> {
+        let current = self.next.take()?;
+        self.next = current.parent();
+        Some(current)
+    }
+}
+
+impl PartialEq for Path {
+    fn eq(&self, other: &Path) -> bool {
+        if self.ptr_eq(other) {
+            return true;
+        }
+        if self.0.hash != other.0.hash || self.0.element_count != other.0.element_count {
+            return false;
+        }
+        let mut a = self;
+        let mut b = other;
+        loop {
+            if a.ptr_eq(b) {
+                return true;
+            }
+            if a.0.name != b.0.name {
+                return false;
+            }
+            match (&a.0.parent, &b.0.parent) {
+                (Some(pa), Some(pb)) => {
+                    a = pa;
+                    b = pb;
+                }
+                (None, None) => return true,
+                _ => return false,
+            }
+        }
+    }
+}
+
+impl Eq for Path {}
+
+impl Hash for Path {
+    fn hash<H: Hasher>(&self, state: &mut H) {
+        state.write_u64(self.0.hash);
+    }
+}
+
+impl Ord for Path {
+    fn cmp(&self, other: &Path) -> Ordering {
+        if self == other {
+            return Ordering::Equal;
+        }
+        self.elements().cmp(&other.elements())
+    }
+}
+
+impl PartialOrd for Path {
+    fn partial_cmp(&self, other: &Path) -> Option<Ordering> {
+        Some(self.cmp(other))
+    }
+}
+
+impl fmt::Display for Path {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        if self.is_root() {
+            return f.write_str("/");
+        }
+        for name in self.elements() {
+            write!(f, "/{name}")?;
+        }
+        Ok(())
+    }
+}
+
+impl fmt::Debug for Path {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(f, "Path({self})")
+    }
+}
+
+impl FromStr for Path {
+    type Err = PathError;
+
+    fn from_str(text: &str) -> Result<Path, PathError> {
+        Path::parse(text)
+    }
+}
+
+impl Default for Path {
+    fn default() -> Path {
+        Path::root()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn p(text: &str) -> Path {
+        Path::parse(text).expect("valid test path")
+    }
+
+    #[test]
+    fn parse_and_print() {
+        for text in ["/", "/A", "/A/B", "/World/_private/x1", "/Ünïcödé"] {
+            assert_eq!(p(text).to_string(), text);
+        }
+        assert_eq!(p("/A/B").element_count(), 2);
+        assert_eq!(p("/").element_count(), 0);
+    }
+
+    #[test]
+    fn malformed_paths_are_typed_errors() {
+        assert_eq!(Path::parse(""), Err(PathError::Empty));
+        assert!(matches!(Path::parse("A/B"), Err(PathError::NotAbsolute { .. })));
+        assert!(matches!(Path::parse("//A"), Err(PathError::EmptyElement { .. })));
+        assert!(matches!(Path::parse("/A//B"), Err(PathError::EmptyElement { .. })));
+        assert!(matches!(Path::parse("/A/"), Err(PathError::EmptyElement { .. })));
+        assert!(matches!(Path::parse("/A.attr"), Err(PathError::InvalidName { .. })));
+        assert!(matches!(Path::parse("/1abc"), Err(PathError::InvalidName { .. })));
+        assert!(matches!(Path::parse("/A/.."), Err(PathError::InvalidName { .. })));
+        assert!(matches!(Path::parse("/A B"), Err(PathError::InvalidName { .. })));
+        let error = Path::parse("/A/b-c").unwrap_err();
+        assert_eq!(error.to_string(), "\"b-c\" is not a valid prim name (letters, digits and '_', not starting with a digit)");
+    }
+
+    #[test]
+    fn parent_child_and_name() {
+        let b = p("/A/B");
+        assert_eq!(b.parent(), Some(p("/A")));
+        assert_eq!(b.name(), Token::new("B"));
+        assert_eq!(Path::root().parent(), None);
+        assert!(Path::root().name().is_empty());
+        assert_eq!(p("/A").append_child(Token::new("B")), Ok(b.clone()));
+        assert!(p("/A").append_child(Token::new("no/slash")).is_err());
+        assert!(p("/A").append_child(Token::empty()).is_err());
+        assert_eq!(Path::root().append_elements(&[Token::new("A"), Token::new("B")]), Ok(b));
+    }
+
+    #[test]
+    fn equality_and_hash_do_not_depend_on_construction() {
+        use std::collections::hash_map::DefaultHasher;
+        let built = Path::root().append_child(Token::new("A")).unwrap().append_child(Token::new("B")).unwrap();
+        let parsed = p("/A/B");
+        assert!(!built.ptr_eq(&parsed));
+        assert_eq!(built, parsed);
+        let hash = |path: &Path| {
+            let mut h = DefaultHasher::new();
+            path.hash(&mut h);
+            h.finish()
+        };
+        assert_eq!(hash(&built), hash(&parsed));
+        assert_ne!(p("/A/B"), p("/A/C"));
+        assert_ne!(p("/A/B"), p("/B/B"));
+        assert_ne!(p("/A"), p("/A/A"));
+    }
+
+    #[test]
+    fn prefix_operations() {
+        assert!(p("/A/B/C").has_prefix(&p("/A/B")));
+        assert!(p("/A/B").has_prefix(&p("/A/B")));
+        assert!(p("/A/B").has_prefix(&Path::root()));
+        assert!(!p("/A/B").has_prefix(&p("/A/B/C")));
+        assert!(!p("/A/BC").has_prefix(&p("/A/B")));
+        assert_eq!(p("/A/B/C").replace_prefix(&p("/A"), &p("/X/Y")), p("/X/Y/B/C"));
+        assert_eq!(p("/A/B").replace_prefix(&p("/A/B"), &Path::root()), Path::root());
+        assert_eq!(p("/Q/B").replace_prefix(&p("/A"), &p("/X")), p("/Q/B"));
+        assert_eq!(p("/A/B/C").common_prefix(&p("/A/B/D/E")), p("/A/B"));
+        assert_eq!(p("/A").common_prefix(&p("/B")), Path::root());
+        let ancestors: Vec<String> = p("/A/B").ancestors().map(|a| a.to_string()).collect();
+        assert_eq!(ancestors, ["/A/B", "/A", "/"]);
+    }
+
+    #[test]
+    fn order_is_pre_order_by_bytes() {
+        let mut paths = vec![p("/b"), p("/A/B"), p("/A"), p("/"), p("/a"), p("/A/A/Z"), p("/A/B/A")];
+        paths.sort();
+        let printed: Vec<String> = paths.iter().map(|a| a.to_string()).collect();
+        assert_eq!(printed, ["/", "/A", "/A/A/Z", "/A/B", "/A/B/A", "/a", "/b"]);
+    }
+
+    #[test]
+    fn a_path_100000_levels_deep_builds_traverses_and_drops() {
+        let mut path = Path::root();
+        let name = Token::new("level");
+        for _ in 0..100_000 {
+            path = path.append_child(name).unwrap();
+        }
+        assert_eq!(path.element_count(), 100_000);
+        assert_eq!(path.ancestors().count(), 100_001);
+        let copy = Path::parse(&path.to_string()).unwrap();
+        assert_eq!(copy, path);
+        assert!(copy.has_prefix(&p("/level/level")));
+        drop(copy);
+        drop(path);
+    }
+}

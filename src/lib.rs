@@ -1,0 +1,2 @@
+//! Umbrella.
+pub use hydra_core as core;
