@@ -210,7 +210,10 @@ pub struct TypedSampled<T> {
 
 impl<T> Clone for TypedSampled<T> {
     fn clone(&self) -> Self {
-        TypedSampled { source: self.source.clone(), marker: PhantomData }
+        TypedSampled {
+            source: self.source.clone(),
+            marker: PhantomData,
+        }
     }
 }
 
@@ -219,7 +222,10 @@ impl<T: ValueType> TypedSampled<T> {
     pub fn new(source: SampledHandle) -> Option<TypedSampled<T>> {
         match source.value_kind() {
             Some(kind) if kind != T::KIND => None,
-            _ => Some(TypedSampled { source, marker: PhantomData }),
+            _ => Some(TypedSampled {
+                source,
+                marker: PhantomData,
+            }),
         }
     }
 
@@ -282,7 +288,12 @@ mod tests {
         let leaf = RetainedSampled::data_source(1.5_f64);
         let inner = RetainedContainer::data_source([(t("leaf"), leaf)]);
         let root = RetainedContainer::handle([(t("inner"), inner)]);
-        assert!(locate(&root, &Locator::empty()).unwrap().as_container().is_some());
+        assert!(
+            locate(&root, &Locator::empty())
+                .unwrap()
+                .as_container()
+                .is_some()
+        );
         let found = locate(&root, &Locator::parse("inner/leaf").unwrap()).unwrap();
         assert_eq!(found.as_sampled().unwrap().value(0.0), Value::Double(1.5));
         assert!(locate(&root, &Locator::parse("inner/leaf/below").unwrap()).is_none());
@@ -302,13 +313,20 @@ mod tests {
     #[test]
     fn merged_sample_times_is_a_sorted_union() {
         let a: SampledHandle = Arc::new(
-            RetainedMultiSampled::new(vec![(0.0, Value::Double(0.0)), (0.5, Value::Double(1.0))]).unwrap(),
+            RetainedMultiSampled::new(vec![(0.0, Value::Double(0.0)), (0.5, Value::Double(1.0))])
+                .unwrap(),
         );
         let b: SampledHandle = Arc::new(
-            RetainedMultiSampled::new(vec![(-0.25, Value::Double(0.0)), (0.5, Value::Double(1.0))]).unwrap(),
+            RetainedMultiSampled::new(vec![(-0.25, Value::Double(0.0)), (0.5, Value::Double(1.0))])
+                .unwrap(),
         );
         let constant: SampledHandle = Arc::new(RetainedSampled::new(Value::Double(2.0)));
-        assert_eq!(merged_sample_times([&a, &b, &constant], -1.0, 1.0).unwrap().as_slice(), &[-0.25, 0.0, 0.5]);
+        assert_eq!(
+            merged_sample_times([&a, &b, &constant], -1.0, 1.0)
+                .unwrap()
+                .as_slice(),
+            &[-0.25, 0.0, 0.5]
+        );
         assert_eq!(merged_sample_times([&constant], -1.0, 1.0), None);
     }
 }

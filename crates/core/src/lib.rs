@@ -1,8 +1,68 @@
-//! Core of hydra-emu.
+//! The core of hydra-emu: the vocabulary every other crate speaks.
+//!
+//! A scene is offered to renderers as a [`scene_index::SceneIndex`]: a tree of prims addressed
+//! by [`path::Path`]s, each a type and a lazy [`data_source::ContainerDataSource`]. Consumers
+//! observe it and receive [`scene_index::notice`]s (added, removed, dirtied at
+//! [`locator::Locator`]s, renamed). [`schema`]s give typed views of the data.
+//!
+//! ```
+//! use hydra_core::data_source::retained::RetainedContainer;
+//! use hydra_core::locator_set::LocatorSet;
+//! use hydra_core::path::Path;
+//! use hydra_core::scene_index::recording::RecordingObserver;
+//! use hydra_core::scene_index::{DirtiedEntry, PrimEntry, RetainedSceneIndex, SceneIndex, SceneIndexObserver};
+//! use hydra_core::schema::XformSchema;
+//! use hydra_core::sync::Arc;
+//! use hydra_core::tokens::tokens;
+//!
+//! let scene = RetainedSceneIndex::new();
+//! let recorder = RecordingObserver::new();
+//! let observer: Arc<dyn SceneIndexObserver> = recorder.clone();
+//! scene.add_observer(&observer);
+//!
+//! let xform = XformSchema::builder().matrix(glam::DMat4::IDENTITY).build();
+//! let data = RetainedContainer::handle([(tokens().xform, xform.into())]);
+//! let cube = Path::parse("/World/Cube")?;
+//! scene.add_prims(vec![PrimEntry::new(cube.clone(), tokens().mesh, Some(data))]);
+//! scene.dirty_prims(vec![DirtiedEntry { path: cube.clone(), locators: LocatorSet::from(XformSchema::default_locator()) }])?;
+//!
+//! let prim = scene.prim(&cube);
+//! let matrix = XformSchema::from_prim(&prim.data.unwrap()).unwrap().matrix().unwrap().value(0.0)?;
+//! assert_eq!(matrix, glam::DMat4::IDENTITY);
+//! assert_eq!(
+//!     recorder.take_transcript(),
+//!     "added /World ()\nadded /World/Cube (mesh)\n--\ndirtied /World/Cube { xform }\n"
+//! );
+//! # Ok::<(), Box<dyn std::error::Error>>(())
+//! ```
+//!
+//! # Matrices
+//!
+//! Matrices are `glam::DMat4` holding USD's 16 numbers **in the same order**
+//! (`DMat4::from_cols_array(&usd16)`, no transpose): USD's row-vector `local * parent` is then
+//! glam's `parent * local`, bit for bit.
+//!
+//! # Map
+//!
+//! | module | what |
+//! |---|---|
+//! | [`token`], [`tokens`] | interned strings and the well-known ones |
+//! | [`path`] | absolute prim paths |
+//! | [`value`] | zero-copy values |
+//! | [`data_source`] | data source traits, retained, lazy, overlay, editor |
+//! | [`locator`], [`locator_set`] | addresses below a prim and sets of them |
+//! | [`schema`] | typed views: xform, mesh, primvars, material bindings, ... |
+//! | [`scene_index`] | the scene index trait, notices, observers, the retained scene index, traversal |
+//! | [`dump`] | text dumps |
+//! | [`sync`] | the one place locks and atomics come from |
+
 pub mod data_source;
+pub mod dump;
 pub mod locator;
 pub mod locator_set;
 pub mod path;
+pub mod scene_index;
+pub mod schema;
 pub mod sync;
 pub mod token;
 pub mod tokens;

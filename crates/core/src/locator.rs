@@ -48,12 +48,18 @@ impl Locator {
 
     /// A locator of the given tokens, empty tokens included.
     pub fn new(elements: &[Token]) -> Locator {
-        Locator { elements: SmallVec::from_slice(elements) }
+        Locator {
+            elements: SmallVec::from_slice(elements),
+        }
     }
 
     /// A one-element locator; the empty token gives the empty locator (as in Hydra).
     pub fn from_token(token: Token) -> Locator {
-        if token.is_empty() { Locator::empty() } else { Locator::new(&[token]) }
+        if token.is_empty() {
+            Locator::empty()
+        } else {
+            Locator::new(&[token])
+        }
     }
 
     /// Parses `a/b/c`; the empty string is the empty locator.
@@ -64,7 +70,9 @@ impl Locator {
         let mut elements = SmallVec::new();
         for element in text.split('/') {
             if element.is_empty() {
-                return Err(LocatorError::EmptyElement { text: text.to_owned() });
+                return Err(LocatorError::EmptyElement {
+                    text: text.to_owned(),
+                });
             }
             elements.push(Token::new(element));
         }
@@ -152,7 +160,12 @@ impl Locator {
 
     /// The longest common leading part.
     pub fn common_prefix(&self, other: &Locator) -> Locator {
-        let count = self.elements.iter().zip(other.elements.iter()).take_while(|(a, b)| a == b).count();
+        let count = self
+            .elements
+            .iter()
+            .zip(other.elements.iter())
+            .take_while(|(a, b)| a == b)
+            .count();
         Locator::new(&self.elements[..count])
     }
 
@@ -218,7 +231,9 @@ impl<const N: usize> From<[Token; N]> for Locator {
 
 impl FromIterator<Token> for Locator {
     fn from_iter<I: IntoIterator<Item = Token>>(iter: I) -> Locator {
-        Locator { elements: iter.into_iter().collect() }
+        Locator {
+            elements: iter.into_iter().collect(),
+        }
     }
 }
 

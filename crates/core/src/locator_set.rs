@@ -39,10 +39,8 @@ pub struct LocatorSet {
 /// this keeps the list minimal: a covered locator's nearest covering generator is the last one
 /// kept (everything between a generator and its descendants is itself a descendant).
 fn push_normalized(out: &mut SmallVec<[Locator; 4]>, candidate: Locator) {
-    if let Some(last) = out.last() {
-        if candidate.has_prefix(last) {
-            return;
-        }
+    if out.last().is_some_and(|last| candidate.has_prefix(last)) {
+        return;
     }
     out.push(candidate);
 }
@@ -125,7 +123,10 @@ impl LocatorSet {
             return;
         }
         let end = position
-            + self.generators[position..].iter().take_while(|g| g.has_prefix(&locator)).count();
+            + self.generators[position..]
+                .iter()
+                .take_while(|g| g.has_prefix(&locator))
+                .count();
         self.generators.drain(position..end);
         self.generators.insert(position, locator);
     }
@@ -178,7 +179,9 @@ impl LocatorSet {
             return true;
         }
         let position = self.lower_bound(locator);
-        self.generators.get(position).is_some_and(|g| g.has_prefix(locator))
+        self.generators
+            .get(position)
+            .is_some_and(|g| g.has_prefix(locator))
     }
 
     /// True if the two sets share a locator (one merge pass). The empty set intersects
@@ -244,14 +247,25 @@ impl LocatorSet {
             return self.clone();
         }
         let start = self.lower_bound(old);
-        let end = start + self.generators[start..].iter().take_while(|g| g.has_prefix(old)).count();
+        let end = start
+            + self.generators[start..]
+                .iter()
+                .take_while(|g| g.has_prefix(old))
+                .count();
         if start == end {
             return self.clone();
         }
         // Replacing a shared prefix keeps the run sorted, and the rest is still sorted: one merge.
-        let replaced = self.generators[start..end].iter().map(|g| g.replace_prefix(old, new));
-        let kept = self.generators[..start].iter().chain(&self.generators[end..]).cloned();
-        LocatorSet { generators: merge_sorted(kept, replaced, self.len()) }
+        let replaced = self.generators[start..end]
+            .iter()
+            .map(|g| g.replace_prefix(old, new));
+        let kept = self.generators[..start]
+            .iter()
+            .chain(&self.generators[end..])
+            .cloned();
+        LocatorSet {
+            generators: merge_sorted(kept, replaced, self.len()),
+        }
     }
 }
 
@@ -327,7 +341,10 @@ mod tests {
     #[test]
     fn normal_form() {
         assert_eq!(set(&["a/b", "a"]), set(&["a"]));
-        assert_eq!(set(&["b", "a/c", "a/b"]).as_slice(), &[l("a/b"), l("a/c"), l("b")]);
+        assert_eq!(
+            set(&["b", "a/c", "a/b"]).as_slice(),
+            &[l("a/b"), l("a/c"), l("b")]
+        );
         assert_eq!(set(&["a", "", "b"]), LocatorSet::universal());
         assert!(LocatorSet::universal().is_universal());
         assert!(!set(&["a"]).is_universal());
@@ -370,14 +387,23 @@ mod tests {
 
     #[test]
     fn intersection_with_a_locator_follows_hydra() {
-        assert_eq!(set(&["primvars/color"]).intersection(&l("primvars")), set(&["primvars/color"]));
-        assert_eq!(set(&["primvars"]).intersection(&l("primvars/color")), set(&["primvars/color"]));
+        assert_eq!(
+            set(&["primvars/color"]).intersection(&l("primvars")),
+            set(&["primvars/color"])
+        );
+        assert_eq!(
+            set(&["primvars"]).intersection(&l("primvars/color")),
+            set(&["primvars/color"])
+        );
         assert_eq!(
             set(&["a", "primvars/color", "primvars/points", "z"]).intersection(&l("primvars")),
             set(&["primvars/color", "primvars/points"])
         );
         assert!(set(&["xform"]).intersection(&l("primvars")).is_empty());
-        assert_eq!(LocatorSet::universal().intersection(&l("mesh")), set(&["mesh"]));
+        assert_eq!(
+            LocatorSet::universal().intersection(&l("mesh")),
+            set(&["mesh"])
+        );
         assert_eq!(set(&["mesh"]).intersection(&l("")), set(&["mesh"]));
     }
 
@@ -390,8 +416,14 @@ mod tests {
         assert_eq!(s.replace_prefix(&l("a"), &l("a")), s);
         // An ancestor of the old prefix is left alone, as in Hydra.
         assert_eq!(set(&["a"]).replace_prefix(&l("a/b"), &l("c")), set(&["a"]));
-        assert_eq!(LocatorSet::new().replace_prefix(&l(""), &l("a")), LocatorSet::new());
-        assert_eq!(LocatorSet::universal().replace_prefix(&l(""), &l("a")), set(&["a"]));
+        assert_eq!(
+            LocatorSet::new().replace_prefix(&l(""), &l("a")),
+            LocatorSet::new()
+        );
+        assert_eq!(
+            LocatorSet::universal().replace_prefix(&l(""), &l("a")),
+            set(&["a"])
+        );
     }
 
     #[test]
@@ -420,7 +452,8 @@ mod tests {
 
     fn locator_strategy() -> impl Strategy<Value = Locator> {
         let token = prop_oneof![Just("a"), Just("b"), Just("B"), Just("c"), Just("")];
-        prop::collection::vec(token, 0..4).prop_map(|names| names.into_iter().map(Token::new).collect())
+        prop::collection::vec(token, 0..4)
+            .prop_map(|names| names.into_iter().map(Token::new).collect())
     }
 
     fn model_strategy() -> impl Strategy<Value = Vec<Locator>> {

@@ -43,7 +43,9 @@ pub enum PathError {
         text: String,
     },
     /// An element was not a valid prim name.
-    #[error("{name:?} is not a valid prim name (letters, digits and '_', not starting with a digit)")]
+    #[error(
+        "{name:?} is not a valid prim name (letters, digits and '_', not starting with a digit)"
+    )]
     InvalidName {
         /// The offending element.
         name: String,
@@ -113,7 +115,9 @@ impl Path {
             return Err(PathError::Empty);
         }
         let Some(rest) = text.strip_prefix('/') else {
-            return Err(PathError::NotAbsolute { text: text.to_owned() });
+            return Err(PathError::NotAbsolute {
+                text: text.to_owned(),
+            });
         };
         let mut path = Path::root();
         if rest.is_empty() {
@@ -121,10 +125,14 @@ impl Path {
         }
         for element in rest.split('/') {
             if element.is_empty() {
-                return Err(PathError::EmptyElement { text: text.to_owned() });
+                return Err(PathError::EmptyElement {
+                    text: text.to_owned(),
+                });
             }
             if !is_valid_prim_name(element) {
-                return Err(PathError::InvalidName { name: element.to_owned() });
+                return Err(PathError::InvalidName {
+                    name: element.to_owned(),
+                });
             }
             path = path.child_unchecked(Token::new(element));
         }
@@ -136,13 +144,17 @@ impl Path {
         if is_valid_prim_name(name.as_str()) {
             Ok(self.child_unchecked(name))
         } else {
-            Err(PathError::InvalidName { name: name.as_str().to_owned() })
+            Err(PathError::InvalidName {
+                name: name.as_str().to_owned(),
+            })
         }
     }
 
     /// Appends elements in order, each checked as by [`Path::append_child`].
     pub fn append_elements(&self, names: &[Token]) -> Result<Path, PathError> {
-        names.iter().try_fold(self.clone(), |path, &name| path.append_child(name))
+        names
+            .iter()
+            .try_fold(self.clone(), |path, &name| path.append_child(name))
     }
 
     /// The child named `name` without checking the name. Callers pass names that came out of a
@@ -178,15 +190,20 @@ impl Path {
 
     /// The elements from the root down: `/A/B` gives `[A, B]`.
     pub fn elements(&self) -> SmallVec<[Token; 8]> {
-        let mut elements: SmallVec<[Token; 8]> =
-            self.ancestors().take(self.element_count()).map(|p| p.name()).collect();
+        let mut elements: SmallVec<[Token; 8]> = self
+            .ancestors()
+            .take(self.element_count())
+            .map(|p| p.name())
+            .collect();
         elements.reverse();
         elements
     }
 
     /// This path, then each ancestor up to and including `/`.
     pub fn ancestors(&self) -> Ancestors {
-        Ancestors { next: Some(self.clone()) }
+        Ancestors {
+            next: Some(self.clone()),
+        }
     }
 
     /// The ancestor with `count` elements (this path itself when `count` is its own count), or
@@ -208,8 +225,12 @@ impl Path {
     /// The longest path that is a prefix of both.
     pub fn common_prefix(&self, other: &Path) -> Path {
         let count = self.element_count().min(other.element_count());
-        let mut a = self.ancestor_with_element_count(count).unwrap_or_else(Path::root);
-        let mut b = other.ancestor_with_element_count(count).unwrap_or_else(Path::root);
+        let mut a = self
+            .ancestor_with_element_count(count)
+            .unwrap_or_else(Path::root);
+        let mut b = other
+            .ancestor_with_element_count(count)
+            .unwrap_or_else(Path::root);
         while a != b {
             // Equal element counts, so both have parents until they meet at the root at latest.
             a = a.parent().unwrap_or_else(Path::root);
@@ -228,7 +249,9 @@ impl Path {
         let mut suffix: SmallVec<[Token; 8]> =
             self.ancestors().take(below).map(|p| p.name()).collect();
         suffix.reverse();
-        suffix.iter().fold(new.clone(), |path, &name| path.child_unchecked(name))
+        suffix
+            .iter()
+            .fold(new.clone(), |path, &name| path.child_unchecked(name))
     }
 
     /// True if both handles point at the same node (a cheap check, not equality).
@@ -356,16 +379,43 @@ mod tests {
     #[test]
     fn malformed_paths_are_typed_errors() {
         assert_eq!(Path::parse(""), Err(PathError::Empty));
-        assert!(matches!(Path::parse("A/B"), Err(PathError::NotAbsolute { .. })));
-        assert!(matches!(Path::parse("//A"), Err(PathError::EmptyElement { .. })));
-        assert!(matches!(Path::parse("/A//B"), Err(PathError::EmptyElement { .. })));
-        assert!(matches!(Path::parse("/A/"), Err(PathError::EmptyElement { .. })));
-        assert!(matches!(Path::parse("/A.attr"), Err(PathError::InvalidName { .. })));
-        assert!(matches!(Path::parse("/1abc"), Err(PathError::InvalidName { .. })));
-        assert!(matches!(Path::parse("/A/.."), Err(PathError::InvalidName { .. })));
-        assert!(matches!(Path::parse("/A B"), Err(PathError::InvalidName { .. })));
+        assert!(matches!(
+            Path::parse("A/B"),
+            Err(PathError::NotAbsolute { .. })
+        ));
+        assert!(matches!(
+            Path::parse("//A"),
+            Err(PathError::EmptyElement { .. })
+        ));
+        assert!(matches!(
+            Path::parse("/A//B"),
+            Err(PathError::EmptyElement { .. })
+        ));
+        assert!(matches!(
+            Path::parse("/A/"),
+            Err(PathError::EmptyElement { .. })
+        ));
+        assert!(matches!(
+            Path::parse("/A.attr"),
+            Err(PathError::InvalidName { .. })
+        ));
+        assert!(matches!(
+            Path::parse("/1abc"),
+            Err(PathError::InvalidName { .. })
+        ));
+        assert!(matches!(
+            Path::parse("/A/.."),
+            Err(PathError::InvalidName { .. })
+        ));
+        assert!(matches!(
+            Path::parse("/A B"),
+            Err(PathError::InvalidName { .. })
+        ));
         let error = Path::parse("/A/b-c").unwrap_err();
-        assert_eq!(error.to_string(), "\"b-c\" is not a valid prim name (letters, digits and '_', not starting with a digit)");
+        assert_eq!(
+            error.to_string(),
+            "\"b-c\" is not a valid prim name (letters, digits and '_', not starting with a digit)"
+        );
     }
 
     #[test]
@@ -378,13 +428,20 @@ mod tests {
         assert_eq!(p("/A").append_child(Token::new("B")), Ok(b.clone()));
         assert!(p("/A").append_child(Token::new("no/slash")).is_err());
         assert!(p("/A").append_child(Token::empty()).is_err());
-        assert_eq!(Path::root().append_elements(&[Token::new("A"), Token::new("B")]), Ok(b));
+        assert_eq!(
+            Path::root().append_elements(&[Token::new("A"), Token::new("B")]),
+            Ok(b)
+        );
     }
 
     #[test]
     fn equality_and_hash_do_not_depend_on_construction() {
         use std::collections::hash_map::DefaultHasher;
-        let built = Path::root().append_child(Token::new("A")).unwrap().append_child(Token::new("B")).unwrap();
+        let built = Path::root()
+            .append_child(Token::new("A"))
+            .unwrap()
+            .append_child(Token::new("B"))
+            .unwrap();
         let parsed = p("/A/B");
         assert!(!built.ptr_eq(&parsed));
         assert_eq!(built, parsed);
@@ -406,8 +463,14 @@ mod tests {
         assert!(p("/A/B").has_prefix(&Path::root()));
         assert!(!p("/A/B").has_prefix(&p("/A/B/C")));
         assert!(!p("/A/BC").has_prefix(&p("/A/B")));
-        assert_eq!(p("/A/B/C").replace_prefix(&p("/A"), &p("/X/Y")), p("/X/Y/B/C"));
-        assert_eq!(p("/A/B").replace_prefix(&p("/A/B"), &Path::root()), Path::root());
+        assert_eq!(
+            p("/A/B/C").replace_prefix(&p("/A"), &p("/X/Y")),
+            p("/X/Y/B/C")
+        );
+        assert_eq!(
+            p("/A/B").replace_prefix(&p("/A/B"), &Path::root()),
+            Path::root()
+        );
         assert_eq!(p("/Q/B").replace_prefix(&p("/A"), &p("/X")), p("/Q/B"));
         assert_eq!(p("/A/B/C").common_prefix(&p("/A/B/D/E")), p("/A/B"));
         assert_eq!(p("/A").common_prefix(&p("/B")), Path::root());
@@ -417,7 +480,15 @@ mod tests {
 
     #[test]
     fn order_is_pre_order_by_bytes() {
-        let mut paths = vec![p("/b"), p("/A/B"), p("/A"), p("/"), p("/a"), p("/A/A/Z"), p("/A/B/A")];
+        let mut paths = [
+            p("/b"),
+            p("/A/B"),
+            p("/A"),
+            p("/"),
+            p("/a"),
+            p("/A/A/Z"),
+            p("/A/B/A"),
+        ];
         paths.sort();
         let printed: Vec<String> = paths.iter().map(|a| a.to_string()).collect();
         assert_eq!(printed, ["/", "/A", "/A/A/Z", "/A/B", "/A/B/A", "/a", "/b"]);

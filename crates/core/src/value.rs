@@ -176,6 +176,51 @@ values! {
     Matrix4dArray(Arc<[DMat4]>),
 }
 
+/// Why [`Value::gather`] failed.
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+#[non_exhaustive]
+pub enum GatherError {
+    /// The value is not an array.
+    #[error("cannot index a {kind} value: it is not an array")]
+    NotAnArray {
+        /// The value's kind.
+        kind: &'static str,
+    },
+    /// The indices are not an `int[]`.
+    #[error("indices must be an int array, found {found}")]
+    IndicesNotInts {
+        /// The kind found.
+        found: &'static str,
+    },
+    /// An index is negative or past the end.
+    #[error("index {index} at position {position} is out of range for {len} values")]
+    IndexOutOfRange {
+        /// Where in the index list.
+        position: usize,
+        /// The offending index.
+        index: i32,
+        /// How many values there are.
+        len: usize,
+    },
+}
+
+fn gather_slice<T: Clone>(values: &[T], indices: &[i32]) -> Result<Arc<[T]>, GatherError> {
+    indices
+        .iter()
+        .enumerate()
+        .map(|(position, &index)| {
+            usize::try_from(index)
+                .ok()
+                .and_then(|i| values.get(i).cloned())
+                .ok_or(GatherError::IndexOutOfRange {
+                    position,
+                    index,
+                    len: values.len(),
+                })
+        })
+        .collect()
+}
+
 impl Value {
     /// The payload as `T`, or `None` if this value is of another kind.
     pub fn get<T: ValueType>(&self) -> Option<T> {
@@ -213,10 +258,43 @@ impl Value {
         })
     }
 
+    /// The array `[self[indices[0]], self[indices[1]], ...]`: expands an indexed primvar.
+    pub fn gather(&self, indices: &[i32]) -> Result<Value, GatherError> {
+        Ok(match self {
+            Value::BoolArray(a) => Value::BoolArray(gather_slice(a, indices)?),
+            Value::IntArray(a) => Value::IntArray(gather_slice(a, indices)?),
+            Value::Int64Array(a) => Value::Int64Array(gather_slice(a, indices)?),
+            Value::FloatArray(a) => Value::FloatArray(gather_slice(a, indices)?),
+            Value::DoubleArray(a) => Value::DoubleArray(gather_slice(a, indices)?),
+            Value::TokenArray(a) => Value::TokenArray(gather_slice(a, indices)?),
+            Value::PathArray(a) => Value::PathArray(gather_slice(a, indices)?),
+            Value::StringArray(a) => Value::StringArray(gather_slice(a, indices)?),
+            Value::Vec2fArray(a) => Value::Vec2fArray(gather_slice(a, indices)?),
+            Value::Vec3fArray(a) => Value::Vec3fArray(gather_slice(a, indices)?),
+            Value::Vec4fArray(a) => Value::Vec4fArray(gather_slice(a, indices)?),
+            Value::Vec2dArray(a) => Value::Vec2dArray(gather_slice(a, indices)?),
+            Value::Vec3dArray(a) => Value::Vec3dArray(gather_slice(a, indices)?),
+            Value::Vec4dArray(a) => Value::Vec4dArray(gather_slice(a, indices)?),
+            Value::Vec2iArray(a) => Value::Vec2iArray(gather_slice(a, indices)?),
+            Value::Vec3iArray(a) => Value::Vec3iArray(gather_slice(a, indices)?),
+            Value::QuatfArray(a) => Value::QuatfArray(gather_slice(a, indices)?),
+            Value::QuatdArray(a) => Value::QuatdArray(gather_slice(a, indices)?),
+            Value::Matrix4dArray(a) => Value::Matrix4dArray(gather_slice(a, indices)?),
+            other => {
+                return Err(GatherError::NotAnArray {
+                    kind: other.kind().name(),
+                });
+            }
+        })
+    }
+
     /// A deterministic text form, printing at most `max_elements` array elements followed by
     /// the total count. Floats print as Rust's shortest round-trip form (`0.1`, `1e300`, `NaN`).
     pub fn display(&self, max_elements: usize) -> ValueDisplay<'_> {
-        ValueDisplay { value: self, max_elements }
+        ValueDisplay {
+            value: self,
+            max_elements,
+        }
     }
 }
 
@@ -327,7 +405,9 @@ mod tests {
         let points: Arc<[Vec3]> = Arc::from(vec![Vec3::ZERO; 1000]);
         let value = Value::Vec3fArray(points.clone());
         let copy = value.clone();
-        let Value::Vec3fArray(shared) = copy else { panic!("kind changed on clone") };
+        let Value::Vec3fArray(shared) = copy else {
+            panic!("kind changed on clone")
+        };
         assert!(Arc::ptr_eq(&shared, &points));
         let fetched: Arc<[Vec3]> = value.get().expect("right kind");
         assert!(Arc::ptr_eq(&fetched, &points));
@@ -340,8 +420,34 @@ mod tests {
         assert_eq!(value.get::<f64>(), None);
         assert_eq!(value.kind(), ValueKind::Int);
         assert_eq!(<DMat4 as ValueType>::KIND, ValueKind::Matrix4d);
-        assert_eq!(Value::from(DMat4::IDENTITY).get::<DMat4>(), Some(DMat4::IDENTITY));
+        assert_eq!(
+            Value::from(DMat4::IDENTITY).get::<DMat4>(),
+            Some(DMat4::IDENTITY)
+        );
         assert!(Value::default().is_empty());
+    }
+
+    #[test]
+    fn gather_expands_indices_and_rejects_bad_ones() {
+        let colors = Value::from(vec![Vec3::X, Vec3::Y]);
+        let expanded = colors.gather(&[1, 0, 1]).unwrap();
+        assert_eq!(expanded, Value::from(vec![Vec3::Y, Vec3::X, Vec3::Y]));
+        assert_eq!(
+            colors.gather(&[0, 2]),
+            Err(GatherError::IndexOutOfRange {
+                position: 1,
+                index: 2,
+                len: 2
+            })
+        );
+        assert!(matches!(
+            colors.gather(&[-1]),
+            Err(GatherError::IndexOutOfRange { index: -1, .. })
+        ));
+        assert_eq!(
+            Value::Int(1).gather(&[0]),
+            Err(GatherError::NotAnArray { kind: "Int" })
+        );
     }
 
     #[test]
@@ -352,7 +458,15 @@ mod tests {
         assert_eq!(Value::Double(0.1).display(8).to_string(), "0.1");
         assert_eq!(Value::Double(f64::NAN).display(8).to_string(), "NaN");
         assert_eq!(Value::Double(1e300).display(8).to_string(), "1e300");
-        assert_eq!(Value::Token(Token::new("a")).display(8).to_string(), "\"a\"");
-        assert_eq!(Value::Vec3f(Vec3::new(1.0, 2.5, -0.0)).display(8).to_string(), "[1.0, 2.5, -0.0]");
+        assert_eq!(
+            Value::Token(Token::new("a")).display(8).to_string(),
+            "\"a\""
+        );
+        assert_eq!(
+            Value::Vec3f(Vec3::new(1.0, 2.5, -0.0))
+                .display(8)
+                .to_string(),
+            "[1.0, 2.5, -0.0]"
+        );
     }
 }

@@ -40,7 +40,10 @@ struct EditNode {
 
 impl EditNode {
     fn child(&self, name: Token) -> Option<&Arc<EditNode>> {
-        self.children.iter().find(|(n, _)| *n == name).map(|(_, node)| node)
+        self.children
+            .iter()
+            .find(|(n, _)| *n == name)
+            .map(|(_, node)| node)
     }
 
     fn child_mut(&mut self, name: Token) -> &mut EditNode {
@@ -77,7 +80,10 @@ impl EditNode {
         if node.children.is_empty() {
             return overlaid.map(DataSource::Container);
         }
-        Some(DataSource::Container(Arc::new(EditedContainer { base: overlaid, node: node.clone() })))
+        Some(DataSource::Container(Arc::new(EditedContainer {
+            base: overlaid,
+            node: node.clone(),
+        })))
     }
 }
 
@@ -91,29 +97,45 @@ pub struct ContainerEditor {
 impl ContainerEditor {
     /// An editor over `initial` (or over nothing).
     pub fn new(initial: Option<ContainerHandle>) -> ContainerEditor {
-        ContainerEditor { initial, root: EditNode::default() }
+        ContainerEditor {
+            initial,
+            root: EditNode::default(),
+        }
     }
 
     fn node_mut(&mut self, locator: &Locator) -> &mut EditNode {
-        locator.elements().iter().fold(&mut self.root, |node, &name| node.child_mut(name))
+        locator
+            .elements()
+            .iter()
+            .fold(&mut self.root, |node, &name| node.child_mut(name))
     }
 
     /// Replaces what is at `locator` by `data_source`.
     pub fn set(&mut self, locator: &Locator, data_source: DataSource) -> &mut ContainerEditor {
         let node = self.node_mut(locator);
-        *node = EditNode { replacement: Replacement::Set(data_source), ..EditNode::default() };
+        *node = EditNode {
+            replacement: Replacement::Set(data_source),
+            ..EditNode::default()
+        };
         self
     }
 
     /// Removes what is at `locator`.
     pub fn delete(&mut self, locator: &Locator) -> &mut ContainerEditor {
         let node = self.node_mut(locator);
-        *node = EditNode { replacement: Replacement::Deleted, ..EditNode::default() };
+        *node = EditNode {
+            replacement: Replacement::Deleted,
+            ..EditNode::default()
+        };
         self
     }
 
     /// Lays `container` over what is at `locator` (stronger than earlier overlays).
-    pub fn overlay(&mut self, locator: &Locator, container: ContainerHandle) -> &mut ContainerEditor {
+    pub fn overlay(
+        &mut self,
+        locator: &Locator,
+        container: ContainerHandle,
+    ) -> &mut ContainerEditor {
         self.node_mut(locator).overlays.push(container);
         self
     }
@@ -183,10 +205,13 @@ mod tests {
 
     fn initial() -> ContainerHandle {
         RetainedContainer::handle([
-            (t("a"), RetainedContainer::data_source([
-                (t("x"), RetainedSampled::data_source(1)),
-                (t("y"), RetainedSampled::data_source(2)),
-            ])),
+            (
+                t("a"),
+                RetainedContainer::data_source([
+                    (t("x"), RetainedSampled::data_source(1)),
+                    (t("y"), RetainedSampled::data_source(2)),
+                ]),
+            ),
             (t("b"), RetainedSampled::data_source(3)),
         ])
     }
@@ -199,9 +224,16 @@ mod tests {
         assert_eq!(value_at(&edited, "a/x"), Some(Value::Int(10)));
         assert_eq!(value_at(&edited, "a/y"), Some(Value::Int(2)));
 
-        editor.set(&l("a"), RetainedContainer::data_source([(t("z"), RetainedSampled::data_source(9))]));
+        editor.set(
+            &l("a"),
+            RetainedContainer::data_source([(t("z"), RetainedSampled::data_source(9))]),
+        );
         let edited = editor.finish();
-        assert_eq!(value_at(&edited, "a/x"), None, "a container set at a masks the initial children");
+        assert_eq!(
+            value_at(&edited, "a/x"),
+            None,
+            "a container set at a masks the initial children"
+        );
         assert_eq!(value_at(&edited, "a/z"), Some(Value::Int(9)));
         assert_eq!(edited.names().as_slice(), &[t("a"), t("b")]);
     }
@@ -212,11 +244,21 @@ mod tests {
         editor.delete(&l("b")).delete(&l("q/r"));
         let edited = editor.finish();
         assert_eq!(value_at(&edited, "b"), None);
-        assert!(edited.get(t("q")).unwrap().as_container().unwrap().names().is_empty());
+        assert!(
+            edited
+                .get(t("q"))
+                .unwrap()
+                .as_container()
+                .unwrap()
+                .names()
+                .is_empty()
+        );
         assert_eq!(edited.names().as_slice(), &[t("a"), t("q")]);
 
         let mut editor = ContainerEditor::new(Some(initial()));
-        editor.delete(&l("a")).set(&l("a/n"), RetainedSampled::data_source(5));
+        editor
+            .delete(&l("a"))
+            .set(&l("a/n"), RetainedSampled::data_source(5));
         let edited = editor.finish();
         let a = edited.get(t("a")).unwrap();
         assert_eq!(a.as_container().unwrap().names().as_slice(), &[t("n")]);
@@ -225,10 +267,20 @@ mod tests {
     #[test]
     fn overlay_lets_initial_children_through() {
         let mut editor = ContainerEditor::new(Some(initial()));
-        editor.overlay(&l("a"), RetainedContainer::handle([(t("x"), RetainedSampled::data_source(100))]));
-        editor.overlay(&l("a"), RetainedContainer::handle([(t("x"), RetainedSampled::data_source(200))]));
+        editor.overlay(
+            &l("a"),
+            RetainedContainer::handle([(t("x"), RetainedSampled::data_source(100))]),
+        );
+        editor.overlay(
+            &l("a"),
+            RetainedContainer::handle([(t("x"), RetainedSampled::data_source(200))]),
+        );
         let edited = editor.finish();
-        assert_eq!(value_at(&edited, "a/x"), Some(Value::Int(200)), "later overlays are stronger");
+        assert_eq!(
+            value_at(&edited, "a/x"),
+            Some(Value::Int(200)),
+            "later overlays are stronger"
+        );
         assert_eq!(value_at(&edited, "a/y"), Some(Value::Int(2)));
     }
 

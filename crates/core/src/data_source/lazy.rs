@@ -18,7 +18,10 @@ pub struct LazyContainer {
 impl LazyContainer {
     /// A lazy container running `build` once when first read.
     pub fn new(build: impl FnOnce() -> ContainerHandle + Send + 'static) -> LazyContainer {
-        LazyContainer { build: Mutex::new(Some(Box::new(build))), built: OnceLock::new() }
+        LazyContainer {
+            build: Mutex::new(Some(Box::new(build))),
+            built: OnceLock::new(),
+        }
     }
 
     /// The same, as a shared handle.

@@ -34,7 +34,10 @@ impl OverlayContainer {
     }
 
     /// Overlays `stronger` on `weaker`, skipping the wrapper when either is missing.
-    pub fn overlay(stronger: Option<ContainerHandle>, weaker: Option<ContainerHandle>) -> Option<ContainerHandle> {
+    pub fn overlay(
+        stronger: Option<ContainerHandle>,
+        weaker: Option<ContainerHandle>,
+    ) -> Option<ContainerHandle> {
         match (stronger, weaker) {
             (Some(s), Some(w)) => Some(OverlayContainer::handle([s, w])),
             (s, w) => s.or(w),
@@ -100,16 +103,22 @@ mod tests {
         let strong = RetainedContainer::handle([
             (t("a"), RetainedSampled::data_source(1)),
             (t("blocked"), DataSource::Block),
-            (t("group"), RetainedContainer::data_source([(t("x"), RetainedSampled::data_source(10))])),
+            (
+                t("group"),
+                RetainedContainer::data_source([(t("x"), RetainedSampled::data_source(10))]),
+            ),
         ]);
         let weak = RetainedContainer::handle([
             (t("a"), RetainedSampled::data_source(2)),
             (t("b"), RetainedSampled::data_source(3)),
             (t("blocked"), RetainedSampled::data_source(4)),
-            (t("group"), RetainedContainer::data_source([
-                (t("x"), RetainedSampled::data_source(20)),
-                (t("y"), RetainedSampled::data_source(30)),
-            ])),
+            (
+                t("group"),
+                RetainedContainer::data_source([
+                    (t("x"), RetainedSampled::data_source(20)),
+                    (t("y"), RetainedSampled::data_source(30)),
+                ]),
+            ),
         ]);
         let overlay = OverlayContainer::handle([strong, weak]);
         assert_eq!(value_at(&overlay, "a"), Some(Value::Int(1)));
@@ -123,12 +132,18 @@ mod tests {
     #[test]
     fn a_container_hides_weaker_values_and_a_value_hides_weaker_containers() {
         let strong = RetainedContainer::handle([
-            (t("c"), RetainedContainer::data_source([(t("x"), RetainedSampled::data_source(1))])),
+            (
+                t("c"),
+                RetainedContainer::data_source([(t("x"), RetainedSampled::data_source(1))]),
+            ),
             (t("v"), RetainedSampled::data_source(5)),
         ]);
         let weak = RetainedContainer::handle([
             (t("c"), RetainedSampled::data_source(2)),
-            (t("v"), RetainedContainer::data_source([(t("x"), RetainedSampled::data_source(1))])),
+            (
+                t("v"),
+                RetainedContainer::data_source([(t("x"), RetainedSampled::data_source(1))]),
+            ),
         ]);
         let overlay = OverlayContainer::handle([strong, weak]);
         assert!(overlay.get(t("c")).unwrap().as_container().is_some());

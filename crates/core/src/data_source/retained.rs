@@ -29,7 +29,9 @@ static EMPTY_CONTAINER: LazyLock<ContainerHandle> =
 
 impl RetainedContainer {
     /// Builds the container.
-    pub fn from_entries(entries: impl IntoIterator<Item = (Token, DataSource)>) -> RetainedContainer {
+    pub fn from_entries(
+        entries: impl IntoIterator<Item = (Token, DataSource)>,
+    ) -> RetainedContainer {
         let mut list: Vec<(Token, DataSource)> = Vec::new();
         let mut index: FxHashMap<Token, usize> = FxHashMap::default();
         for (name, data_source) in entries {
@@ -50,7 +52,10 @@ impl RetainedContainer {
             }
         }
         let index = (!index.is_empty()).then_some(index);
-        RetainedContainer { entries: list, index }
+        RetainedContainer {
+            entries: list,
+            index,
+        }
     }
 
     /// Builds the container as a shared handle.
@@ -164,21 +169,33 @@ impl RetainedMultiSampled {
     /// values of different kinds.
     pub fn new(mut samples: Vec<(f32, Value)>) -> Result<RetainedMultiSampled, DataSourceError> {
         let Some(first) = samples.first() else {
-            return Err(DataSourceError::InvalidSamples { reason: "no samples" });
+            return Err(DataSourceError::InvalidSamples {
+                reason: "no samples",
+            });
         };
         let kind = first.1.kind();
         if samples.iter().any(|(t, _)| !t.is_finite()) {
-            return Err(DataSourceError::InvalidSamples { reason: "a sample time is not finite" });
+            return Err(DataSourceError::InvalidSamples {
+                reason: "a sample time is not finite",
+            });
         }
         if samples.iter().any(|(_, v)| v.kind() != kind) {
-            return Err(DataSourceError::InvalidSamples { reason: "samples hold different value kinds" });
+            return Err(DataSourceError::InvalidSamples {
+                reason: "samples hold different value kinds",
+            });
         }
         samples.sort_by(|a, b| a.0.total_cmp(&b.0));
         if samples.windows(2).any(|pair| pair[0].0 == pair[1].0) {
-            return Err(DataSourceError::InvalidSamples { reason: "a sample time is repeated" });
+            return Err(DataSourceError::InvalidSamples {
+                reason: "a sample time is repeated",
+            });
         }
         let (times, values) = samples.into_iter().unzip();
-        Ok(RetainedMultiSampled { times, values, kind })
+        Ok(RetainedMultiSampled {
+            times,
+            values,
+            kind,
+        })
     }
 }
 
@@ -192,7 +209,11 @@ impl SampledDataSource for RetainedMultiSampled {
         } else {
             let before_gap = shutter_offset - self.times[after - 1];
             let after_gap = self.times[after] - shutter_offset;
-            if after_gap < before_gap { after } else { after - 1 }
+            if after_gap < before_gap {
+                after
+            } else {
+                after - 1
+            }
         };
         self.values[nearest].clone()
     }
@@ -205,9 +226,20 @@ impl SampledDataSource for RetainedMultiSampled {
         if self.times.len() < 2 {
             return None;
         }
-        let first = self.times.partition_point(|&t| t <= start).saturating_sub(1);
-        let last = self.times.partition_point(|&t| t < end).min(self.times.len() - 1);
-        Some(self.times[first..=last.max(first)].iter().copied().collect())
+        let first = self
+            .times
+            .partition_point(|&t| t <= start)
+            .saturating_sub(1);
+        let last = self
+            .times
+            .partition_point(|&t| t < end)
+            .min(self.times.len() - 1);
+        Some(
+            self.times[first..=last.max(first)]
+                .iter()
+                .copied()
+                .collect(),
+        )
     }
 }
 
@@ -235,14 +267,21 @@ mod tests {
 
     #[test]
     fn large_containers_use_the_index() {
-        let entries: Vec<(Token, DataSource)> =
-            (0..100).map(|i| (t(&format!("n{i}")), RetainedSampled::data_source(i))).collect();
+        let entries: Vec<(Token, DataSource)> = (0..100)
+            .map(|i| (t(&format!("n{i}")), RetainedSampled::data_source(i)))
+            .collect();
         let mut doubled = entries.clone();
         doubled.push((t("n7"), RetainedSampled::data_source(-7)));
         let c = RetainedContainer::from_entries(doubled);
         assert_eq!(c.names().len(), 100);
-        assert_eq!(c.get(t("n99")).unwrap().as_sampled().unwrap().value(0.0), Value::Int(99));
-        assert_eq!(c.get(t("n7")).unwrap().as_sampled().unwrap().value(0.0), Value::Int(-7));
+        assert_eq!(
+            c.get(t("n99")).unwrap().as_sampled().unwrap().value(0.0),
+            Value::Int(99)
+        );
+        assert_eq!(
+            c.get(t("n7")).unwrap().as_sampled().unwrap().value(0.0),
+            Value::Int(-7)
+        );
         assert!(c.get(t("n100")).is_none());
     }
 
@@ -273,10 +312,17 @@ mod tests {
         .unwrap();
         assert_eq!(s.value(-5.0), Value::Int(-10));
         assert_eq!(s.value(0.4), Value::Int(0));
-        assert_eq!(s.value(0.5), Value::Int(0), "a tie goes to the earlier sample");
+        assert_eq!(
+            s.value(0.5),
+            Value::Int(0),
+            "a tie goes to the earlier sample"
+        );
         assert_eq!(s.value(0.6), Value::Int(10));
         assert_eq!(s.value(9.0), Value::Int(10));
-        assert_eq!(s.sample_times(-0.5, 0.5).unwrap().as_slice(), &[-1.0, 0.0, 1.0]);
+        assert_eq!(
+            s.sample_times(-0.5, 0.5).unwrap().as_slice(),
+            &[-1.0, 0.0, 1.0]
+        );
         assert_eq!(s.sample_times(0.0, 0.0).unwrap().as_slice(), &[0.0]);
         assert_eq!(s.sample_times(2.0, 3.0).unwrap().as_slice(), &[1.0]);
         assert_eq!(s.sample_times(-3.0, -2.0).unwrap().as_slice(), &[-1.0]);
@@ -286,8 +332,13 @@ mod tests {
     fn multi_sampled_rejects_bad_samples() {
         assert!(RetainedMultiSampled::new(vec![]).is_err());
         assert!(RetainedMultiSampled::new(vec![(f32::NAN, Value::Int(1))]).is_err());
-        assert!(RetainedMultiSampled::new(vec![(0.0, Value::Int(1)), (0.0, Value::Int(2))]).is_err());
-        assert!(RetainedMultiSampled::new(vec![(0.0, Value::Int(1)), (1.0, Value::Float(2.0))]).is_err());
+        assert!(
+            RetainedMultiSampled::new(vec![(0.0, Value::Int(1)), (0.0, Value::Int(2))]).is_err()
+        );
+        assert!(
+            RetainedMultiSampled::new(vec![(0.0, Value::Int(1)), (1.0, Value::Float(2.0))])
+                .is_err()
+        );
         let single = RetainedMultiSampled::new(vec![(0.0, Value::Int(1))]).unwrap();
         assert_eq!(single.sample_times(-1.0, 1.0), None);
     }

@@ -1,0 +1,218 @@
+//! Notices: what a scene index tells its observers, and in which order.
+//!
+//! # Meaning (as in Hydra)
+//!
+//! | notice | meaning | counterpart |
+//! |---|---|---|
+//! | [`AddedEntry`] | the prim now exists with this type. On a path that already exists it is a **resync**: every data source of the prim may have changed, and its type may differ. Resyncing to the empty type removes one prim without its subtree. | removed |
+//! | [`RemovedEntry`] | the prim **and its whole subtree** are gone | added |
+//! | [`DirtiedEntry`] | data under the listed locators may have changed. Hierarchical on locators (`xform` covers `xform/matrix`), **not** on paths (descendants are not dirtied) | — |
+//! | [`RenamedEntry`] | the prim and its subtree moved to a new path, data unchanged. Observers that do not track renames get Removed(old) then Added for the new subtree ([`SceneIndexObserver::prims_renamed`]'s default) | — |
+//!
+//! # Order rules (Hydra leaves these unstated; we state and test them)
+//!
+//! 1. Within one batch, Added entries list a parent before its children ([`order_added`]).
+//! 2. No Removed entry of a batch lies under another Removed entry of the same batch
+//!    ([`prune_removed`]).
+//! 3. A batch holds at most one Dirtied entry per path, with the locators unioned
+//!    ([`merge_dirtied`]).
+//! 4. When one flush carries both, Removed is sent before Added.
+//! 5. Empty batches are never sent.
+//!
+//! [`SceneIndexObserver::prims_renamed`]: super::SceneIndexObserver::prims_renamed
+
+use rustc_hash::{FxHashMap, FxHashSet};
+
+use super::{PrimView, SceneIndex};
+use crate::locator_set::LocatorSet;
+use crate::path::Path;
+use crate::token::Token;
+
+/// A prim was added (or resynced).
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct AddedEntry {
+    /// The prim's path.
+    pub path: Path,
+    /// Its (possibly new) type.
+    pub ty: Token,
+}
+
+/// A prim and its subtree were removed.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct RemovedEntry {
+    /// The subtree's root.
+    pub path: Path,
+}
+
+/// Data of a prim changed under some locators.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct DirtiedEntry {
+    /// The prim's path.
+    pub path: Path,
+    /// What may have changed.
+    pub locators: LocatorSet,
+}
+
+/// A prim and its subtree moved.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct RenamedEntry {
+    /// Where the subtree was.
+    pub old_path: Path,
+    /// Where it is now.
+    pub new_path: Path,
+}
+
+/// Rule 1: drops repeated paths (keeping the first position and the last type) and orders
+/// parents before children, otherwise keeping the given order.
+pub fn order_added(entries: &mut Vec<AddedEntry>) {
+    if entries.len() > 1 {
+        let mut first_at: FxHashMap<Path, usize> = FxHashMap::default();
+        let mut kept: Vec<AddedEntry> = Vec::with_capacity(entries.len());
+        for entry in entries.drain(..) {
+            match first_at.get(&entry.path) {
+                Some(&at) => kept[at].ty = entry.ty,
+                None => {
+                    first_at.insert(entry.path.clone(), kept.len());
+                    kept.push(entry);
+                }
+            }
+        }
+        *entries = kept;
+    }
+    // A stable sort by depth puts every parent before its children and keeps siblings in order.
+    if entries
+        .windows(2)
+        .any(|w| w[0].path.element_count() > w[1].path.element_count())
+    {
+        entries.sort_by_key(|entry| entry.path.element_count());
+    }
+}
+
+/// Rule 2: drops entries lying under (or repeating) another entry of the batch. O(n · depth).
+pub fn prune_removed(entries: &mut Vec<RemovedEntry>) {
+    if entries.len() < 2 {
+        return;
+    }
+    let removed: FxHashSet<Path> = entries.iter().map(|e| e.path.clone()).collect();
+    let mut emitted: FxHashSet<Path> = FxHashSet::default();
+    entries.retain(|entry| {
+        let covered = entry
+            .path
+            .ancestors()
+            .skip(1)
+            .any(|ancestor| removed.contains(&ancestor));
+        !covered && emitted.insert(entry.path.clone())
+    });
+}
+
+/// Rule 3: unions the locators of entries for the same path into the first one.
+pub fn merge_dirtied(entries: &mut Vec<DirtiedEntry>) {
+    if entries.len() < 2 {
+        return;
+    }
+    let mut first_at: FxHashMap<Path, usize> = FxHashMap::default();
+    let mut kept: Vec<DirtiedEntry> = Vec::with_capacity(entries.len());
+    for entry in entries.drain(..) {
+        match first_at.get(&entry.path) {
+            Some(&at) => kept[at].locators.insert_set(&entry.locators),
+            None => {
+                first_at.insert(entry.path.clone(), kept.len());
+                kept.push(entry);
+            }
+        }
+    }
+    *entries = kept;
+}
+
+/// Turns renames into Removed(old) and Added for each prim of the new subtree (pre-order, types
+/// read from `sender`), as observers that do not track renames need. Renames to the same path
+/// are dropped.
+pub fn renamed_to_removed_and_added(
+    sender: &dyn SceneIndex,
+    entries: &[RenamedEntry],
+) -> (Vec<RemovedEntry>, Vec<AddedEntry>) {
+    let mut removed = Vec::new();
+    let mut added = Vec::new();
+    for entry in entries.iter().filter(|e| e.old_path != e.new_path) {
+        removed.push(RemovedEntry {
+            path: entry.old_path.clone(),
+        });
+        for path in PrimView::new(sender, entry.new_path.clone()) {
+            let ty = sender.prim(&path).ty;
+            added.push(AddedEntry { path, ty });
+        }
+    }
+    prune_removed(&mut removed);
+    order_added(&mut added);
+    (removed, added)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::locator::Locator;
+
+    fn p(text: &str) -> Path {
+        Path::parse(text).unwrap()
+    }
+
+    fn added(path: &str, ty: &str) -> AddedEntry {
+        AddedEntry {
+            path: p(path),
+            ty: Token::new(ty),
+        }
+    }
+
+    #[test]
+    fn added_entries_are_deduplicated_and_ordered_parent_first() {
+        let mut entries = vec![
+            added("/A/B/C", "mesh"),
+            added("/A", ""),
+            added("/A/B", ""),
+            added("/Z", "x"),
+            added("/A", "xform"),
+        ];
+        order_added(&mut entries);
+        let printed: Vec<String> = entries
+            .iter()
+            .map(|e| format!("{} {}", e.path, e.ty))
+            .collect();
+        assert_eq!(printed, ["/A xform", "/Z x", "/A/B ", "/A/B/C mesh"]);
+    }
+
+    #[test]
+    fn removed_entries_under_other_removed_entries_are_dropped() {
+        let mut entries: Vec<RemovedEntry> = ["/A/B", "/A", "/C/D", "/A/B/C", "/C/D", "/CD"]
+            .iter()
+            .map(|t| RemovedEntry { path: p(t) })
+            .collect();
+        prune_removed(&mut entries);
+        let printed: Vec<String> = entries.iter().map(|e| e.path.to_string()).collect();
+        assert_eq!(printed, ["/A", "/C/D", "/CD"]);
+    }
+
+    #[test]
+    fn dirtied_entries_for_one_path_are_merged() {
+        let set = |t: &str| LocatorSet::from(Locator::parse(t).unwrap());
+        let mut entries = vec![
+            DirtiedEntry {
+                path: p("/A"),
+                locators: set("xform"),
+            },
+            DirtiedEntry {
+                path: p("/B"),
+                locators: set("visibility"),
+            },
+            DirtiedEntry {
+                path: p("/A"),
+                locators: set("primvars/points"),
+            },
+        ];
+        merge_dirtied(&mut entries);
+        assert_eq!(entries.len(), 2);
+        assert_eq!(
+            entries[0].locators.to_string(),
+            "{ primvars/points, xform }"
+        );
+    }
+}
