@@ -1,10 +1,11 @@
 //! Absolute prim paths.
 //!
-//! A [`Path`] is a shared, immutable chain of nodes (`/`, `/World`, `/World/Chair`), each holding
-//! its parent, its name and a hash of the whole path computed once. Clone, hash and the common
-//! equality case (two handles derived from the same node) are O(1); equality of two separately
-//! built equal paths walks until the chains meet. Ordering is element-wise by token bytes, a
-//! prefix first, so sorting paths gives a pre-order (parents before children).
+//! A [`Path`] is an interned, immutable chain of nodes (`/`, `/World`, `/World/Chair`), each
+//! holding its parent, its name and a hash of the whole path computed once. Interning makes
+//! equal paths the same node however they were built, so clone, equality and hashing are O(1)
+//! at any depth, like `SdfPath`. Each node keeps a table of its live children, so building a
+//! child locks only its parent's table (no global lock). Ordering is element-wise by token
+//! bytes, a prefix first, so sorting paths gives a pre-order (parents before children).
 //!
 //! Only prim paths are modelled: property paths (`/A.attr`), variant selections and relative
 //! paths are rejected by [`Path::parse`]. A prim name starts with a letter or `_` and continues
@@ -18,9 +19,10 @@ use std::fmt;
 use std::hash::{Hash, Hasher};
 use std::str::FromStr;
 
+use rustc_hash::FxHashMap;
 use smallvec::SmallVec;
 
-use crate::sync::{Arc, LazyLock};
+use crate::sync::{Arc, LazyLock, Mutex, Weak, lock};
 use crate::token::Token;
 
 /// Why a string or a name is not a valid prim path.
@@ -61,16 +63,39 @@ struct PathNode {
     name: Token,
     element_count: u32,
     hash: u64,
+    /// The live children, for interning. Entries of dropped children are removed by the
+    /// child's drop; an entry may briefly be dead while that drop runs.
+    children: Mutex<FxHashMap<Token, Weak<PathNode>>>,
+}
+
+impl PathNode {
+    /// Removes this node's entry from its parent's table if the entry is dead (it is ours, or
+    /// another dead one; a live entry is a newer node of the same name and stays).
+    fn unlink_from_parent(&self) {
+        if let Some(parent) = &self.parent {
+            let mut siblings = lock(&parent.0.children);
+            if siblings
+                .get(&self.name)
+                .is_some_and(|entry| entry.strong_count() == 0)
+            {
+                siblings.remove(&self.name);
+            }
+        }
+    }
 }
 
 impl Drop for PathNode {
     fn drop(&mut self) {
+        self.unlink_from_parent();
         // Unlink ancestors we hold the last reference to one at a time, so that dropping a very
         // deep chain does not recurse once per element.
         let mut next = self.parent.take();
         while let Some(Path(node)) = next {
             next = match Arc::into_inner(node) {
-                Some(mut owned) => owned.parent.take(),
+                Some(mut owned) => {
+                    owned.unlink_from_parent();
+                    owned.parent.take()
+                }
                 None => None,
             };
         }
@@ -89,6 +114,7 @@ static ROOT: LazyLock<Path> = LazyLock::new(|| {
         name: Token::empty(),
         element_count: 0,
         hash: ROOT_HASH,
+        children: Mutex::new(FxHashMap::default()),
     }))
 });
 
@@ -160,12 +186,19 @@ impl Path {
     /// The child named `name` without checking the name. Callers pass names that came out of a
     /// path or a scene index (already valid).
     pub(crate) fn child_unchecked(&self, name: Token) -> Path {
-        Path(Arc::new(PathNode {
+        let mut children = lock(&self.0.children);
+        if let Some(existing) = children.get(&name).and_then(Weak::upgrade) {
+            return Path(existing);
+        }
+        let child = Arc::new(PathNode {
             parent: Some(self.clone()),
             name,
             element_count: self.0.element_count + 1,
             hash: combine_hash(self.0.hash, name),
-        }))
+            children: Mutex::new(FxHashMap::default()),
+        });
+        children.insert(name, Arc::downgrade(&child));
+        Path(child)
     }
 
     /// True for `/`.
@@ -254,8 +287,7 @@ impl Path {
             .fold(new.clone(), |path, &name| path.child_unchecked(name))
     }
 
-    /// True if both handles point at the same node (a cheap check, not equality).
-    pub fn ptr_eq(&self, other: &Path) -> bool {
+    fn ptr_eq(&self, other: &Path) -> bool {
         Arc::ptr_eq(&self.0, &other.0)
     }
 }
@@ -276,31 +308,9 @@ impl Iterator for Ancestors {
 }
 
 impl PartialEq for Path {
+    /// Interning makes equal paths the same node: a pointer compare.
     fn eq(&self, other: &Path) -> bool {
-        if self.ptr_eq(other) {
-            return true;
-        }
-        if self.0.hash != other.0.hash || self.0.element_count != other.0.element_count {
-            return false;
-        }
-        let mut a = self;
-        let mut b = other;
-        loop {
-            if a.ptr_eq(b) {
-                return true;
-            }
-            if a.0.name != b.0.name {
-                return false;
-            }
-            match (&a.0.parent, &b.0.parent) {
-                (Some(pa), Some(pb)) => {
-                    a = pa;
-                    b = pb;
-                }
-                (None, None) => return true,
-                _ => return false,
-            }
-        }
+        self.ptr_eq(other)
     }
 }
 
@@ -443,7 +453,7 @@ mod tests {
             .append_child(Token::new("B"))
             .unwrap();
         let parsed = p("/A/B");
-        assert!(!built.ptr_eq(&parsed));
+        assert!(built.ptr_eq(&parsed), "equal paths are one interned node");
         assert_eq!(built, parsed);
         let hash = |path: &Path| {
             let mut h = DefaultHasher::new();
@@ -508,5 +518,40 @@ mod tests {
         assert!(copy.has_prefix(&p("/level/level")));
         drop(copy);
         drop(path);
+    }
+
+    #[test]
+    fn interned_nodes_are_released_and_rebuilt() {
+        let parent = p("/Interning/Parent");
+        let child = parent.append_child(Token::new("Child")).unwrap();
+        assert_eq!(crate::sync::lock(&parent.0.children).len(), 1);
+        drop(child);
+        assert!(
+            crate::sync::lock(&parent.0.children).is_empty(),
+            "a dropped child leaves no entry"
+        );
+        let again = p("/Interning/Parent/Child");
+        assert_eq!(again.parent(), Some(parent));
+    }
+
+    #[test]
+    fn interning_is_consistent_across_threads() {
+        let built: Vec<Vec<Path>> = std::thread::scope(|scope| {
+            let workers: Vec<_> = (0..4)
+                .map(|_| {
+                    scope.spawn(|| {
+                        (0..500)
+                            .map(|i| p(&format!("/Threads/P{}/Q", i % 50)))
+                            .collect::<Vec<_>>()
+                    })
+                })
+                .collect();
+            workers.into_iter().map(|w| w.join().unwrap()).collect()
+        });
+        for paths in &built[1..] {
+            for (a, b) in paths.iter().zip(&built[0]) {
+                assert!(a.ptr_eq(b));
+            }
+        }
     }
 }

@@ -373,3 +373,416 @@ impl SceneIndex for RetainedSceneIndex {
         self.sender.remove(observer);
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::data_source::retained::{RetainedContainer, RetainedSampled};
+    use crate::locator::Locator;
+    use crate::locator_set::LocatorSet;
+    use crate::scene_index::PrimView;
+    use crate::scene_index::recording::{Notice, RecordingObserver};
+    use crate::scene_index::{AddedEntry, DirtiedEntry, RemovedEntry};
+    use crate::sync::Mutex;
+
+    fn p(text: &str) -> Path {
+        Path::parse(text).unwrap()
+    }
+
+    fn entry(path: &str, ty: &str) -> PrimEntry {
+        let data = RetainedContainer::handle([(
+            Token::new("value"),
+            RetainedSampled::data_source(path.len() as i32),
+        )]);
+        PrimEntry::new(p(path), Token::new(ty), Some(data))
+    }
+
+    fn dirty(path: &str, locators: &[&str]) -> DirtiedEntry {
+        DirtiedEntry {
+            path: p(path),
+            locators: locators
+                .iter()
+                .map(|l| Locator::parse(l).unwrap())
+                .collect(),
+        }
+    }
+
+    fn observed() -> (Arc<RetainedSceneIndex>, Arc<RecordingObserver>) {
+        let scene = RetainedSceneIndex::new();
+        let recorder = RecordingObserver::new();
+        let observer: Arc<dyn SceneIndexObserver> = recorder.clone();
+        scene.add_observer(&observer);
+        (scene, recorder)
+    }
+
+    fn traversal(scene: &RetainedSceneIndex) -> Vec<String> {
+        PrimView::new(scene, Path::root())
+            .map(|path| path.to_string())
+            .collect()
+    }
+
+    fn names(scene: &RetainedSceneIndex, path: &str) -> Vec<String> {
+        scene
+            .child_prim_names(&p(path))
+            .iter()
+            .map(|n| n.to_string())
+            .collect()
+    }
+
+    #[test]
+    fn scripted_edits_give_the_expected_transcript() {
+        let (scene, recorder) = observed();
+        scene.add_prims(vec![
+            entry("/World/Geom/Cube", "mesh"),
+            entry("/World", "xform"),
+            entry("/World/Cam", "camera"),
+        ]);
+        scene.add_prims(vec![entry("/World/Geom/Cube", "basisCurves")]);
+        scene
+            .dirty_prims(vec![
+                dirty("/World/Cam", &["camera"]),
+                dirty("/World/Geom/Cube", &["xform"]),
+                dirty("/World/Cam", &["xform/matrix"]),
+            ])
+            .unwrap();
+        scene
+            .rename_prim(&p("/World/Geom"), &p("/Other/Geometry"))
+            .unwrap();
+        scene
+            .remove_prims(vec![
+                p("/World/Cam"),
+                p("/World"),
+                p("/Other/Geometry/Cube"),
+            ])
+            .unwrap();
+        insta::assert_snapshot!("retained_scripted_edits", recorder.take_transcript());
+        assert_eq!(traversal(&scene), ["/", "/Other", "/Other/Geometry"]);
+    }
+
+    #[test]
+    fn implicit_ancestors_appear_typeless_and_child_order_is_insertion_order() {
+        let (scene, _recorder) = observed();
+        scene.add_prims(vec![
+            entry("/A/Z", "mesh"),
+            entry("/A/B", "mesh"),
+            entry("/A/M", "mesh"),
+        ]);
+        assert_eq!(names(&scene, "/A"), ["Z", "B", "M"]);
+        let ancestor = scene.prim(&p("/A"));
+        assert!(ancestor.ty.is_empty() && ancestor.data.is_none());
+        // Re-adding keeps the place; a new sibling goes last.
+        scene.add_prims(vec![entry("/A/Z", "camera"), entry("/A/C", "mesh")]);
+        assert_eq!(names(&scene, "/A"), ["Z", "B", "M", "C"]);
+        assert_eq!(scene.prim(&p("/A/Z")).ty, Token::new("camera"));
+        assert!(names(&scene, "/Nope").is_empty());
+        assert!(!scene.prim(&p("/Nope")).is_defined());
+        assert_eq!(scene.len(), 5);
+    }
+
+    #[test]
+    fn notices_and_traversal_agree() {
+        // The set of paths built from Added/Removed equals a traversal from the root.
+        let (scene, recorder) = observed();
+        scene.add_prims(vec![
+            entry("/a/b/c", "mesh"),
+            entry("/x", "mesh"),
+            entry("/a/q", "mesh"),
+        ]);
+        scene.remove_prims(vec![p("/a/b")]).unwrap();
+        scene.rename_prim(&p("/a"), &p("/r/s")).unwrap();
+        let mut known: Vec<Path> = vec![Path::root()];
+        for notice in recorder.take() {
+            match notice {
+                Notice::Added(entries) => {
+                    for e in entries {
+                        if !known.contains(&e.path) {
+                            known.push(e.path);
+                        }
+                    }
+                }
+                Notice::Removed(entries) => {
+                    for e in entries {
+                        known.retain(|k| !k.has_prefix(&e.path));
+                    }
+                }
+                Notice::Renamed(entries) => {
+                    for e in entries {
+                        for k in &mut known {
+                            *k = k.replace_prefix(&e.old_path, &e.new_path);
+                        }
+                    }
+                }
+                Notice::Dirtied(_) => {}
+            }
+        }
+        let mut from_notices: Vec<String> = known.iter().map(|k| k.to_string()).collect();
+        let mut walked = traversal(&scene);
+        from_notices.sort();
+        walked.sort();
+        assert_eq!(from_notices, walked);
+    }
+
+    #[test]
+    fn unknown_paths_are_errors_and_change_nothing() {
+        let (scene, recorder) = observed();
+        scene.add_prims(vec![entry("/A", "mesh")]);
+        recorder.take();
+        assert_eq!(
+            scene.remove_prims(vec![p("/A"), p("/B")]),
+            Err(RetainedSceneIndexError::NotFound { path: p("/B") })
+        );
+        assert!(scene.contains(&p("/A")));
+        assert_eq!(
+            scene.dirty_prims(vec![dirty("/B", &["xform"])]),
+            Err(RetainedSceneIndexError::NotFound { path: p("/B") })
+        );
+        assert_eq!(
+            scene.rename_prim(&p("/B"), &p("/C")),
+            Err(RetainedSceneIndexError::NotFound { path: p("/B") })
+        );
+        assert!(recorder.take().is_empty(), "a refused edit sends nothing");
+        let message = scene
+            .remove_prims(vec![p("/Missing/Prim")])
+            .unwrap_err()
+            .to_string();
+        assert_eq!(message, "no prim at /Missing/Prim");
+    }
+
+    #[test]
+    fn rename_errors() {
+        let (scene, _recorder) = observed();
+        scene.add_prims(vec![entry("/A/B", "mesh"), entry("/C", "mesh")]);
+        assert_eq!(
+            scene.rename_prim(&Path::root(), &p("/X")),
+            Err(RetainedSceneIndexError::RenameRoot)
+        );
+        assert!(matches!(
+            scene.rename_prim(&p("/A"), &p("/A/B/Q")),
+            Err(RetainedSceneIndexError::IntoOwnSubtree { .. })
+        ));
+        assert!(matches!(
+            scene.rename_prim(&p("/A"), &p("/C")),
+            Err(RetainedSceneIndexError::TargetExists { .. })
+        ));
+        assert_eq!(scene.rename_prim(&p("/A"), &p("/A")), Ok(()));
+    }
+
+    #[test]
+    fn rename_moves_data_and_order() {
+        let (scene, _recorder) = observed();
+        scene.add_prims(vec![
+            entry("/A/B/C", "mesh"),
+            entry("/A/B/D", "camera"),
+            entry("/E", "xform"),
+        ]);
+        let data_before = scene.prim(&p("/A/B/D")).data.unwrap();
+        scene.rename_prim(&p("/A/B"), &p("/E/B2")).unwrap();
+        assert_eq!(
+            traversal(&scene),
+            ["/", "/A", "/E", "/E/B2", "/E/B2/C", "/E/B2/D"]
+        );
+        let data_after = scene.prim(&p("/E/B2/D")).data.unwrap();
+        assert!(Arc::ptr_eq(&data_before, &data_after));
+        assert_eq!(scene.prim(&p("/E/B2/D")).ty, Token::new("camera"));
+        assert!(!scene.contains(&p("/A/B")));
+    }
+
+    #[test]
+    fn removing_the_root_clears_the_scene() {
+        let (scene, recorder) = observed();
+        scene.add_prims(vec![entry("/A/B", "mesh"), entry("/C", "mesh")]);
+        recorder.take();
+        scene.remove_prims(vec![p("/A"), Path::root()]).unwrap();
+        assert!(scene.is_empty());
+        assert_eq!(
+            recorder.take(),
+            vec![Notice::Removed(vec![RemovedEntry { path: Path::root() }])]
+        );
+        assert_eq!(traversal(&scene), ["/"]);
+    }
+
+    #[test]
+    fn empty_locator_sets_are_dropped_and_empty_batches_not_sent() {
+        let (scene, recorder) = observed();
+        scene.add_prims(vec![entry("/A", "mesh")]);
+        recorder.take();
+        scene
+            .dirty_prims(vec![DirtiedEntry {
+                path: p("/A"),
+                locators: LocatorSet::new(),
+            }])
+            .unwrap();
+        scene.add_prims(vec![]);
+        scene.remove_prims(vec![]).unwrap();
+        assert!(recorder.take().is_empty());
+    }
+
+    struct Unsubscriber {
+        me: Mutex<Option<Arc<dyn SceneIndexObserver>>>,
+        late: Arc<dyn SceneIndexObserver>,
+        calls: Mutex<usize>,
+    }
+
+    impl SceneIndexObserver for Unsubscriber {
+        fn prims_added(&self, sender: &dyn SceneIndex, _entries: &[AddedEntry]) {
+            *crate::sync::lock(&self.calls) += 1;
+            // Remove ourselves and add another observer in the middle of a notice.
+            if let Some(me) = crate::sync::lock(&self.me).take() {
+                sender.remove_observer(&me);
+                sender.add_observer(&self.late);
+            }
+        }
+        fn prims_removed(&self, _: &dyn SceneIndex, _: &[RemovedEntry]) {}
+        fn prims_dirtied(&self, _: &dyn SceneIndex, _: &[DirtiedEntry]) {}
+    }
+
+    #[test]
+    fn observers_may_unsubscribe_and_subscribe_during_a_notice() {
+        let scene = RetainedSceneIndex::new();
+        let late = RecordingObserver::new();
+        let late_dyn: Arc<dyn SceneIndexObserver> = late.clone();
+        let unsubscriber = Arc::new(Unsubscriber {
+            me: Mutex::new(None),
+            late: late_dyn,
+            calls: Mutex::new(0),
+        });
+        let as_observer: Arc<dyn SceneIndexObserver> = unsubscriber.clone();
+        *crate::sync::lock(&unsubscriber.me) = Some(as_observer.clone());
+        scene.add_observer(&as_observer);
+        scene.add_observer(&as_observer); // a duplicate registration is ignored
+        scene.add_prims(vec![entry("/A", "mesh")]);
+        assert!(
+            late.take().is_empty(),
+            "an observer added during a notice does not get it"
+        );
+        scene.add_prims(vec![entry("/B", "mesh")]);
+        assert_eq!(
+            *crate::sync::lock(&unsubscriber.calls),
+            1,
+            "removed observers get nothing more"
+        );
+        assert_eq!(late.take().len(), 1);
+    }
+
+    #[test]
+    fn observers_are_held_weakly() {
+        let scene = RetainedSceneIndex::new();
+        let recorder = RecordingObserver::new();
+        let observer: Arc<dyn SceneIndexObserver> = recorder.clone();
+        scene.add_observer(&observer);
+        assert!(scene.sender.is_observed());
+        drop(observer);
+        drop(recorder);
+        assert!(!scene.sender.is_observed());
+        scene.add_prims(vec![entry("/A", "mesh")]);
+    }
+
+    #[test]
+    fn observers_can_query_the_new_state_from_callbacks() {
+        struct Checker(Mutex<Vec<String>>);
+        impl SceneIndexObserver for Checker {
+            fn prims_added(&self, sender: &dyn SceneIndex, entries: &[AddedEntry]) {
+                for e in entries {
+                    let ty = sender.prim(&e.path).ty;
+                    crate::sync::lock(&self.0).push(format!("{} {}", e.path, ty));
+                }
+            }
+            fn prims_removed(&self, sender: &dyn SceneIndex, entries: &[RemovedEntry]) {
+                for e in entries {
+                    assert!(!sender.prim(&e.path).is_defined());
+                }
+            }
+            fn prims_dirtied(&self, _: &dyn SceneIndex, _: &[DirtiedEntry]) {}
+        }
+        let scene = RetainedSceneIndex::new();
+        let checker = Arc::new(Checker(Mutex::new(Vec::new())));
+        let observer: Arc<dyn SceneIndexObserver> = checker.clone();
+        scene.add_observer(&observer);
+        scene.add_prims(vec![entry("/A", "mesh")]);
+        scene.remove_prims(vec![p("/A")]).unwrap();
+        assert_eq!(*crate::sync::lock(&checker.0), ["/A mesh"]);
+    }
+
+    #[test]
+    fn default_rename_handling_converts_to_removed_then_added() {
+        struct Converting(Arc<RecordingObserver>);
+        impl SceneIndexObserver for Converting {
+            fn prims_added(&self, s: &dyn SceneIndex, e: &[AddedEntry]) {
+                self.0.prims_added(s, e)
+            }
+            fn prims_removed(&self, s: &dyn SceneIndex, e: &[RemovedEntry]) {
+                self.0.prims_removed(s, e)
+            }
+            fn prims_dirtied(&self, s: &dyn SceneIndex, e: &[DirtiedEntry]) {
+                self.0.prims_dirtied(s, e)
+            }
+        }
+        let scene = RetainedSceneIndex::new();
+        scene.add_prims(vec![entry("/A/B", "mesh"), entry("/A/C", "camera")]);
+        let recorder = RecordingObserver::new();
+        let observer: Arc<dyn SceneIndexObserver> = Arc::new(Converting(recorder.clone()));
+        scene.add_observer(&observer);
+        scene.rename_prim(&p("/A"), &p("/Z")).unwrap();
+        assert_eq!(
+            recorder.take_transcript(),
+            "removed /A\n--\nadded /Z ()\nadded /Z/B (mesh)\nadded /Z/C (camera)\n"
+        );
+    }
+
+    #[test]
+    fn concurrent_readers_see_a_consistent_scene() {
+        let scene = RetainedSceneIndex::new();
+        scene.add_prims(
+            (0..200)
+                .map(|i| entry(&format!("/Root/P{i}"), "mesh"))
+                .collect(),
+        );
+        std::thread::scope(|threads| {
+            for _ in 0..4 {
+                let scene = scene.clone();
+                threads.spawn(move || {
+                    for _ in 0..20 {
+                        let count = PrimView::new(scene.as_ref(), Path::root()).count();
+                        assert!(count >= 2);
+                    }
+                });
+            }
+            for i in 200..400 {
+                scene.add_prims(vec![entry(&format!("/Root/P{i}"), "mesh")]);
+            }
+        });
+        assert_eq!(names(&scene, "/Root").len(), 400);
+    }
+
+    #[test]
+    fn a_retained_scene_100000_levels_deep_is_built_traversed_renamed_and_dropped() {
+        let scene = RetainedSceneIndex::new();
+        let name = Token::new("n");
+        let mut path = Path::root();
+        for _ in 0..100_000 {
+            path = path.append_child(name).unwrap();
+        }
+        // One add creates 99,999 implicit ancestors.
+        scene.add_prims(vec![PrimEntry::new(path.clone(), Token::new("mesh"), None)]);
+        assert_eq!(scene.len(), 100_000);
+        let mut deepest = 0;
+        for visited in PrimView::new(scene.as_ref(), Path::root()) {
+            deepest = deepest.max(visited.element_count());
+        }
+        assert_eq!(deepest, 100_000);
+        scene.rename_prim(&p("/n"), &p("/m")).unwrap();
+        assert_eq!(
+            scene.prim(&path.replace_prefix(&p("/n"), &p("/m"))).ty,
+            Token::new("mesh")
+        );
+        scene.remove_prims(vec![p("/m/n/n")]).unwrap();
+        assert_eq!(scene.len(), 2);
+        scene.add_prims(vec![PrimEntry::new(
+            path.replace_prefix(&p("/n"), &p("/k")),
+            Token::new("mesh"),
+            None,
+        )]);
+        drop(path);
+        drop(scene);
+    }
+}
