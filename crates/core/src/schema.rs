@@ -273,3 +273,489 @@ macro_rules! map_schema {
 }
 
 pub(crate) use {map_schema, schema};
+
+#[cfg(test)]
+mod tests {
+    use glam::{DMat4, DVec3, Vec2, Vec3};
+
+    use super::*;
+    use crate::data_source::locate;
+    use crate::data_source::retained::{RetainedContainer, RetainedMultiSampled, RetainedVector};
+    use crate::locator::Locator;
+    use crate::path::Path;
+    use crate::sync::Arc;
+    use crate::token::Token;
+    use crate::tokens::tokens;
+    use crate::value::Value;
+
+    fn t(text: &str) -> Token {
+        Token::new(text)
+    }
+
+    fn prim(entries: Vec<(Token, ContainerHandle)>) -> ContainerHandle {
+        RetainedContainer::handle(
+            entries
+                .into_iter()
+                .map(|(n, c)| (n, DataSource::Container(c))),
+        )
+    }
+
+    #[test]
+    fn default_locators() {
+        let printed = [
+            XformSchema::default_locator(),
+            MeshSchema::default_locator(),
+            MeshTopologySchema::default_locator(),
+            BasisCurvesTopologySchema::default_locator(),
+            PrimvarsSchema::default_locator(),
+            MaterialBindingsSchema::default_locator(),
+            MaterialSchema::default_locator(),
+            VisibilitySchema::default_locator(),
+            PurposeSchema::default_locator(),
+            ExtentSchema::default_locator(),
+            CameraSchema::default_locator(),
+            LightSchema::default_locator(),
+            InstancedBySchema::default_locator(),
+            InstancerTopologySchema::default_locator(),
+            DependenciesSchema::default_locator(),
+        ]
+        .map(|l| l.to_string());
+        assert_eq!(
+            printed,
+            [
+                "xform",
+                "mesh",
+                "mesh/topology",
+                "basisCurves/topology",
+                "primvars",
+                "materialBindings",
+                "material",
+                "visibility",
+                "purpose",
+                "extent",
+                "camera",
+                "light",
+                "instancedBy",
+                "instancerTopology",
+                "__dependencies",
+            ]
+        );
+    }
+
+    #[test]
+    fn missing_and_wrong_typed_fields_are_none() {
+        let xform = XformSchema::builder().matrix(1.0_f64).build();
+        let schema = XformSchema::new(xform);
+        assert!(schema.matrix().is_none(), "a double is not a matrix");
+        assert!(schema.reset_xform_stack().is_none());
+        let prim_with_value =
+            RetainedContainer::handle([(tokens().xform, RetainedSampled::data_source(3))]);
+        assert!(
+            XformSchema::from_prim(&prim_with_value).is_none(),
+            "xform must be a container"
+        );
+        assert!(XformSchema::from_prim(&RetainedContainer::empty()).is_none());
+    }
+
+    #[test]
+    fn mesh_and_curves_topology() {
+        let topology = MeshTopologySchema::builder()
+            .face_vertex_counts(Arc::<[i32]>::from(vec![4, 4]))
+            .face_vertex_indices(Arc::<[i32]>::from(vec![0, 1, 2, 3, 4, 5, 6, 7]))
+            .orientation(tokens().left_handed)
+            .build();
+        let mesh = MeshSchema::builder()
+            .topology(topology)
+            .subdivision_scheme(tokens().catmull_clark)
+            .double_sided(true)
+            .build();
+        let data = prim(vec![(tokens().mesh, mesh)]);
+        let topology = MeshTopologySchema::from_prim(&data).expect("nested default locator");
+        assert_eq!(
+            topology
+                .face_vertex_counts()
+                .unwrap()
+                .value(0.0)
+                .unwrap()
+                .as_ref(),
+            &[4, 4]
+        );
+        assert!(topology.hole_indices().is_none());
+        let mesh = MeshSchema::from_prim(&data).unwrap();
+        assert_eq!(
+            mesh.subdivision_scheme().unwrap().value(0.0),
+            Ok(tokens().catmull_clark)
+        );
+        assert_eq!(mesh.double_sided().unwrap().value(0.0), Ok(true));
+        assert_eq!(
+            mesh.topology().unwrap().orientation().unwrap().value(0.0),
+            Ok(tokens().left_handed)
+        );
+
+        let curves = BasisCurvesSchema::builder()
+            .topology(
+                BasisCurvesTopologySchema::builder()
+                    .curve_vertex_counts(Arc::<[i32]>::from(vec![4]))
+                    .basis(tokens().bezier)
+                    .type_(tokens().cubic)
+                    .wrap(tokens().nonperiodic)
+                    .build(),
+            )
+            .build();
+        let data = prim(vec![(tokens().basis_curves, curves)]);
+        let topology = BasisCurvesTopologySchema::from_prim(&data).unwrap();
+        assert_eq!(topology.type_().unwrap().value(0.0), Ok(tokens().cubic));
+        assert!(topology.curve_indices().is_none());
+    }
+
+    #[test]
+    fn primvars_plain_indexed_and_de_indexed() {
+        let plain = PrimvarSchema::builder()
+            .primvar_value(Arc::<[Vec3]>::from(vec![Vec3::ZERO, Vec3::ONE]))
+            .interpolation(tokens().vertex)
+            .role(tokens().point)
+            .build();
+        let indexed = PrimvarSchema::builder()
+            .indexed_primvar_value(Arc::<[Vec3]>::from(vec![Vec3::X, Vec3::Y]))
+            .indices(Arc::<[i32]>::from(vec![1, 1, 0]))
+            .interpolation(tokens().face_varying)
+            .build();
+        let broken = PrimvarSchema::builder()
+            .indexed_primvar_value(Arc::<[Vec3]>::from(vec![Vec3::X]))
+            .indices(Arc::<[i32]>::from(vec![0, 5]))
+            .build();
+        let primvars = PrimvarsSchema::builder()
+            .primvar(tokens().points, plain)
+            .primvar(tokens().display_color, indexed)
+            .primvar(t("broken"), broken)
+            .build();
+        let data = prim(vec![(tokens().primvars, primvars)]);
+        let primvars = PrimvarsSchema::from_prim(&data).unwrap();
+        assert_eq!(
+            primvars.names().as_slice(),
+            &[tokens().points, tokens().display_color, t("broken")]
+        );
+
+        let points = primvars.primvar(tokens().points).unwrap();
+        assert!(!points.is_indexed());
+        assert_eq!(
+            points.value().unwrap().value(0.0),
+            Value::from(vec![Vec3::ZERO, Vec3::ONE])
+        );
+        assert_eq!(
+            points.indexed_value().unwrap().value(0.0),
+            Value::from(vec![Vec3::ZERO, Vec3::ONE])
+        );
+        assert_eq!(
+            points.interpolation().unwrap().value(0.0),
+            Ok(tokens().vertex)
+        );
+
+        let color = primvars.primvar(tokens().display_color).unwrap();
+        assert!(color.is_indexed());
+        assert_eq!(
+            color.value().unwrap().value(0.0),
+            Value::from(vec![Vec3::Y, Vec3::Y, Vec3::X])
+        );
+        assert_eq!(
+            color.indexed_value().unwrap().value(0.0),
+            Value::from(vec![Vec3::X, Vec3::Y])
+        );
+        assert_eq!(
+            color.indices().unwrap().value(0.0).unwrap().as_ref(),
+            &[1, 1, 0]
+        );
+
+        let broken = primvars.primvar(t("broken")).unwrap();
+        assert_eq!(broken.value().unwrap().value(0.0), Value::Empty);
+        assert_eq!(
+            broken.compute_value(0.0).unwrap_err().to_string(),
+            "index 5 at position 1 is out of range for 1 values"
+        );
+        assert!(primvars.primvar(t("absent")).is_none());
+    }
+
+    #[test]
+    fn de_indexed_sample_times_merge_values_and_indices() {
+        let values: SampledHandle = Arc::new(
+            RetainedMultiSampled::new(vec![
+                (0.0, Value::from(vec![1.0_f32, 2.0])),
+                (0.5, Value::from(vec![3.0_f32, 4.0])),
+            ])
+            .unwrap(),
+        );
+        let primvar = PrimvarSchema::new(
+            PrimvarSchema::builder()
+                .indexed_primvar_value(values)
+                .indices(Arc::<[i32]>::from(vec![1, 0]))
+                .build(),
+        );
+        let value = primvar.value().unwrap();
+        assert_eq!(
+            value.sample_times(0.0, 0.5).unwrap().as_slice(),
+            &[0.0, 0.5]
+        );
+        assert_eq!(value.value(0.5), Value::from(vec![4.0_f32, 3.0]));
+    }
+
+    #[test]
+    fn material_bindings_fall_back_to_all_purpose() {
+        let bindings = MaterialBindingsSchema::builder()
+            .binding(
+                tokens().empty,
+                MaterialBindingSchema::builder()
+                    .path(Path::parse("/Looks/Red").unwrap())
+                    .build(),
+            )
+            .binding(
+                tokens().preview,
+                MaterialBindingSchema::builder()
+                    .path(Path::parse("/Looks/Preview").unwrap())
+                    .binding_strength(tokens().stronger_than_descendants)
+                    .build(),
+            )
+            .build();
+        let schema = MaterialBindingsSchema::new(bindings);
+        let path_of = |b: MaterialBindingSchema| b.path().unwrap().value(0.0).unwrap().to_string();
+        assert_eq!(
+            path_of(schema.resolved_binding(tokens().full).unwrap()),
+            "/Looks/Red"
+        );
+        assert_eq!(
+            path_of(schema.resolved_binding(tokens().preview).unwrap()),
+            "/Looks/Preview"
+        );
+        assert!(schema.binding(tokens().full).is_none());
+        assert!(
+            schema
+                .binding(tokens().preview)
+                .unwrap()
+                .is_stronger_than_descendants()
+        );
+        assert!(
+            !schema
+                .binding(tokens().empty)
+                .unwrap()
+                .is_stronger_than_descendants()
+        );
+        let all_purpose =
+            Locator::new(&[tokens().material_bindings, tokens().empty, tokens().path]);
+        let data = prim(vec![(
+            tokens().material_bindings,
+            schema.container().clone(),
+        )]);
+        assert!(
+            locate(&data, &all_purpose).is_some(),
+            "the empty token addresses the all-purpose binding"
+        );
+    }
+
+    #[test]
+    fn material_network() {
+        let node = MaterialNodeSchema::builder()
+            .node_identifier(t("UsdPreviewSurface"))
+            .parameters(RetainedContainer::handle([(
+                t("diffuseColor"),
+                RetainedContainer::data_source([(
+                    tokens().value,
+                    RetainedSampled::data_source(Vec3::X),
+                )]),
+            )]))
+            .input_connections(RetainedContainer::handle([(
+                t("normal"),
+                RetainedVector::data_source(vec![]),
+            )]))
+            .build();
+        let network = MaterialNetworkSchema::builder()
+            .nodes(RetainedContainer::handle([(
+                t("Surface"),
+                DataSource::Container(node),
+            )]))
+            .terminals(RetainedContainer::handle([(
+                tokens().surface,
+                DataSource::Container(
+                    MaterialConnectionSchema::builder()
+                        .upstream_node_path(t("Surface"))
+                        .upstream_node_output_name(t("surface"))
+                        .build(),
+                ),
+            )]))
+            .build();
+        let material = MaterialSchema::new(
+            MaterialSchema::builder()
+                .network(tokens().empty, network)
+                .build(),
+        );
+        let network = material
+            .network_for(&[t("ri")])
+            .expect("falls back to the universal context");
+        let terminal = network.terminal(tokens().surface).unwrap();
+        let upstream = terminal.upstream_node_path().unwrap().value(0.0).unwrap();
+        let node = network.node(upstream).unwrap();
+        assert_eq!(
+            node.node_identifier().unwrap().value(0.0),
+            Ok(t("UsdPreviewSurface"))
+        );
+        assert_eq!(
+            node.parameter_value(t("diffuseColor")).unwrap().value(0.0),
+            Value::Vec3f(Vec3::X)
+        );
+        assert_eq!(node.input_connection(t("normal")).unwrap().len(), 0);
+        assert!(network.node(t("Nope")).is_none());
+    }
+
+    #[test]
+    fn visibility_purpose_extent_camera_light() {
+        let data = prim(vec![
+            (
+                tokens().visibility,
+                VisibilitySchema::builder().visibility(false).build(),
+            ),
+            (
+                tokens().purpose,
+                PurposeSchema::builder().purpose(tokens().guide).build(),
+            ),
+            (
+                tokens().extent,
+                ExtentSchema::builder()
+                    .min(DVec3::splat(-1.0))
+                    .max(DVec3::ONE)
+                    .build(),
+            ),
+            (
+                tokens().camera,
+                CameraSchema::builder()
+                    .projection(tokens().perspective)
+                    .focal_length(50.0_f32)
+                    .clipping_range(Vec2::new(0.1, 1000.0))
+                    .shutter_open(-0.25_f64)
+                    .build(),
+            ),
+            (
+                tokens().light,
+                LightSchema::builder()
+                    .intensity(2.0_f32)
+                    .color(Vec3::ONE)
+                    .build(),
+            ),
+        ]);
+        assert_eq!(
+            VisibilitySchema::from_prim(&data)
+                .unwrap()
+                .visibility()
+                .unwrap()
+                .value(0.0),
+            Ok(false)
+        );
+        assert_eq!(
+            PurposeSchema::from_prim(&data)
+                .unwrap()
+                .purpose()
+                .unwrap()
+                .value(0.0),
+            Ok(tokens().guide)
+        );
+        assert_eq!(
+            ExtentSchema::from_prim(&data)
+                .unwrap()
+                .max()
+                .unwrap()
+                .value(0.0),
+            Ok(DVec3::ONE)
+        );
+        let camera = CameraSchema::from_prim(&data).unwrap();
+        assert_eq!(camera.focal_length().unwrap().value(0.0), Ok(50.0));
+        assert_eq!(camera.shutter_open().unwrap().value(0.0), Ok(-0.25));
+        assert!(camera.f_stop().is_none());
+        let light = LightSchema::from_prim(&data).unwrap();
+        assert_eq!(light.intensity().unwrap().value(0.0), Ok(2.0));
+        assert!(light.param(tokens().color).is_some());
+        assert!(light.param(t("shaping:cone:angle")).is_none());
+    }
+
+    #[test]
+    fn instancing() {
+        let prototypes: Arc<[Path]> = Arc::from(vec![
+            Path::parse("/Proto/A").unwrap(),
+            Path::parse("/Proto/B").unwrap(),
+        ]);
+        let topology = InstancerTopologySchema::builder()
+            .prototypes(prototypes)
+            .instance_indices(RetainedVector::handle(vec![
+                RetainedSampled::data_source(Arc::<[i32]>::from(vec![0, 2])),
+                RetainedSampled::data_source(Arc::<[i32]>::from(vec![1])),
+            ]))
+            .build();
+        let schema = InstancerTopologySchema::new(topology);
+        assert_eq!(schema.prototypes().unwrap().value(0.0).unwrap().len(), 2);
+        assert_eq!(
+            schema
+                .instance_indices_for(0)
+                .unwrap()
+                .value(0.0)
+                .unwrap()
+                .as_ref(),
+            &[0, 2]
+        );
+        assert!(schema.instance_indices_for(2).is_none());
+        assert!(schema.mask().is_none());
+        let by = InstancedBySchema::new(
+            InstancedBySchema::builder()
+                .paths(Arc::<[Path]>::from(vec![
+                    Path::parse("/Instancer").unwrap(),
+                ]))
+                .build(),
+        );
+        assert_eq!(
+            by.paths().unwrap().value(0.0).unwrap()[0].to_string(),
+            "/Instancer"
+        );
+    }
+
+    #[test]
+    fn dependencies() {
+        let me = Path::parse("/Geom/MyMesh").unwrap();
+        let on_material = DependencySchema::builder()
+            .depended_on_prim_path(Path::parse("/Materials/Metal").unwrap())
+            .depended_on_data_source_locator(Locator::from_token(tokens().material))
+            .affected_data_source_locator(Locator::from_token(t("resolvedMaterial")))
+            .build();
+        let on_self = DependencySchema::builder()
+            .depended_on_data_source_locator(Locator::from_token(t("materialBinding")))
+            .affected_data_source_locator(Locator::from_token(t("resolvedMaterial")))
+            .build();
+        let schema = DependenciesSchema::new(
+            DependenciesSchema::builder()
+                .dependency(t("material"), on_material)
+                .dependency(t("binding"), on_self)
+                .build(),
+        );
+        let material = schema.dependency(t("material")).unwrap();
+        assert_eq!(
+            material.depended_on_prim_path_or(&me).unwrap().to_string(),
+            "/Materials/Metal"
+        );
+        assert_eq!(
+            material.affected_data_source_locator().unwrap().value(0.0),
+            Ok(Locator::from_token(t("resolvedMaterial")))
+        );
+        assert_eq!(
+            schema
+                .dependency(t("binding"))
+                .unwrap()
+                .depended_on_prim_path_or(&me),
+            Some(me)
+        );
+    }
+
+    #[test]
+    fn builders_accept_any_data_source_kind() {
+        let lazy_matrix: SampledHandle =
+            RetainedSampled::handle(DMat4::from_scale(DVec3::splat(2.0)));
+        let xform = XformSchema::new(XformSchema::builder().matrix(lazy_matrix.clone()).build());
+        assert!(Arc::ptr_eq(xform.matrix().unwrap().source(), &lazy_matrix));
+        let typed = xform.matrix().unwrap();
+        let again = XformSchema::new(XformSchema::builder().matrix(typed).build());
+        assert!(again.matrix().is_some());
+    }
+}
