@@ -1,2 +1,19 @@
-//! Umbrella.
+//! hydra-emu: Hydra-style scene delegation with legacy emulation, in Rust.
+//!
+//! This umbrella crate re-exports the workspace's crates under short names and owns the
+//! cross-crate tests (`tests/`) and benchmarks (`benches/`). See `README.md` for the project and
+//! `ARCHITECTURE.md` for the crates and their invariants.
+//!
+//! ```
+//! use hydra::core::path::Path;
+//! use hydra::core::scene_index::{PrimEntry, RetainedSceneIndex, SceneIndex};
+//! use hydra::core::tokens::tokens;
+//!
+//! let scene = RetainedSceneIndex::new();
+//! scene.add_prims(vec![PrimEntry::new(Path::parse("/World/Cube")?, tokens().mesh, None)]);
+//! assert_eq!(scene.prim(&Path::parse("/World/Cube")?).ty, tokens().mesh);
+//! # Ok::<(), hydra::core::path::PathError>(())
+//! ```
+
+/// Tokens, paths, values, data sources, locators, schemas and the scene index API.
 pub use hydra_core as core;
