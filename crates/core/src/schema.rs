@@ -97,16 +97,10 @@ impl<T: ValueType> IntoDataSource for T {
     }
 }
 
-/// Defines a schema view, its typed getters and its builder.
-///
-/// Field kinds: `sampled<T>` (a [`TypedSampled<T>`]), `untyped` (a sampled data source of any
-/// kind), `container<S>` (a nested schema `S`), `vector` and `any`.
-macro_rules! schema {
-    (
-        $(#[$doc:meta])*
-        $name:ident, $builder:ident $(, locator [$($loc:ident),+])?;
-        $( $(#[$fdoc:meta])* $field:ident : $kind:ident $(<$ty:ty>)? = $token:ident ),* $(,)?
-    ) => {
+/// The part every schema shares: the view struct, `new`, `container`, `builder` and, for
+/// schemas with a fixed place on a prim, `default_locator` and `from_prim`.
+macro_rules! schema_common {
+    ($(#[$doc:meta])* $name:ident, $builder:ident $(, [$($loc:ident),+])?) => {
         $(#[$doc])*
         #[derive(Clone)]
         pub struct $name {
@@ -124,7 +118,7 @@ macro_rules! schema {
                 &self.container
             }
 
-            /// A builder of a retained container with this schema's fields.
+            /// A builder of a retained container for this schema.
             pub fn builder() -> $builder {
                 $builder::default()
             }
@@ -142,14 +136,37 @@ macro_rules! schema {
                     found.as_container().cloned().map(Self::new)
                 }
             )?
-
-            $( $crate::schema::schema!(@getter $(#[$fdoc])* $field $kind $(<$ty>)? $token); )*
         }
 
         #[doc = concat!("Builds a retained container for [`", stringify!($name), "`]; unset fields are absent.")]
         #[derive(Clone, Default)]
         pub struct $builder {
             entries: Vec<($crate::token::Token, $crate::data_source::DataSource)>,
+        }
+
+        impl $builder {
+            /// The retained container.
+            pub fn build(self) -> $crate::data_source::ContainerHandle {
+                $crate::data_source::retained::RetainedContainer::handle(self.entries)
+            }
+        }
+    };
+}
+
+/// Defines a schema view, its typed getters and its builder.
+///
+/// Field kinds: `sampled<T>` (a [`TypedSampled<T>`]), `untyped` (a sampled data source of any
+/// kind), `container<S>` (a nested schema `S`), `vector` and `any`.
+macro_rules! schema {
+    (
+        $(#[$doc:meta])*
+        $name:ident, $builder:ident $(, locator [$($loc:ident),+])?;
+        $( $(#[$fdoc:meta])* $field:ident : $kind:ident $(<$ty:ty>)? = $token:ident ),* $(,)?
+    ) => {
+        $crate::schema::schema_common!($(#[$doc])* $name, $builder $(, [$($loc),+])?);
+
+        impl $name {
+            $( $crate::schema::schema!(@getter $(#[$fdoc])* $field $kind $(<$ty>)? $token); )*
         }
 
         impl $builder {
@@ -160,11 +177,6 @@ macro_rules! schema {
                     self
                 }
             )*
-
-            /// The retained container.
-            pub fn build(self) -> $crate::data_source::ContainerHandle {
-                $crate::data_source::retained::RetainedContainer::handle(self.entries)
-            }
         }
     };
     (@getter $(#[$fdoc:meta])* $field:ident sampled <$ty:ty> $token:ident) => {
@@ -207,54 +219,18 @@ macro_rules! map_schema {
         $(#[$doc:meta])*
         $name:ident, $builder:ident, locator [$($loc:ident),+], element $element:ident, get $getter:ident;
     ) => {
-        $(#[$doc])*
-        #[derive(Clone)]
-        pub struct $name {
-            container: $crate::data_source::ContainerHandle,
-        }
+        $crate::schema::schema_common!($(#[$doc])* $name, $builder, [$($loc),+]);
 
         impl $name {
-            /// Views `container` through this schema.
-            pub fn new(container: $crate::data_source::ContainerHandle) -> Self {
-                Self { container }
-            }
-
-            /// The viewed container.
-            pub fn container(&self) -> &$crate::data_source::ContainerHandle {
-                &self.container
-            }
-
-            /// Where this schema lives on a prim.
-            pub fn default_locator() -> $crate::locator::Locator {
-                $crate::locator::Locator::new(&[$($crate::tokens::tokens().$loc),+])
-            }
-
-            /// The schema on the prim container `prim`, if a container is at the default locator.
-            pub fn from_prim(prim: &$crate::data_source::ContainerHandle) -> Option<Self> {
-                let found = $crate::data_source::locate(prim, &Self::default_locator())?;
-                found.as_container().cloned().map(Self::new)
-            }
-
             /// The element names.
             pub fn names(&self) -> $crate::data_source::Names {
                 self.container.names()
             }
 
-            #[doc = concat!("The element called `name`, if it is a container.")]
+            /// The element called `name`, if it is a container.
             pub fn $getter(&self, name: $crate::token::Token) -> Option<$element> {
                 self.container.get(name)?.as_container().cloned().map($element::new)
             }
-
-            /// A builder of a retained container of elements.
-            pub fn builder() -> $builder {
-                $builder::default()
-            }
-        }
-
-        #[doc = concat!("Builds a retained container for [`", stringify!($name), "`].")]
-        #[derive(Clone, Default)]
-        pub struct $builder {
-            entries: Vec<($crate::token::Token, $crate::data_source::DataSource)>,
         }
 
         impl $builder {
@@ -263,16 +239,11 @@ macro_rules! map_schema {
                 self.entries.push((name, $crate::data_source::DataSource::Container(element)));
                 self
             }
-
-            /// The retained container.
-            pub fn build(self) -> $crate::data_source::ContainerHandle {
-                $crate::data_source::retained::RetainedContainer::handle(self.entries)
-            }
         }
     };
 }
 
-pub(crate) use {map_schema, schema};
+pub(crate) use {map_schema, schema, schema_common};
 
 #[cfg(test)]
 mod tests {
