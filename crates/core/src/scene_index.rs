@@ -15,6 +15,8 @@
 //!
 //! The notice vocabulary and its order rules are in [`notice`].
 
+pub mod filtering;
+pub mod flattening;
 pub mod notice;
 pub mod observer;
 pub mod prim_view;

@@ -1,0 +1,838 @@
+//! The flattening scene index: inherited data resolved down the hierarchy.
+//!
+//! Each prim's data is its input data with five names replaced by their flattened form:
+//!
+//! | name | flattened value |
+//! |---|---|
+//! | `xform` | world matrix: `world = parent_world * local` (glam order, = USD's `local * parent`); `resetXformStack` on the prim uses the local matrix alone; a prim with no local matrix takes its parent's world; a prim whose ancestors hold no matrix keeps its local matrix *unmultiplied* (as USD's `XformCache`, so `inf`/`NaN` entries are not smeared by a multiplication with identity). The result has `resetXformStack = true`, so it is never flattened twice. |
+//! | `visibility` | invisible if the prim or any ancestor says `false`, else visible. This is USD's rule; Hydra's "own opinion wins" would let a `true` child show under an invisible parent, which USD never does (`true` means `inherited`). |
+//! | `purpose` | own opinion, else the parent's, else `geometry` |
+//! | `primvars` | own primvars, plus the **constant** primvars of ancestors that the prim does not define itself |
+//! | `materialBindings` | per purpose key, USD's resolution: the nearest binding up the hierarchy, unless an ancestor's binding is `strongerThanDescendants` (the topmost such wins). Purposes fall back to the all-purpose key `""` in the consumer ([`MaterialBindingsSchema::resolved_binding`]). A binding whose target is not a material stays as authored (USD reports no material for it; a renderer finds no such sprim). |
+//!
+//! # Precision
+//!
+//! [`Precision::F64`] (the default) composes in double precision and is bit-identical to USD given
+//! USD's local matrices. [`Precision::F32`] composes in single precision (a measured speed and
+//! accuracy trade) and widens the result, so consumers always read a `DMat4`.
+//!
+//! # Laziness, caching, invalidation
+//!
+//! Nothing is computed until a flattened name is read. Results are cached per prim and name,
+//! for shutter offset 0 (other offsets are computed on each read, walking the ancestors). A read
+//! walks up only to the nearest cached ancestor, in a loop: any depth is fine.
+//!
+//! A dirtied `xform`, `visibility`, `purpose`, `primvars` or `materialBindings` on a prim
+//! forwards the input entry and adds one Dirtied entry for each **cached** descendant whose
+//! flattened value depends on it (a descendant that never computed the name, or whose chain
+//! stopped below the prim, is not visited): the cost follows what was cached under the prim, not
+//! the scene. Added (resync) dirties every flattened name on the cached subtree; Removed drops
+//! it. Renames are forwarded as Removed then Added.
+//!
+//! Reads may run on any thread, concurrently with each other. A read that races with a notice
+//! may return the old value, but never caches it past the notice (an epoch counter guards the
+//! insertion).
+//!
+//! [`MaterialBindingsSchema::resolved_binding`]: crate::schema::MaterialBindingsSchema::resolved_binding
+
+use glam::DMat4;
+use rustc_hash::FxHashMap;
+use smallvec::SmallVec;
+
+use super::filtering::{InputNotices, observe_input};
+use super::notice::{self, AddedEntry, DirtiedEntry, RemovedEntry};
+use super::{NoticeSender, Prim, SceneIndex, SceneIndexHandle, SceneIndexObserver};
+use crate::data_source::overlay::OverlayContainer;
+use crate::data_source::retained::RetainedContainer;
+use crate::data_source::{
+    ContainerDataSource, ContainerHandle, DataSource, Names, SampleTimes, SampledDataSource,
+    SampledHandle, TypedSampled, merged_sample_times,
+};
+use crate::locator::Locator;
+use crate::locator_set::LocatorSet;
+use crate::path::Path;
+use crate::schema::{
+    MaterialBindingSchema, MaterialBindingsSchema, PrimvarsSchema, PurposeSchema, VisibilitySchema,
+    XformSchema,
+};
+use crate::sync::{Arc, AtomicU64, OnceLock, Ordering, RwLock, read, write};
+use crate::token::Token;
+use crate::tokens::tokens;
+use crate::value::{Value, ValueKind};
+
+/// How world matrices are composed.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum Precision {
+    /// Double precision: bit-identical to USD.
+    #[default]
+    F64,
+    /// Single precision, widened to `DMat4` on output.
+    F32,
+}
+
+/// The flattened names, in the order they are checked.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum Name {
+    Xform,
+    Visibility,
+    Purpose,
+    Primvars,
+    MaterialBindings,
+}
+
+const NAMES: [Name; 5] = [
+    Name::Xform,
+    Name::Visibility,
+    Name::Purpose,
+    Name::Primvars,
+    Name::MaterialBindings,
+];
+
+impl Name {
+    fn token(self) -> Token {
+        let t = tokens();
+        match self {
+            Name::Xform => t.xform,
+            Name::Visibility => t.visibility,
+            Name::Purpose => t.purpose,
+            Name::Primvars => t.primvars,
+            Name::MaterialBindings => t.material_bindings,
+        }
+    }
+
+    fn from_token(token: Token) -> Option<Name> {
+        NAMES.into_iter().find(|name| name.token() == token)
+    }
+}
+
+/// One resolved binding: purpose key, material path, strongerThanDescendants.
+type Binding = (Token, Path, bool);
+
+/// Named primvar containers, as passed from a prim to its children.
+type InheritedPrimvars = Arc<[(Token, DataSource)]>;
+
+#[derive(Default)]
+struct Entry {
+    /// World matrix at offset 0 (`None`: no matrix anywhere up the chain) and the handed-out
+    /// `xform` container.
+    xform: Option<(Option<DMat4>, DataSource)>,
+    visibility: Option<(bool, DataSource)>,
+    purpose: Option<(Token, DataSource)>,
+    /// Constant primvars this prim passes to its children, and the handed-out container.
+    primvars: Option<(InheritedPrimvars, Option<DataSource>)>,
+    bindings: Option<(Arc<[Binding]>, Option<DataSource>)>,
+    /// Registered children: every cached path's ancestors are registered, so a cached subtree
+    /// can be walked without asking the input.
+    children: Vec<Token>,
+}
+
+impl Entry {
+    fn has(&self, name: Name) -> bool {
+        match name {
+            Name::Xform => self.xform.is_some(),
+            Name::Visibility => self.visibility.is_some(),
+            Name::Purpose => self.purpose.is_some(),
+            Name::Primvars => self.primvars.is_some(),
+            Name::MaterialBindings => self.bindings.is_some(),
+        }
+    }
+
+    fn clear(&mut self, name: Name) -> bool {
+        let had = self.has(name);
+        match name {
+            Name::Xform => self.xform = None,
+            Name::Visibility => self.visibility = None,
+            Name::Purpose => self.purpose = None,
+            Name::Primvars => self.primvars = None,
+            Name::MaterialBindings => self.bindings = None,
+        }
+        had
+    }
+}
+
+#[derive(Default)]
+struct Cache {
+    entries: FxHashMap<Path, Entry>,
+}
+
+impl Cache {
+    /// The entry for `path`, created (and registered with its ancestors) if missing.
+    fn entry_mut(&mut self, path: &Path) -> &mut Entry {
+        if !self.entries.contains_key(path) {
+            let mut child = path.clone();
+            self.entries.insert(path.clone(), Entry::default());
+            while let Some(parent) = child.parent() {
+                let existed = self.entries.contains_key(&parent);
+                self.entries
+                    .entry(parent.clone())
+                    .or_default()
+                    .children
+                    .push(child.name());
+                if existed {
+                    break;
+                }
+                child = parent;
+            }
+        }
+        self.entries.get_mut(path).expect("just inserted")
+    }
+
+    /// Removes the cached subtree at `path` (the root clears everything).
+    fn remove_subtree(&mut self, path: &Path) {
+        if path.is_root() {
+            self.entries.clear();
+            return;
+        }
+        let Some(top) = self.entries.remove(path) else {
+            return;
+        };
+        if let Some(parent) = path
+            .parent()
+            .and_then(|parent| self.entries.get_mut(&parent))
+        {
+            parent.children.retain(|&name| name != path.name());
+        }
+        let mut stack: Vec<(Path, Entry)> = vec![(path.clone(), top)];
+        while let Some((current, entry)) = stack.pop() {
+            for &name in &entry.children {
+                let child = current.child_unchecked(name);
+                if let Some(child_entry) = self.entries.remove(&child) {
+                    stack.push((child, child_entry));
+                }
+            }
+        }
+    }
+
+    /// Clears `names` on the cached subtree below `path` (not on `path` itself), descending
+    /// only through prims that had one of the names cached, and returns the dirtied entries.
+    fn invalidate_descendants(&mut self, path: &Path, names: &[Name], out: &mut Vec<DirtiedEntry>) {
+        let Some(entry) = self.entries.get(path) else {
+            return;
+        };
+        let mut stack: Vec<Path> = entry
+            .children
+            .iter()
+            .map(|&n| path.child_unchecked(n))
+            .collect();
+        while let Some(current) = stack.pop() {
+            let Some(entry) = self.entries.get_mut(&current) else {
+                continue;
+            };
+            let mut locators = LocatorSet::new();
+            for &name in names {
+                if entry.clear(name) {
+                    locators.insert(Locator::from_token(name.token()));
+                }
+            }
+            if locators.is_empty() {
+                continue;
+            }
+            stack.extend(entry.children.iter().map(|&n| current.child_unchecked(n)));
+            out.push(DirtiedEntry {
+                path: current,
+                locators,
+            });
+        }
+    }
+}
+
+struct Inner {
+    input: SceneIndexHandle,
+    precision: Precision,
+    cache: RwLock<Cache>,
+    /// Bumped by every invalidation; a computation started before a bump does not cache.
+    epoch: AtomicU64,
+}
+
+/// The local transform opinion of one prim.
+struct LocalXform {
+    matrix: Option<TypedSampled<DMat4>>,
+    reset: bool,
+}
+
+fn local_xform(input: &dyn SceneIndex, path: &Path) -> LocalXform {
+    let schema = input
+        .prim(path)
+        .data
+        .as_ref()
+        .and_then(XformSchema::from_prim);
+    let matrix = schema.as_ref().and_then(XformSchema::matrix);
+    let reset = schema
+        .as_ref()
+        .and_then(XformSchema::reset_xform_stack)
+        .and_then(|reset| reset.value(0.0).ok())
+        .unwrap_or(false);
+    LocalXform { matrix, reset }
+}
+
+fn compose(
+    precision: Precision,
+    parent: Option<DMat4>,
+    local: Option<DMat4>,
+    reset: bool,
+) -> Option<DMat4> {
+    if reset {
+        return local;
+    }
+    match (parent, local) {
+        (parent, None) => parent,
+        (None, local) => local,
+        (Some(parent), Some(local)) => Some(match precision {
+            Precision::F64 => parent * local,
+            Precision::F32 => (parent.as_mat4() * local.as_mat4()).as_dmat4(),
+        }),
+    }
+}
+
+/// The chain of local transforms that a prim's world matrix is made of, nearest first, ending
+/// at a reset or at the root.
+fn xform_chain(input: &dyn SceneIndex, path: &Path) -> Vec<LocalXform> {
+    let mut chain = Vec::new();
+    for ancestor in path.ancestors() {
+        let local = local_xform(input, &ancestor);
+        let reset = local.reset;
+        chain.push(local);
+        if reset {
+            break;
+        }
+    }
+    chain
+}
+
+/// The flattened matrix: cached at offset 0, recomputed up the chain at other offsets.
+struct FlattenedMatrix {
+    world0: DMat4,
+    path: Path,
+    input: SceneIndexHandle,
+    precision: Precision,
+}
+
+impl SampledDataSource for FlattenedMatrix {
+    fn value(&self, shutter_offset: f32) -> Value {
+        if shutter_offset == 0.0 {
+            return Value::Matrix4d(self.world0);
+        }
+        let chain = xform_chain(self.input.as_ref(), &self.path);
+        let world = chain.iter().rev().fold(None, |world, local| {
+            let matrix = local
+                .matrix
+                .as_ref()
+                .and_then(|m| m.value(shutter_offset).ok());
+            compose(self.precision, world, matrix, local.reset)
+        });
+        Value::Matrix4d(world.unwrap_or(DMat4::IDENTITY))
+    }
+
+    fn value_kind(&self) -> Option<ValueKind> {
+        Some(ValueKind::Matrix4d)
+    }
+
+    fn sample_times(&self, start: f32, end: f32) -> Option<SampleTimes> {
+        let chain = xform_chain(self.input.as_ref(), &self.path);
+        let sources: Vec<SampledHandle> = chain
+            .iter()
+            .filter_map(|l| l.matrix.as_ref().map(|m| m.source().clone()))
+            .collect();
+        merged_sample_times(&sources, start, end)
+    }
+}
+
+fn own_visibility(input: &dyn SceneIndex, path: &Path) -> Option<bool> {
+    let schema = VisibilitySchema::from_prim(input.prim(path).data.as_ref()?)?;
+    schema.visibility()?.value(0.0).ok()
+}
+
+fn own_purpose(input: &dyn SceneIndex, path: &Path) -> Option<Token> {
+    let schema = PurposeSchema::from_prim(input.prim(path).data.as_ref()?)?;
+    schema.purpose()?.value(0.0).ok()
+}
+
+fn own_bindings(input: &dyn SceneIndex, path: &Path) -> SmallVec<[Binding; 2]> {
+    let mut own = SmallVec::new();
+    let Some(schema) = input
+        .prim(path)
+        .data
+        .as_ref()
+        .and_then(MaterialBindingsSchema::from_prim)
+    else {
+        return own;
+    };
+    for purpose in schema.names() {
+        let Some(binding) = schema.binding(purpose) else {
+            continue;
+        };
+        let Some(target) = binding.path().and_then(|p| p.value(0.0).ok()) else {
+            continue;
+        };
+        own.push((purpose, target, binding.is_stronger_than_descendants()));
+    }
+    own
+}
+
+fn bindings_data_source(resolved: &[Binding]) -> Option<DataSource> {
+    if resolved.is_empty() {
+        return None;
+    }
+    let entries = resolved.iter().map(|(purpose, target, strong)| {
+        let mut builder = MaterialBindingSchema::builder().path(target.clone());
+        if *strong {
+            builder = builder.binding_strength(tokens().stronger_than_descendants);
+        }
+        (*purpose, DataSource::Container(builder.build()))
+    });
+    Some(RetainedContainer::data_source(entries))
+}
+
+fn own_primvars(input: &dyn SceneIndex, path: &Path) -> Option<PrimvarsSchema> {
+    PrimvarsSchema::from_prim(input.prim(path).data.as_ref()?)
+}
+
+fn constant_primvars(own: &PrimvarsSchema) -> SmallVec<[(Token, DataSource); 4]> {
+    own.names()
+        .into_iter()
+        .filter_map(|name| {
+            let primvar = own.primvar(name)?;
+            let interpolation = primvar.interpolation()?.value(0.0).ok()?;
+            (interpolation == tokens().constant)
+                .then(|| (name, DataSource::Container(primvar.container().clone())))
+        })
+        .collect()
+}
+
+impl Inner {
+    fn cached<T>(&self, path: &Path, pick: impl Fn(&Entry) -> Option<T>) -> Option<T> {
+        read(&self.cache).entries.get(path).and_then(pick)
+    }
+
+    /// Caches values computed from a walk started at `epoch`, unless a notice invalidated
+    /// something since (the values may be stale then).
+    fn store<T>(&self, epoch: u64, computed: Vec<(Path, T)>, put: impl Fn(&mut Entry, T)) {
+        let mut cache = write(&self.cache);
+        if self.epoch.load(Ordering::Acquire) != epoch {
+            return;
+        }
+        for (path, value) in computed {
+            put(cache.entry_mut(&path), value);
+        }
+    }
+
+    fn xform(&self, path: &Path) -> DataSource {
+        if let Some(data) = self.cached(path, |e| e.xform.as_ref().map(|x| x.1.clone())) {
+            return data;
+        }
+        let epoch = self.epoch.load(Ordering::Acquire);
+        let mut chain: Vec<(Path, LocalXform)> = Vec::new();
+        let mut base: Option<DMat4> = None;
+        for ancestor in path.ancestors() {
+            if let Some(world) = self.cached(&ancestor, |e| e.xform.as_ref().map(|x| x.0)) {
+                base = world;
+                break;
+            }
+            let local = local_xform(self.input.as_ref(), &ancestor);
+            let reset = local.reset;
+            chain.push((ancestor, local));
+            if reset {
+                break;
+            }
+        }
+        let mut world = base;
+        let mut computed = Vec::with_capacity(chain.len());
+        for (ancestor, local) in chain.into_iter().rev() {
+            let matrix = local.matrix.as_ref().and_then(|m| m.value(0.0).ok());
+            world = compose(self.precision, world, matrix, local.reset);
+            let data = self.xform_data_source(&ancestor, world);
+            computed.push((ancestor, (world, data)));
+        }
+        let result = computed
+            .last()
+            .map(|(_, (_, data))| data.clone())
+            .unwrap_or_else(|| self.xform_data_source(path, base));
+        self.store(epoch, computed, |entry, value| entry.xform = Some(value));
+        result
+    }
+
+    fn xform_data_source(&self, path: &Path, world: Option<DMat4>) -> DataSource {
+        let matrix: SampledHandle = Arc::new(FlattenedMatrix {
+            world0: world.unwrap_or(DMat4::IDENTITY),
+            path: path.clone(),
+            input: self.input.clone(),
+            precision: self.precision,
+        });
+        DataSource::Container(
+            XformSchema::builder()
+                .matrix(matrix)
+                .reset_xform_stack(true)
+                .build(),
+        )
+    }
+
+    fn visibility(&self, path: &Path) -> DataSource {
+        if let Some(data) = self.cached(path, |e| e.visibility.as_ref().map(|v| v.1.clone())) {
+            return data;
+        }
+        let epoch = self.epoch.load(Ordering::Acquire);
+        let mut chain: Vec<(Path, Option<bool>)> = Vec::new();
+        let mut base = true;
+        for ancestor in path.ancestors() {
+            if let Some(visible) = self.cached(&ancestor, |e| e.visibility.as_ref().map(|v| v.0)) {
+                base = visible;
+                break;
+            }
+            let own = own_visibility(self.input.as_ref(), &ancestor);
+            chain.push((ancestor, own));
+            if own == Some(false) {
+                break;
+            }
+        }
+        let mut visible = base;
+        let computed: Vec<(Path, (bool, DataSource))> = chain
+            .into_iter()
+            .rev()
+            .map(|(ancestor, own)| {
+                visible = visible && own != Some(false);
+                let data =
+                    DataSource::Container(VisibilitySchema::builder().visibility(visible).build());
+                (ancestor, (visible, data))
+            })
+            .collect();
+        let result = computed
+            .last()
+            .map(|(_, (_, data))| data.clone())
+            .unwrap_or_else(|| {
+                DataSource::Container(VisibilitySchema::builder().visibility(base).build())
+            });
+        self.store(epoch, computed, |entry, value| {
+            entry.visibility = Some(value)
+        });
+        result
+    }
+
+    fn purpose(&self, path: &Path) -> DataSource {
+        if let Some(data) = self.cached(path, |e| e.purpose.as_ref().map(|v| v.1.clone())) {
+            return data;
+        }
+        let epoch = self.epoch.load(Ordering::Acquire);
+        let mut chain: Vec<(Path, Option<Token>)> = Vec::new();
+        let mut base = tokens().geometry;
+        for ancestor in path.ancestors() {
+            if let Some(purpose) = self.cached(&ancestor, |e| e.purpose.as_ref().map(|v| v.0)) {
+                base = purpose;
+                break;
+            }
+            let own = own_purpose(self.input.as_ref(), &ancestor);
+            let stop = own.is_some();
+            chain.push((ancestor, own));
+            if stop {
+                break;
+            }
+        }
+        let mut purpose = base;
+        let computed: Vec<(Path, (Token, DataSource))> = chain
+            .into_iter()
+            .rev()
+            .map(|(ancestor, own)| {
+                purpose = own.unwrap_or(purpose);
+                (
+                    ancestor,
+                    (
+                        purpose,
+                        DataSource::Container(PurposeSchema::builder().purpose(purpose).build()),
+                    ),
+                )
+            })
+            .collect();
+        let result = computed
+            .last()
+            .map(|(_, (_, data))| data.clone())
+            .unwrap_or_else(|| {
+                DataSource::Container(PurposeSchema::builder().purpose(base).build())
+            });
+        self.store(epoch, computed, |entry, value| entry.purpose = Some(value));
+        result
+    }
+
+    fn primvars(&self, path: &Path) -> Option<DataSource> {
+        if let Some(data) = self.cached(path, |e| e.primvars.as_ref().map(|v| v.1.clone())) {
+            return data;
+        }
+        let epoch = self.epoch.load(Ordering::Acquire);
+        let mut chain: Vec<(Path, Option<PrimvarsSchema>)> = Vec::new();
+        let mut base: InheritedPrimvars = Arc::from(Vec::new());
+        for ancestor in path.ancestors() {
+            if let Some(inherited) =
+                self.cached(&ancestor, |e| e.primvars.as_ref().map(|v| v.0.clone()))
+            {
+                base = inherited;
+                break;
+            }
+            let own = own_primvars(self.input.as_ref(), &ancestor);
+            chain.push((ancestor, own));
+        }
+        let mut inherited = base;
+        let mut computed = Vec::with_capacity(chain.len());
+        for (ancestor, own) in chain.into_iter().rev() {
+            let from_above = inherited.clone();
+            let data = match &own {
+                Some(own) if from_above.is_empty() => {
+                    Some(DataSource::Container(own.container().clone()))
+                }
+                Some(own) => Some(DataSource::Container(OverlayContainer::handle([
+                    own.container().clone(),
+                    RetainedContainer::handle(from_above.iter().cloned()),
+                ]))),
+                None if from_above.is_empty() => None,
+                None => Some(RetainedContainer::data_source(from_above.iter().cloned())),
+            };
+            if let Some(own) = &own {
+                let constants = constant_primvars(own);
+                if !constants.is_empty() {
+                    let mut merged: Vec<(Token, DataSource)> = constants.to_vec();
+                    merged.extend(
+                        from_above
+                            .iter()
+                            .filter(|(n, _)| !constants.iter().any(|(c, _)| c == n))
+                            .cloned(),
+                    );
+                    inherited = Arc::from(merged);
+                }
+            }
+            computed.push((ancestor, (inherited.clone(), data)));
+        }
+        let result = computed.last().and_then(|(_, (_, data))| data.clone());
+        self.store(epoch, computed, |entry, value| entry.primvars = Some(value));
+        result
+    }
+
+    fn material_bindings(&self, path: &Path) -> Option<DataSource> {
+        if let Some(data) = self.cached(path, |e| e.bindings.as_ref().map(|v| v.1.clone())) {
+            return data;
+        }
+        let epoch = self.epoch.load(Ordering::Acquire);
+        let mut chain: Vec<(Path, SmallVec<[Binding; 2]>)> = Vec::new();
+        let mut base: Arc<[Binding]> = Arc::from(Vec::new());
+        for ancestor in path.ancestors() {
+            if let Some(resolved) =
+                self.cached(&ancestor, |e| e.bindings.as_ref().map(|v| v.0.clone()))
+            {
+                base = resolved;
+                break;
+            }
+            let own = own_bindings(self.input.as_ref(), &ancestor);
+            chain.push((ancestor, own));
+        }
+        let mut resolved = base;
+        let mut computed = Vec::with_capacity(chain.len());
+        for (ancestor, own) in chain.into_iter().rev() {
+            if !own.is_empty() {
+                let mut next: Vec<Binding> = resolved.to_vec();
+                for (purpose, target, strong) in own {
+                    match next.iter_mut().find(|(p, _, _)| *p == purpose) {
+                        // The topmost strongerThanDescendants binding wins over everything below.
+                        Some(existing) if existing.2 => {}
+                        Some(existing) => *existing = (purpose, target, strong),
+                        None => next.push((purpose, target, strong)),
+                    }
+                }
+                resolved = Arc::from(next);
+            }
+            computed.push((
+                ancestor,
+                (resolved.clone(), bindings_data_source(&resolved)),
+            ));
+        }
+        let result = computed.last().and_then(|(_, (_, data))| data.clone());
+        self.store(epoch, computed, |entry, value| entry.bindings = Some(value));
+        result
+    }
+
+    fn flattened(&self, path: &Path, name: Name) -> Option<DataSource> {
+        match name {
+            Name::Xform => Some(self.xform(path)),
+            Name::Visibility => Some(self.visibility(path)),
+            Name::Purpose => Some(self.purpose(path)),
+            Name::Primvars => self.primvars(path),
+            Name::MaterialBindings => self.material_bindings(path),
+        }
+    }
+}
+
+/// A prim's data as the flattening scene index serves it.
+struct FlattenedPrim {
+    input: Option<ContainerHandle>,
+    path: Path,
+    inner: Arc<Inner>,
+}
+
+impl ContainerDataSource for FlattenedPrim {
+    fn names(&self) -> Names {
+        let mut names: Names = self.input.as_ref().map(|c| c.names()).unwrap_or_default();
+        names.retain(|name| Name::from_token(*name).is_none());
+        for name in NAMES {
+            if self.inner.flattened(&self.path, name).is_some() {
+                names.push(name.token());
+            }
+        }
+        names
+    }
+
+    fn get(&self, name: Token) -> Option<DataSource> {
+        match Name::from_token(name) {
+            Some(flattened) => self.inner.flattened(&self.path, flattened),
+            None => self.input.as_ref()?.get(name),
+        }
+    }
+}
+
+/// Flattens transforms, visibility, purpose, constant primvars and material bindings; see the
+/// module docs.
+pub struct FlatteningSceneIndex {
+    inner: Arc<Inner>,
+    sender: NoticeSender,
+    observer: OnceLock<Arc<dyn SceneIndexObserver>>,
+}
+
+impl FlatteningSceneIndex {
+    /// Flattens `input` in double precision.
+    pub fn new(input: SceneIndexHandle) -> Arc<FlatteningSceneIndex> {
+        FlatteningSceneIndex::with_precision(input, Precision::F64)
+    }
+
+    /// Flattens `input` composing matrices at `precision`.
+    pub fn with_precision(
+        input: SceneIndexHandle,
+        precision: Precision,
+    ) -> Arc<FlatteningSceneIndex> {
+        let inner = Arc::new(Inner {
+            input: input.clone(),
+            precision,
+            cache: RwLock::default(),
+            epoch: AtomicU64::new(0),
+        });
+        let scene = Arc::new(FlatteningSceneIndex {
+            inner,
+            sender: NoticeSender::new(),
+            observer: OnceLock::new(),
+        });
+        let _ = scene
+            .observer
+            .set(observe_input(&input, Arc::downgrade(&scene)));
+        scene
+    }
+
+    /// The input scene index.
+    pub fn input(&self) -> &SceneIndexHandle {
+        &self.inner.input
+    }
+
+    /// Number of prims with at least one cached flattened value (for tests and benchmarks).
+    pub fn cached_prim_count(&self) -> usize {
+        read(&self.inner.cache)
+            .entries
+            .values()
+            .filter(|e| NAMES.iter().any(|&n| e.has(n)))
+            .count()
+    }
+
+    fn bump_epoch(&self) {
+        self.inner.epoch.fetch_add(1, Ordering::AcqRel);
+    }
+}
+
+impl SceneIndex for FlatteningSceneIndex {
+    fn prim(&self, path: &Path) -> Prim {
+        let input = self.inner.input.prim(path);
+        let data = FlattenedPrim {
+            input: input.data,
+            path: path.clone(),
+            inner: self.inner.clone(),
+        };
+        Prim {
+            ty: input.ty,
+            data: Some(Arc::new(data)),
+        }
+    }
+
+    fn child_prim_names(&self, path: &Path) -> Names {
+        self.inner.input.child_prim_names(path)
+    }
+
+    fn add_observer(&self, observer: &Arc<dyn SceneIndexObserver>) {
+        self.sender.add(observer);
+    }
+
+    fn remove_observer(&self, observer: &Arc<dyn SceneIndexObserver>) {
+        self.sender.remove(observer);
+    }
+}
+
+/// The flattened names a locator set touches, with the locators to dirty on descendants.
+fn touched_names(locators: &LocatorSet) -> SmallVec<[Name; 5]> {
+    NAMES
+        .into_iter()
+        .filter(|name| locators.intersects(&Locator::from_token(name.token())))
+        .collect()
+}
+
+impl InputNotices for FlatteningSceneIndex {
+    fn input_prims_added(&self, _input: &dyn SceneIndex, entries: &[AddedEntry]) {
+        let mut dirtied = Vec::new();
+        {
+            self.bump_epoch();
+            let mut cache = write(&self.inner.cache);
+            for entry in entries {
+                cache.invalidate_descendants(&entry.path, &NAMES, &mut dirtied);
+                if let Some(own) = cache.entries.get_mut(&entry.path) {
+                    for name in NAMES {
+                        own.clear(name);
+                    }
+                }
+            }
+        }
+        self.sender.send_added(self, entries);
+        notice::merge_dirtied(&mut dirtied);
+        self.sender.send_dirtied(self, &dirtied);
+    }
+
+    fn input_prims_removed(&self, _input: &dyn SceneIndex, entries: &[RemovedEntry]) {
+        {
+            self.bump_epoch();
+            let mut cache = write(&self.inner.cache);
+            for entry in entries {
+                cache.remove_subtree(&entry.path);
+            }
+        }
+        self.sender.send_removed(self, entries);
+    }
+
+    fn input_prims_dirtied(&self, _input: &dyn SceneIndex, entries: &[DirtiedEntry]) {
+        if entries
+            .iter()
+            .all(|entry| touched_names(&entry.locators).is_empty())
+        {
+            self.sender.send_dirtied(self, entries);
+            return;
+        }
+        let mut out: Vec<DirtiedEntry> = entries.to_vec();
+        {
+            self.bump_epoch();
+            let mut cache = write(&self.inner.cache);
+            for entry in entries {
+                let names = touched_names(&entry.locators);
+                if names.is_empty() {
+                    continue;
+                }
+                if let Some(own) = cache.entries.get_mut(&entry.path) {
+                    for &name in &names {
+                        own.clear(name);
+                    }
+                }
+                cache.invalidate_descendants(&entry.path, &names, &mut out);
+            }
+        }
+        notice::merge_dirtied(&mut out);
+        self.sender.send_dirtied(self, &out);
+    }
+}
+
+#[cfg(test)]
+mod tests;

@@ -1,0 +1,544 @@
+//! Tests of the flattening scene index.
+
+use glam::{DMat4, DVec3, Vec3};
+
+use super::*;
+use crate::data_source::retained::{RetainedMultiSampled, RetainedSampled};
+use crate::scene_index::recording::RecordingObserver;
+use crate::scene_index::{PrimEntry, RetainedSceneIndex};
+use crate::schema::{MaterialBindingSchema, MaterialBindingsSchema, PrimvarSchema, PrimvarsSchema};
+
+fn p(text: &str) -> Path {
+    Path::parse(text).unwrap()
+}
+
+fn t(text: &str) -> Token {
+    Token::new(text)
+}
+
+fn translate(x: f64) -> DMat4 {
+    DMat4::from_translation(DVec3::new(x, 0.0, 0.0))
+}
+
+fn xform(matrix: DMat4, reset: bool) -> (Token, DataSource) {
+    (
+        tokens().xform,
+        DataSource::Container(
+            XformSchema::builder()
+                .matrix(matrix)
+                .reset_xform_stack(reset)
+                .build(),
+        ),
+    )
+}
+
+fn visibility(visible: bool) -> (Token, DataSource) {
+    (
+        tokens().visibility,
+        DataSource::Container(VisibilitySchema::builder().visibility(visible).build()),
+    )
+}
+
+fn purpose(purpose: Token) -> (Token, DataSource) {
+    (
+        tokens().purpose,
+        DataSource::Container(PurposeSchema::builder().purpose(purpose).build()),
+    )
+}
+
+fn bindings(list: &[(&str, &str, bool)]) -> (Token, DataSource) {
+    let mut builder = MaterialBindingsSchema::builder();
+    for (purpose, target, strong) in list {
+        let mut binding = MaterialBindingSchema::builder().path(p(target));
+        if *strong {
+            binding = binding.binding_strength(tokens().stronger_than_descendants);
+        }
+        builder = builder.binding(t(purpose), binding.build());
+    }
+    (
+        tokens().material_bindings,
+        DataSource::Container(builder.build()),
+    )
+}
+
+fn primvars(list: &[(&str, &str, f32)]) -> (Token, DataSource) {
+    let mut builder = PrimvarsSchema::builder();
+    for (name, interpolation, value) in list {
+        builder = builder.primvar(
+            t(name),
+            PrimvarSchema::builder()
+                .primvar_value(*value)
+                .interpolation(t(interpolation))
+                .build(),
+        );
+    }
+    (tokens().primvars, DataSource::Container(builder.build()))
+}
+
+fn add(scene: &RetainedSceneIndex, path: &str, data: Vec<(Token, DataSource)>) {
+    scene.add_prims(vec![PrimEntry::new(
+        p(path),
+        t("xform"),
+        Some(RetainedContainer::handle(data)),
+    )]);
+}
+
+fn world(scene: &FlatteningSceneIndex, path: &str) -> DMat4 {
+    let data = scene.prim(&p(path)).data.unwrap();
+    let schema = XformSchema::from_prim(&data).unwrap();
+    assert_eq!(
+        schema.reset_xform_stack().unwrap().value(0.0),
+        Ok(true),
+        "flattened xforms are marked reset"
+    );
+    schema.matrix().unwrap().value(0.0).unwrap()
+}
+
+fn visible(scene: &FlatteningSceneIndex, path: &str) -> bool {
+    let data = scene.prim(&p(path)).data.unwrap();
+    VisibilitySchema::from_prim(&data)
+        .unwrap()
+        .visibility()
+        .unwrap()
+        .value(0.0)
+        .unwrap()
+}
+
+fn purpose_of(scene: &FlatteningSceneIndex, path: &str) -> Token {
+    let data = scene.prim(&p(path)).data.unwrap();
+    PurposeSchema::from_prim(&data)
+        .unwrap()
+        .purpose()
+        .unwrap()
+        .value(0.0)
+        .unwrap()
+}
+
+fn bound(scene: &FlatteningSceneIndex, path: &str, purpose: Token) -> Option<String> {
+    let data = scene.prim(&p(path)).data.unwrap();
+    let binding = MaterialBindingsSchema::from_prim(&data)?.resolved_binding(purpose)?;
+    Some(binding.path()?.value(0.0).ok()?.to_string())
+}
+
+fn flattened(input: &Arc<RetainedSceneIndex>) -> Arc<FlatteningSceneIndex> {
+    let handle: SceneIndexHandle = input.clone();
+    FlatteningSceneIndex::new(handle)
+}
+
+#[test]
+fn xform_composes_parent_times_local_and_honours_reset() {
+    let input = RetainedSceneIndex::new();
+    add(&input, "/A", vec![xform(translate(1.0), false)]);
+    add(
+        &input,
+        "/A/B",
+        vec![xform(DMat4::from_scale(DVec3::splat(2.0)), false)],
+    );
+    add(&input, "/A/B/C", vec![xform(translate(3.0), false)]);
+    add(&input, "/A/B/NoXform", vec![]);
+    add(&input, "/A/B/Reset", vec![xform(translate(5.0), true)]);
+    let scene = flattened(&input);
+    assert_eq!(
+        world(&scene, "/A/B/C"),
+        translate(1.0) * DMat4::from_scale(DVec3::splat(2.0)) * translate(3.0)
+    );
+    assert_eq!(world(&scene, "/A/B/NoXform"), world(&scene, "/A/B"));
+    assert_eq!(world(&scene, "/A/B/Reset"), translate(5.0));
+    assert_eq!(world(&scene, "/"), DMat4::IDENTITY);
+}
+
+#[test]
+fn a_local_matrix_under_no_transform_is_not_multiplied() {
+    // inf * 0 would turn other entries into NaN if the root's identity were multiplied in.
+    let input = RetainedSceneIndex::new();
+    let scale = DMat4::from_scale(DVec3::new(f64::INFINITY, 1.0, 1.0));
+    add(&input, "/Inf", vec![xform(scale, false)]);
+    let scene = flattened(&input);
+    let m = world(&scene, "/Inf");
+    assert_eq!(m.x_axis.x, f64::INFINITY);
+    assert_eq!(m.y_axis.y, 1.0);
+    assert_eq!(m.w_axis.x, 0.0);
+}
+
+#[test]
+fn visibility_is_usd_hierarchical_and_purpose_inherits() {
+    let input = RetainedSceneIndex::new();
+    add(
+        &input,
+        "/Hidden",
+        vec![visibility(false), purpose(tokens().proxy)],
+    );
+    add(&input, "/Hidden/Child", vec![]);
+    add(
+        &input,
+        "/Hidden/SaysVisible",
+        vec![visibility(true), purpose(tokens().render)],
+    );
+    add(&input, "/Shown", vec![]);
+    add(&input, "/Shown/SelfHidden", vec![visibility(false)]);
+    let scene = flattened(&input);
+    assert!(!visible(&scene, "/Hidden/Child"));
+    assert!(
+        !visible(&scene, "/Hidden/SaysVisible"),
+        "USD: no visible child under an invisible parent"
+    );
+    assert!(visible(&scene, "/Shown"));
+    assert!(!visible(&scene, "/Shown/SelfHidden"));
+    assert_eq!(purpose_of(&scene, "/Hidden/Child"), tokens().proxy);
+    assert_eq!(purpose_of(&scene, "/Hidden/SaysVisible"), tokens().render);
+    assert_eq!(purpose_of(&scene, "/Shown/SelfHidden"), tokens().geometry);
+}
+
+#[test]
+fn material_bindings_nearest_wins_unless_an_ancestor_is_stronger() {
+    let input = RetainedSceneIndex::new();
+    add(&input, "/Set", vec![bindings(&[("", "/Looks/Red", false)])]);
+    add(&input, "/Set/Inherits", vec![]);
+    add(
+        &input,
+        "/Set/Direct",
+        vec![bindings(&[("", "/Looks/Green", false)])],
+    );
+    add(
+        &input,
+        "/Set/Strong",
+        vec![bindings(&[("", "/Looks/Blue", true)])],
+    );
+    add(
+        &input,
+        "/Set/Strong/Child",
+        vec![bindings(&[("", "/Looks/Gold", false)])],
+    );
+    add(
+        &input,
+        "/Set/Purposes",
+        vec![bindings(&[
+            ("preview", "/Looks/Preview", false),
+            ("full", "/Looks/Full", false),
+        ])],
+    );
+    let scene = flattened(&input);
+    let all = tokens().empty;
+    assert_eq!(
+        bound(&scene, "/Set/Inherits", all).as_deref(),
+        Some("/Looks/Red")
+    );
+    assert_eq!(
+        bound(&scene, "/Set/Direct", all).as_deref(),
+        Some("/Looks/Green")
+    );
+    assert_eq!(
+        bound(&scene, "/Set/Strong/Child", all).as_deref(),
+        Some("/Looks/Blue")
+    );
+    assert_eq!(
+        bound(&scene, "/Set/Purposes", all).as_deref(),
+        Some("/Looks/Red")
+    );
+    assert_eq!(
+        bound(&scene, "/Set/Purposes", tokens().preview).as_deref(),
+        Some("/Looks/Preview")
+    );
+    assert_eq!(
+        bound(&scene, "/Set/Purposes", tokens().full).as_deref(),
+        Some("/Looks/Full")
+    );
+    assert_eq!(
+        bound(&scene, "/Set/Direct", tokens().preview).as_deref(),
+        Some("/Looks/Green")
+    );
+    assert_eq!(bound(&scene, "/", all), None);
+}
+
+#[test]
+fn constant_primvars_are_inherited_unless_overridden() {
+    let input = RetainedSceneIndex::new();
+    add(
+        &input,
+        "/A",
+        vec![primvars(&[
+            ("displayOpacity", "constant", 0.5),
+            ("vertexOnly", "vertex", 1.0),
+        ])],
+    );
+    add(
+        &input,
+        "/A/B",
+        vec![primvars(&[("displayOpacity", "uniform", 0.25)])],
+    );
+    add(&input, "/A/C", vec![]);
+    let scene = flattened(&input);
+    let value = |path: &str, name: &str| -> Option<Value> {
+        let data = scene.prim(&p(path)).data.unwrap();
+        Some(
+            PrimvarsSchema::from_prim(&data)?
+                .primvar(t(name))?
+                .value()?
+                .value(0.0),
+        )
+    };
+    assert_eq!(value("/A/C", "displayOpacity"), Some(Value::Float(0.5)));
+    assert_eq!(
+        value("/A/C", "vertexOnly"),
+        None,
+        "only constant primvars inherit"
+    );
+    assert_eq!(
+        value("/A/B", "displayOpacity"),
+        Some(Value::Float(0.25)),
+        "own wins"
+    );
+    assert!(
+        scene
+            .prim(&p("/"))
+            .data
+            .unwrap()
+            .get(tokens().primvars)
+            .is_none()
+    );
+    let names = scene.prim(&p("/A/C")).data.unwrap().names();
+    assert!(names.contains(&tokens().primvars) && names.contains(&tokens().xform));
+    assert!(!names.contains(&tokens().material_bindings));
+}
+
+#[test]
+fn shutter_offsets_other_than_zero_walk_the_chain() {
+    let input = RetainedSceneIndex::new();
+    let animated: SampledHandle = Arc::new(
+        RetainedMultiSampled::new(vec![
+            (0.0, Value::Matrix4d(translate(0.0))),
+            (0.5, Value::Matrix4d(translate(10.0))),
+        ])
+        .unwrap(),
+    );
+    input.add_prims(vec![PrimEntry::new(
+        p("/Anim"),
+        t("xform"),
+        Some(RetainedContainer::handle([(
+            tokens().xform,
+            DataSource::Container(XformSchema::builder().matrix(animated).build()),
+        )])),
+    )]);
+    add(&input, "/Anim/Child", vec![xform(translate(1.0), false)]);
+    let scene = flattened(&input);
+    let data = scene.prim(&p("/Anim/Child")).data.unwrap();
+    let matrix = XformSchema::from_prim(&data).unwrap().matrix().unwrap();
+    assert_eq!(matrix.value(0.0), Ok(translate(1.0)));
+    assert_eq!(matrix.value(0.5), Ok(translate(10.0) * translate(1.0)));
+    assert_eq!(
+        matrix.sample_times(0.0, 0.5).unwrap().as_slice(),
+        &[0.0, 0.5]
+    );
+}
+
+#[test]
+fn f32_mode_composes_in_single_precision() {
+    let input = RetainedSceneIndex::new();
+    add(&input, "/A", vec![xform(translate(1.0e8), false)]);
+    add(&input, "/A/B", vec![xform(translate(1.0e-3), false)]);
+    let f64_scene = flattened(&input);
+    let handle: SceneIndexHandle = input.clone();
+    let f32_scene = FlatteningSceneIndex::with_precision(handle, Precision::F32);
+    assert_eq!(world(&f64_scene, "/A/B").w_axis.x, 1.0e8 + 1.0e-3);
+    assert_eq!(
+        world(&f32_scene, "/A/B").w_axis.x,
+        1.0e8,
+        "the offset is lost in single precision"
+    );
+}
+
+/// A value that tests change in place, as a live scene does before it sends Dirtied.
+struct Editable(crate::sync::Mutex<Value>);
+
+impl SampledDataSource for Editable {
+    fn value(&self, _shutter_offset: f32) -> Value {
+        crate::sync::lock(&self.0).clone()
+    }
+    fn value_kind(&self) -> Option<ValueKind> {
+        Some(crate::sync::lock(&self.0).kind())
+    }
+    fn sample_times(&self, _start: f32, _end: f32) -> Option<SampleTimes> {
+        None
+    }
+}
+
+#[test]
+fn dirtying_reaches_cached_descendants_only() {
+    let input = RetainedSceneIndex::new();
+    let matrix = Arc::new(Editable(crate::sync::Mutex::new(Value::Matrix4d(
+        translate(1.0),
+    ))));
+    let shown = Arc::new(Editable(crate::sync::Mutex::new(Value::Bool(true))));
+    let matrix_handle: SampledHandle = matrix.clone();
+    let shown_handle: SampledHandle = shown.clone();
+    add(
+        &input,
+        "/A",
+        vec![
+            (
+                tokens().xform,
+                DataSource::Container(XformSchema::builder().matrix(matrix_handle).build()),
+            ),
+            (
+                tokens().visibility,
+                DataSource::Container(VisibilitySchema::builder().visibility(shown_handle).build()),
+            ),
+        ],
+    );
+    add(&input, "/A/B", vec![xform(translate(1.0), false)]);
+    add(&input, "/A/B/C", vec![]);
+    add(&input, "/A/Uncached", vec![]);
+    let scene = flattened(&input);
+    let recorder = RecordingObserver::new();
+    let observer: Arc<dyn SceneIndexObserver> = recorder.clone();
+    scene.add_observer(&observer);
+    assert_eq!(world(&scene, "/A/B/C").w_axis.x, 2.0);
+    assert!(visible(&scene, "/A/B"));
+    assert_eq!(scene.cached_prim_count(), 4, "/, /A, /A/B, /A/B/C");
+
+    *crate::sync::lock(&matrix.0) = Value::Matrix4d(translate(5.0));
+    *crate::sync::lock(&shown.0) = Value::Bool(false);
+    input
+        .dirty_prims(vec![DirtiedEntry {
+            path: p("/A"),
+            locators: LocatorSet::from(Locator::parse("xform/matrix").unwrap()),
+        }])
+        .unwrap();
+    assert_eq!(
+        recorder.take_transcript(),
+        "dirtied /A { xform/matrix }\ndirtied /A/B { xform }\ndirtied /A/B/C { xform }\n",
+        "the uncached sibling is not visited"
+    );
+    assert_eq!(world(&scene, "/A/B/C").w_axis.x, 6.0);
+    assert!(
+        visible(&scene, "/A/B"),
+        "visibility was not dirtied, so its cached value stands"
+    );
+    input
+        .dirty_prims(vec![DirtiedEntry {
+            path: p("/A"),
+            locators: LocatorSet::from(Locator::from_token(tokens().visibility)),
+        }])
+        .unwrap();
+    assert_eq!(
+        recorder.take_transcript(),
+        "dirtied /A { visibility }\ndirtied /A/B { visibility }\n"
+    );
+    assert!(!visible(&scene, "/A/B"));
+
+    input
+        .dirty_prims(vec![DirtiedEntry {
+            path: p("/A/B"),
+            locators: LocatorSet::from(Locator::parse("primvars/x").unwrap()),
+        }])
+        .unwrap();
+    assert_eq!(
+        recorder.take_transcript(),
+        "dirtied /A/B { primvars/x }\n",
+        "nothing cached for primvars below"
+    );
+}
+
+#[test]
+fn scripted_edits_transcript() {
+    let input = RetainedSceneIndex::new();
+    add(&input, "/World", vec![xform(translate(1.0), false)]);
+    add(&input, "/World/Geom", vec![xform(translate(2.0), false)]);
+    add(
+        &input,
+        "/World/Geom/Cube",
+        vec![
+            xform(translate(3.0), false),
+            bindings(&[("", "/Looks/Red", false)]),
+        ],
+    );
+    let scene = flattened(&input);
+    let recorder = RecordingObserver::new();
+    let observer: Arc<dyn SceneIndexObserver> = recorder.clone();
+    scene.add_observer(&observer);
+    let _ = world(&scene, "/World/Geom/Cube");
+    let _ = bound(&scene, "/World/Geom/Cube", tokens().empty);
+    // Re-add the middle prim with another type: a resync of its cached subtree.
+    input.add_prims(vec![PrimEntry::new(p("/World/Geom"), t("scope"), None)]);
+    let _ = world(&scene, "/World/Geom/Cube");
+    input
+        .dirty_prims(vec![DirtiedEntry {
+            path: p("/World"),
+            locators: [
+                Locator::from_token(tokens().xform),
+                Locator::from_token(tokens().material_bindings),
+            ]
+            .into_iter()
+            .collect(),
+        }])
+        .unwrap();
+    input
+        .rename_prim(&p("/World/Geom"), &p("/World/Moved"))
+        .unwrap();
+    input.remove_prims(vec![p("/World")]).unwrap();
+    insta::assert_snapshot!("flattening_scripted_edits", recorder.take_transcript());
+    assert_eq!(
+        scene.cached_prim_count(),
+        1,
+        "only / stays cached after /World is removed"
+    );
+}
+
+#[test]
+fn a_chain_100000_deep_flattens_without_recursion() {
+    let input = RetainedSceneIndex::new();
+    let mut path = Path::root();
+    let name = t("n");
+    let data = RetainedContainer::handle([xform(translate(1.0), false)]);
+    let mut entries = Vec::new();
+    for _ in 0..100_000 {
+        path = path.child_unchecked(name);
+        entries.push(PrimEntry::new(path.clone(), t("xform"), Some(data.clone())));
+    }
+    input.add_prims(entries);
+    let scene = flattened(&input);
+    let data = scene.prim(&path).data.unwrap();
+    let matrix = XformSchema::from_prim(&data).unwrap().matrix().unwrap();
+    assert_eq!(matrix.value(0.0).unwrap().w_axis.x, 100_000.0);
+    assert_eq!(
+        matrix.value(0.25).unwrap().w_axis.x,
+        100_000.0,
+        "other offsets walk the chain in a loop"
+    );
+    input
+        .dirty_prims(vec![DirtiedEntry {
+            path: p("/n"),
+            locators: LocatorSet::universal(),
+        }])
+        .unwrap();
+    assert_eq!(world(&scene, "/n/n").w_axis.x, 2.0);
+    drop(scene);
+}
+
+#[test]
+fn input_data_passes_through_and_names_agree() {
+    let input = RetainedSceneIndex::new();
+    add(
+        &input,
+        "/A",
+        vec![(t("custom"), RetainedSampled::data_source(Vec3::ONE))],
+    );
+    let scene = flattened(&input);
+    let data = scene.prim(&p("/A")).data.unwrap();
+    for name in data.names() {
+        assert!(
+            data.get(name).is_some(),
+            "{name} is listed and must be served"
+        );
+    }
+    assert_eq!(
+        data.get(t("custom"))
+            .unwrap()
+            .as_sampled()
+            .unwrap()
+            .value(0.0),
+        Value::Vec3f(Vec3::ONE)
+    );
+    assert_eq!(scene.prim(&p("/A")).ty, t("xform"));
+    assert_eq!(scene.child_prim_names(&Path::root()).as_slice(), &[t("A")]);
+}
