@@ -15,6 +15,7 @@
 //!
 //! The notice vocabulary and its order rules are in [`notice`].
 
+pub mod dependency_forwarding;
 pub mod filtering;
 pub mod flattening;
 pub mod notice;
