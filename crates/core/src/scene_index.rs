@@ -18,8 +18,10 @@
 pub mod dependency_forwarding;
 pub mod filtering;
 pub mod flattening;
+pub mod merging;
 pub mod notice;
 pub mod observer;
+pub mod prefixing;
 pub mod prim_view;
 pub mod recording;
 pub mod retained;

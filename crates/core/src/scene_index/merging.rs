@@ -1,0 +1,434 @@
+//! The merging scene index: several inputs presented as one scene.
+//!
+//! Inputs are ordered by insertion: **the first added is the strongest**. Each input has an
+//! active root (`/` for the whole input); it contributes only prims at or below its root.
+//!
+//! - `prim(path)`: the type is the first non-empty type among the contributing inputs; the data
+//!   is an overlay of their data, strongest first. With one input, the input's prim as is.
+//! - `child_prim_names(path)`: the union of the inputs' children, strongest input's order first,
+//!   plus the next element toward any input root that lies below `path`.
+//! - Added from an input is forwarded with the **merged** type. Dirtied is forwarded unchanged.
+//!   Renames become Removed then Added.
+//! - Removed from an input: if no other input has a prim or children there, it is forwarded;
+//!   otherwise the subtree is **resynced**: Removed for the path, then Added for every prim the
+//!   merged scene still has under it (Hydra sends only the Added, leaving descendants that only
+//!   the removed input had in the observers' view).
+//! - Adding or removing an input while observed sends the Added / Removed (or resync) entries that
+//!   make observers match the new merged scene.
+
+use rustc_hash::FxHashSet;
+use smallvec::SmallVec;
+
+use super::notice::{
+    self, AddedEntry, DirtiedEntry, RemovedEntry, RenamedEntry, renamed_to_removed_and_added,
+};
+use super::{NoticeSender, Prim, PrimView, SceneIndex, SceneIndexHandle, SceneIndexObserver};
+use crate::data_source::overlay::OverlayContainer;
+use crate::data_source::{ContainerHandle, Names};
+use crate::path::Path;
+use crate::sync::{Arc, RwLock, Weak, read, write};
+use crate::token::Token;
+
+struct Input {
+    scene: SceneIndexHandle,
+    root: Path,
+    observer: Arc<dyn SceneIndexObserver>,
+}
+
+fn same_scene(a: &dyn SceneIndex, b: &dyn SceneIndex) -> bool {
+    std::ptr::addr_eq(a as *const dyn SceneIndex, b as *const dyn SceneIndex)
+}
+
+/// Merges inputs, strongest first; see the module docs.
+pub struct MergingSceneIndex {
+    inputs: RwLock<Vec<Input>>,
+    sender: NoticeSender,
+    me: Weak<MergingSceneIndex>,
+}
+
+struct MergingObserver {
+    owner: Weak<MergingSceneIndex>,
+}
+
+impl SceneIndexObserver for MergingObserver {
+    fn prims_added(&self, sender: &dyn SceneIndex, entries: &[AddedEntry]) {
+        if let Some(owner) = self.owner.upgrade() {
+            owner.input_added(sender, entries);
+        }
+    }
+
+    fn prims_removed(&self, sender: &dyn SceneIndex, entries: &[RemovedEntry]) {
+        if let Some(owner) = self.owner.upgrade() {
+            owner.input_removed(sender, entries);
+        }
+    }
+
+    fn prims_dirtied(&self, _sender: &dyn SceneIndex, entries: &[DirtiedEntry]) {
+        if let Some(owner) = self.owner.upgrade() {
+            owner.sender.send_dirtied(owner.as_ref(), entries);
+        }
+    }
+
+    fn prims_renamed(&self, sender: &dyn SceneIndex, entries: &[RenamedEntry]) {
+        if let Some(owner) = self.owner.upgrade() {
+            let (removed, added) = renamed_to_removed_and_added(sender, entries);
+            owner.input_removed(sender, &removed);
+            owner.input_added(sender, &added);
+        }
+    }
+}
+
+impl MergingSceneIndex {
+    /// A merging scene index with no inputs.
+    pub fn new() -> Arc<MergingSceneIndex> {
+        Arc::new_cyclic(|me| MergingSceneIndex {
+            inputs: RwLock::new(Vec::new()),
+            sender: NoticeSender::new(),
+            me: me.clone(),
+        })
+    }
+
+    /// Adds `scene` as the weakest input, contributing the prims at and below `root`.
+    pub fn add_input(&self, scene: SceneIndexHandle, root: Path) {
+        let observer: Arc<dyn SceneIndexObserver> = Arc::new(MergingObserver {
+            owner: self.me.clone(),
+        });
+        scene.add_observer(&observer);
+        write(&self.inputs).push(Input {
+            scene: scene.clone(),
+            root: root.clone(),
+            observer,
+        });
+        if !self.sender.is_observed() {
+            return;
+        }
+        let mut added: Vec<AddedEntry> = root
+            .ancestors()
+            .skip(1)
+            .filter(|a| !a.is_root())
+            .map(|path| AddedEntry {
+                ty: self.prim(&path).ty,
+                path,
+            })
+            .collect();
+        added.reverse();
+        for path in PrimView::new(scene.as_ref(), root) {
+            added.push(AddedEntry {
+                ty: self.prim(&path).ty,
+                path,
+            });
+        }
+        notice::order_added(&mut added);
+        self.sender.send_added(self, &added);
+    }
+
+    /// Removes the input `scene` (compared by identity); prims that other inputs still provide
+    /// are resynced, the others removed. Returns false if `scene` was not an input.
+    pub fn remove_input(&self, scene: &SceneIndexHandle) -> bool {
+        let removed = {
+            let mut inputs = write(&self.inputs);
+            let Some(position) = inputs
+                .iter()
+                .position(|i| same_scene(i.scene.as_ref(), scene.as_ref()))
+            else {
+                return false;
+            };
+            inputs.remove(position)
+        };
+        removed.scene.remove_observer(&removed.observer);
+        if self.sender.is_observed() {
+            self.resync_or_remove(
+                std::slice::from_ref(&removed.root),
+                Some(removed.scene.as_ref()),
+            );
+        }
+        true
+    }
+
+    /// Number of inputs.
+    pub fn input_count(&self) -> usize {
+        read(&self.inputs).len()
+    }
+
+    /// The inputs whose root covers `path`, strongest first.
+    fn contributing(&self, path: &Path) -> SmallVec<[SceneIndexHandle; 4]> {
+        read(&self.inputs)
+            .iter()
+            .filter(|i| path.has_prefix(&i.root))
+            .map(|i| i.scene.clone())
+            .collect()
+    }
+
+    fn input_added(&self, _input: &dyn SceneIndex, entries: &[AddedEntry]) {
+        let resolved: Vec<AddedEntry> = entries
+            .iter()
+            .map(|e| AddedEntry {
+                path: e.path.clone(),
+                ty: self.prim(&e.path).ty,
+            })
+            .collect();
+        self.sender.send_added(self, &resolved);
+    }
+
+    fn input_removed(&self, input: &dyn SceneIndex, entries: &[RemovedEntry]) {
+        let paths: Vec<Path> = entries.iter().map(|e| e.path.clone()).collect();
+        self.resync_or_remove(&paths, Some(input));
+    }
+
+    /// For each path: forwarded as Removed if no remaining input has anything there, otherwise
+    /// Removed followed by Added for the merged subtree that remains.
+    fn resync_or_remove(&self, paths: &[Path], gone: Option<&dyn SceneIndex>) {
+        let inputs: Vec<(SceneIndexHandle, Path)> = read(&self.inputs)
+            .iter()
+            .filter(|i| gone.is_none_or(|g| !same_scene(i.scene.as_ref(), g)))
+            .map(|i| (i.scene.clone(), i.root.clone()))
+            .collect();
+        let mut removed: Vec<RemovedEntry> = paths
+            .iter()
+            .map(|path| RemovedEntry { path: path.clone() })
+            .collect();
+        notice::prune_removed(&mut removed);
+        let mut added = Vec::new();
+        for entry in &removed {
+            let still_there = inputs.iter().any(|(scene, root)| {
+                if entry.path.has_prefix(root) {
+                    scene.prim(&entry.path).is_defined()
+                        || !scene.child_prim_names(&entry.path).is_empty()
+                } else {
+                    root.has_prefix(&entry.path)
+                }
+            });
+            if still_there {
+                for path in PrimView::new(self, entry.path.clone()) {
+                    added.push(AddedEntry {
+                        ty: self.prim(&path).ty,
+                        path,
+                    });
+                }
+            }
+        }
+        notice::order_added(&mut added);
+        self.sender.send_removed(self, &removed);
+        self.sender.send_added(self, &added);
+    }
+}
+
+impl SceneIndex for MergingSceneIndex {
+    fn prim(&self, path: &Path) -> Prim {
+        let inputs = self.contributing(path);
+        if inputs.len() == 1 {
+            return inputs[0].prim(path);
+        }
+        let mut ty = Token::empty();
+        let mut data: SmallVec<[ContainerHandle; 4]> = SmallVec::new();
+        for input in &inputs {
+            let prim = input.prim(path);
+            if ty.is_empty() {
+                ty = prim.ty;
+            }
+            data.extend(prim.data);
+        }
+        let data = match data.len() {
+            0 => None,
+            _ => Some(OverlayContainer::handle(data)),
+        };
+        Prim { ty, data }
+    }
+
+    fn child_prim_names(&self, path: &Path) -> Names {
+        let inputs: Vec<(SceneIndexHandle, Path)> = read(&self.inputs)
+            .iter()
+            .map(|i| (i.scene.clone(), i.root.clone()))
+            .collect();
+        let mut seen: FxHashSet<Token> = FxHashSet::default();
+        let mut names = Names::new();
+        for (scene, root) in &inputs {
+            if path.has_prefix(root) {
+                for name in scene.child_prim_names(path) {
+                    if seen.insert(name) {
+                        names.push(name);
+                    }
+                }
+            } else if root.has_prefix(path) {
+                let next = root
+                    .ancestor_with_element_count(path.element_count() + 1)
+                    .map(|p| p.name());
+                if let Some(name) = next.filter(|name| seen.insert(*name)) {
+                    names.push(name);
+                }
+            }
+        }
+        names
+    }
+
+    fn add_observer(&self, observer: &Arc<dyn SceneIndexObserver>) {
+        self.sender.add(observer);
+    }
+
+    fn remove_observer(&self, observer: &Arc<dyn SceneIndexObserver>) {
+        self.sender.remove(observer);
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::data_source::locate;
+    use crate::data_source::retained::{RetainedContainer, RetainedSampled};
+    use crate::locator::Locator;
+    use crate::scene_index::recording::RecordingObserver;
+    use crate::scene_index::{PrimEntry, RetainedSceneIndex};
+    use crate::value::Value;
+
+    fn p(text: &str) -> Path {
+        Path::parse(text).unwrap()
+    }
+
+    fn t(text: &str) -> Token {
+        Token::new(text)
+    }
+
+    fn with_value(name: &str, value: i32) -> Option<ContainerHandle> {
+        Some(RetainedContainer::handle([(
+            t(name),
+            RetainedSampled::data_source(value),
+        )]))
+    }
+
+    fn value_at(scene: &dyn SceneIndex, path: &str, locator: &str) -> Option<Value> {
+        let data = scene.prim(&p(path)).data?;
+        Some(
+            locate(&data, &Locator::parse(locator).unwrap())?
+                .as_sampled()?
+                .value(0.0),
+        )
+    }
+
+    fn names(scene: &dyn SceneIndex, path: &str) -> Vec<String> {
+        scene
+            .child_prim_names(&p(path))
+            .iter()
+            .map(|n| n.to_string())
+            .collect()
+    }
+
+    fn setup() -> (
+        Arc<RetainedSceneIndex>,
+        Arc<RetainedSceneIndex>,
+        Arc<MergingSceneIndex>,
+        Arc<RecordingObserver>,
+    ) {
+        let strong = RetainedSceneIndex::new();
+        let weak = RetainedSceneIndex::new();
+        strong.add_prims(vec![PrimEntry::new(
+            p("/World/A"),
+            Token::empty(),
+            with_value("a", 1),
+        )]);
+        weak.add_prims(vec![
+            PrimEntry::new(p("/World/A"), t("mesh"), with_value("a", 2)),
+            PrimEntry::new(p("/World/B"), t("camera"), with_value("b", 3)),
+        ]);
+        let merged = MergingSceneIndex::new();
+        let recorder = RecordingObserver::new();
+        let observer: Arc<dyn SceneIndexObserver> = recorder.clone();
+        merged.add_observer(&observer);
+        merged.add_input(strong.clone(), Path::root());
+        merged.add_input(weak.clone(), Path::root());
+        (strong, weak, merged, recorder)
+    }
+
+    #[test]
+    fn precedence_types_data_and_children() {
+        let (_strong, _weak, merged, _recorder) = setup();
+        assert_eq!(
+            merged.prim(&p("/World/A")).ty,
+            t("mesh"),
+            "first non-empty type"
+        );
+        assert_eq!(
+            value_at(merged.as_ref(), "/World/A", "a"),
+            Some(Value::Int(1)),
+            "strongest data wins"
+        );
+        assert_eq!(
+            value_at(merged.as_ref(), "/World/B", "b"),
+            Some(Value::Int(3))
+        );
+        assert_eq!(names(merged.as_ref(), "/World"), ["A", "B"]);
+        assert_eq!(merged.input_count(), 2);
+    }
+
+    #[test]
+    fn removal_that_another_input_covers_becomes_a_resync() {
+        let (strong, weak, _merged, recorder) = setup();
+        recorder.take();
+        strong.remove_prims(vec![p("/World")]).unwrap();
+        assert_eq!(
+            recorder.take_transcript(),
+            "removed /World\n--\nadded /World ()\nadded /World/A (mesh)\nadded /World/B (camera)\n"
+        );
+        weak.remove_prims(vec![p("/World/B")]).unwrap();
+        assert_eq!(recorder.take_transcript(), "removed /World/B\n");
+        weak.add_prims(vec![PrimEntry::new(p("/World/C"), t("light"), None)]);
+        weak.dirty_prims(vec![DirtiedEntry {
+            path: p("/World/C"),
+            locators: Locator::parse("light").unwrap().into(),
+        }])
+        .unwrap();
+        assert_eq!(
+            recorder.take_transcript(),
+            "added /World/C (light)\n--\ndirtied /World/C { light }\n"
+        );
+    }
+
+    #[test]
+    fn inputs_with_roots_and_input_removal() {
+        let (_strong, weak, merged, recorder) = setup();
+        let extra = RetainedSceneIndex::new();
+        extra.add_prims(vec![
+            PrimEntry::new(p("/Deep/Root/X"), t("mesh"), None),
+            PrimEntry::new(p("/Other"), t("mesh"), None),
+        ]);
+        recorder.take();
+        merged.add_input(extra.clone(), p("/Deep/Root"));
+        assert_eq!(
+            recorder.take_transcript(),
+            "added /Deep ()\nadded /Deep/Root ()\nadded /Deep/Root/X (mesh)\n"
+        );
+        assert_eq!(names(merged.as_ref(), "/"), ["World", "Deep"]);
+        assert!(
+            !merged.prim(&p("/Other")).is_defined(),
+            "outside its root an input contributes nothing"
+        );
+        let weak_handle: SceneIndexHandle = weak.clone();
+        assert!(merged.remove_input(&weak_handle));
+        assert!(!merged.remove_input(&weak_handle));
+        assert_eq!(
+            recorder.take_transcript(),
+            "removed /\n--\nadded / ()\nadded /World ()\nadded /Deep ()\nadded /World/A ()\nadded /Deep/Root ()\nadded /Deep/Root/X (mesh)\n"
+        );
+        assert_eq!(merged.prim(&p("/World/A")).ty, Token::empty());
+    }
+
+    #[test]
+    fn scripted_edits_transcript() {
+        let (strong, weak, _merged, recorder) = setup();
+        recorder.take();
+        weak.add_prims(vec![PrimEntry::new(p("/World/Geo/Cube"), t("mesh"), None)]);
+        strong.add_prims(vec![PrimEntry::new(
+            p("/World/Geo/Cube"),
+            t("basisCurves"),
+            None,
+        )]);
+        weak.dirty_prims(vec![DirtiedEntry {
+            path: p("/World/Geo/Cube"),
+            locators: Locator::parse("xform").unwrap().into(),
+        }])
+        .unwrap();
+        strong.remove_prims(vec![p("/World/Geo")]).unwrap();
+        weak.rename_prim(&p("/World/Geo"), &p("/World/Moved"))
+            .unwrap();
+        insta::assert_snapshot!("merging_scripted_edits", recorder.take_transcript());
+    }
+}
