@@ -20,6 +20,7 @@ pub mod filtering;
 pub mod flattening;
 pub mod merging;
 pub mod notice;
+pub mod notice_batching;
 pub mod observer;
 pub mod prefixing;
 pub mod prim_view;

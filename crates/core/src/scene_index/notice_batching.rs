@@ -1,0 +1,331 @@
+//! The notice batching scene index: hold notices during bulk edits, send them consolidated.
+//!
+//! Outside a batch, notices pass through untouched (no copy). Between
+//! [`begin_batch`](NoticeBatchingSceneIndex::begin_batch) and the matching
+//! [`end_batch`](NoticeBatchingSceneIndex::end_batch) (batches nest; the outermost end flushes)
+//! notices are queued and consolidated, so the flush follows the order rules of
+//! [`super::notice`]:
+//!
+//! - one Removed batch first: every removed subtree root, none under another;
+//! - then one Added batch, parents first, one entry per path with its last type; an Added queued
+//!   before a later removal of it (or of an ancestor) is dropped;
+//! - then one Dirtied batch, one entry per path with the union of its locators; dirt on a path
+//!   that is Added in the same flush, or removed after it was dirtied, is dropped (Added already
+//!   means "everything changed").
+//!
+//! Renames are queued as Removed then Added (read from the input at rename time). Queries pass
+//! through live, as in Hydra: during a batch, observers that query see the current input, which
+//! may be ahead of the notices they have received.
+//!
+//! Consolidation costs O(entries · depth): each queued entry checks its ancestors against the
+//! queued removals once, at flush.
+
+use rustc_hash::FxHashMap;
+
+use super::filtering::{InputNotices, observe_input};
+use super::notice::{self, AddedEntry, DirtiedEntry, RemovedEntry, renamed_to_removed_and_added};
+use super::{NoticeSender, Prim, SceneIndex, SceneIndexHandle, SceneIndexObserver};
+use crate::data_source::Names;
+use crate::locator_set::LocatorSet;
+use crate::path::Path;
+use crate::sync::{Arc, Mutex, OnceLock, lock};
+use crate::token::Token;
+
+#[derive(Default)]
+struct Queue {
+    depth: usize,
+    sequence: u64,
+    /// Latest removal of each path.
+    removed: FxHashMap<Path, u64>,
+    /// Latest type and sequence of each added path, in first-seen order.
+    added: Vec<(Path, Token, u64)>,
+    added_at: FxHashMap<Path, usize>,
+    /// Locators and latest sequence of each dirtied path, in first-seen order.
+    dirtied: Vec<(Path, LocatorSet, u64)>,
+    dirtied_at: FxHashMap<Path, usize>,
+}
+
+impl Queue {
+    fn next(&mut self) -> u64 {
+        self.sequence += 1;
+        self.sequence
+    }
+
+    /// The sequence of the latest removal of `path` or one of its ancestors.
+    fn removed_after(&self, path: &Path, sequence: u64) -> bool {
+        path.ancestors()
+            .any(|a| self.removed.get(&a).is_some_and(|&r| r > sequence))
+    }
+
+    fn take(&mut self) -> (Vec<RemovedEntry>, Vec<AddedEntry>, Vec<DirtiedEntry>) {
+        let mut removed: Vec<RemovedEntry> = self
+            .removed
+            .keys()
+            .cloned()
+            .map(|path| RemovedEntry { path })
+            .collect();
+        removed.sort_by(|a, b| a.path.cmp(&b.path));
+        notice::prune_removed(&mut removed);
+        let mut added: Vec<AddedEntry> = Vec::with_capacity(self.added.len());
+        for (path, ty, sequence) in &self.added {
+            if !self.removed_after(path, *sequence) {
+                added.push(AddedEntry {
+                    path: path.clone(),
+                    ty: *ty,
+                });
+            }
+        }
+        notice::order_added(&mut added);
+        let mut dirtied = Vec::with_capacity(self.dirtied.len());
+        for (path, locators, sequence) in &self.dirtied {
+            let resynced = self
+                .added_at
+                .get(path)
+                .is_some_and(|&i| !self.removed_after(path, self.added[i].2));
+            if !resynced && !self.removed_after(path, *sequence) {
+                dirtied.push(DirtiedEntry {
+                    path: path.clone(),
+                    locators: locators.clone(),
+                });
+            }
+        }
+        let depth = self.depth;
+        *self = Queue {
+            depth,
+            ..Queue::default()
+        };
+        (removed, added, dirtied)
+    }
+}
+
+/// Queues and consolidates notices between begin and end; see the module docs.
+pub struct NoticeBatchingSceneIndex {
+    input: SceneIndexHandle,
+    queue: Mutex<Queue>,
+    sender: NoticeSender,
+    observer: OnceLock<Arc<dyn SceneIndexObserver>>,
+}
+
+impl NoticeBatchingSceneIndex {
+    /// Wraps `input`; no batch is open.
+    pub fn new(input: SceneIndexHandle) -> Arc<NoticeBatchingSceneIndex> {
+        let scene = Arc::new(NoticeBatchingSceneIndex {
+            input: input.clone(),
+            queue: Mutex::new(Queue::default()),
+            sender: NoticeSender::new(),
+            observer: OnceLock::new(),
+        });
+        let _ = scene
+            .observer
+            .set(observe_input(&input, Arc::downgrade(&scene)));
+        scene
+    }
+
+    /// Opens a (possibly nested) batch.
+    pub fn begin_batch(&self) {
+        lock(&self.queue).depth += 1;
+    }
+
+    /// Closes a batch; closing the outermost one flushes. An unmatched end does nothing.
+    pub fn end_batch(&self) {
+        let flushed = {
+            let mut queue = lock(&self.queue);
+            if queue.depth == 0 {
+                return;
+            }
+            queue.depth -= 1;
+            if queue.depth > 0 {
+                return;
+            }
+            queue.take()
+        };
+        let (removed, added, dirtied) = flushed;
+        self.sender.send_removed(self, &removed);
+        self.sender.send_added(self, &added);
+        self.sender.send_dirtied(self, &dirtied);
+    }
+
+    /// True while a batch is open.
+    pub fn is_batching(&self) -> bool {
+        lock(&self.queue).depth > 0
+    }
+}
+
+impl SceneIndex for NoticeBatchingSceneIndex {
+    fn prim(&self, path: &Path) -> Prim {
+        self.input.prim(path)
+    }
+
+    fn child_prim_names(&self, path: &Path) -> Names {
+        self.input.child_prim_names(path)
+    }
+
+    fn add_observer(&self, observer: &Arc<dyn SceneIndexObserver>) {
+        self.sender.add(observer);
+    }
+
+    fn remove_observer(&self, observer: &Arc<dyn SceneIndexObserver>) {
+        self.sender.remove(observer);
+    }
+}
+
+impl InputNotices for NoticeBatchingSceneIndex {
+    fn input_prims_added(&self, _input: &dyn SceneIndex, entries: &[AddedEntry]) {
+        let mut queue = lock(&self.queue);
+        if queue.depth == 0 {
+            drop(queue);
+            return self.sender.send_added(self, entries);
+        }
+        for entry in entries {
+            let sequence = queue.next();
+            match queue.added_at.get(&entry.path).copied() {
+                Some(i) => queue.added[i] = (entry.path.clone(), entry.ty, sequence),
+                None => {
+                    let at = queue.added.len();
+                    queue.added_at.insert(entry.path.clone(), at);
+                    queue.added.push((entry.path.clone(), entry.ty, sequence));
+                }
+            }
+        }
+    }
+
+    fn input_prims_removed(&self, _input: &dyn SceneIndex, entries: &[RemovedEntry]) {
+        let mut queue = lock(&self.queue);
+        if queue.depth == 0 {
+            drop(queue);
+            return self.sender.send_removed(self, entries);
+        }
+        for entry in entries {
+            let sequence = queue.next();
+            queue.removed.insert(entry.path.clone(), sequence);
+        }
+    }
+
+    fn input_prims_dirtied(&self, _input: &dyn SceneIndex, entries: &[DirtiedEntry]) {
+        let mut queue = lock(&self.queue);
+        if queue.depth == 0 {
+            drop(queue);
+            return self.sender.send_dirtied(self, entries);
+        }
+        for entry in entries {
+            let sequence = queue.next();
+            match queue.dirtied_at.get(&entry.path).copied() {
+                Some(i) => {
+                    queue.dirtied[i].1.insert_set(&entry.locators);
+                    queue.dirtied[i].2 = sequence;
+                }
+                None => {
+                    let at = queue.dirtied.len();
+                    queue.dirtied_at.insert(entry.path.clone(), at);
+                    queue
+                        .dirtied
+                        .push((entry.path.clone(), entry.locators.clone(), sequence));
+                }
+            }
+        }
+    }
+
+    fn input_prims_renamed(&self, input: &dyn SceneIndex, entries: &[super::RenamedEntry]) {
+        let (removed, added) = renamed_to_removed_and_added(input, entries);
+        self.input_prims_removed(input, &removed);
+        self.input_prims_added(input, &added);
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::locator::Locator;
+    use crate::scene_index::recording::RecordingObserver;
+    use crate::scene_index::{PrimEntry, RetainedSceneIndex};
+
+    fn p(text: &str) -> Path {
+        Path::parse(text).unwrap()
+    }
+
+    fn t(text: &str) -> Token {
+        Token::new(text)
+    }
+
+    fn dirty(path: &str, locator: &str) -> DirtiedEntry {
+        DirtiedEntry {
+            path: p(path),
+            locators: Locator::parse(locator).unwrap().into(),
+        }
+    }
+
+    fn setup() -> (
+        Arc<RetainedSceneIndex>,
+        Arc<NoticeBatchingSceneIndex>,
+        Arc<RecordingObserver>,
+    ) {
+        let input = RetainedSceneIndex::new();
+        let handle: SceneIndexHandle = input.clone();
+        let scene = NoticeBatchingSceneIndex::new(handle);
+        let recorder = RecordingObserver::new();
+        let observer: Arc<dyn SceneIndexObserver> = recorder.clone();
+        scene.add_observer(&observer);
+        (input, scene, recorder)
+    }
+
+    #[test]
+    fn outside_a_batch_notices_pass_through() {
+        let (input, scene, recorder) = setup();
+        input.add_prims(vec![PrimEntry::new(p("/A"), t("mesh"), None)]);
+        input.dirty_prims(vec![dirty("/A", "xform")]).unwrap();
+        assert_eq!(
+            recorder.take_transcript(),
+            "added /A (mesh)\n--\ndirtied /A { xform }\n"
+        );
+        assert!(!scene.is_batching());
+        scene.end_batch(); // unmatched: nothing happens
+        assert!(recorder.take().is_empty());
+    }
+
+    #[test]
+    fn nested_batches_flush_once_consolidated() {
+        let (input, scene, recorder) = setup();
+        input.add_prims(vec![
+            PrimEntry::new(p("/Keep"), t("mesh"), None),
+            PrimEntry::new(p("/Old/Child"), t("mesh"), None),
+        ]);
+        recorder.take();
+        scene.begin_batch();
+        input.dirty_prims(vec![dirty("/Keep", "xform")]).unwrap();
+        scene.begin_batch();
+        input
+            .dirty_prims(vec![dirty("/Keep", "primvars/points")])
+            .unwrap();
+        input.add_prims(vec![PrimEntry::new(p("/New/Leaf"), t("mesh"), None)]);
+        input
+            .dirty_prims(vec![dirty("/New/Leaf", "visibility")])
+            .unwrap();
+        input.add_prims(vec![PrimEntry::new(p("/Old/Child/Gone"), t("mesh"), None)]);
+        input
+            .dirty_prims(vec![dirty("/Old/Child", "xform")])
+            .unwrap();
+        input.remove_prims(vec![p("/Old/Child")]).unwrap();
+        input.remove_prims(vec![p("/Old")]).unwrap();
+        input.add_prims(vec![PrimEntry::new(p("/New/Leaf"), t("camera"), None)]);
+        scene.end_batch();
+        assert!(recorder.take().is_empty(), "the inner end does not flush");
+        scene.end_batch();
+        insta::assert_snapshot!("notice_batching_flush", recorder.take_transcript());
+    }
+
+    #[test]
+    fn removed_then_re_added_is_removed_then_added() {
+        let (input, scene, recorder) = setup();
+        input.add_prims(vec![PrimEntry::new(p("/A/B"), t("mesh"), None)]);
+        recorder.take();
+        scene.begin_batch();
+        input.remove_prims(vec![p("/A")]).unwrap();
+        input.add_prims(vec![PrimEntry::new(p("/A/B"), t("camera"), None)]);
+        input.rename_prim(&p("/A/B"), &p("/A/C")).unwrap();
+        scene.end_batch();
+        assert_eq!(
+            recorder.take_transcript(),
+            "removed /A\n--\nadded /A ()\nadded /A/C (camera)\n"
+        );
+    }
+}
