@@ -18,6 +18,7 @@
 pub mod dependency_forwarding;
 pub mod filtering;
 pub mod flattening;
+pub mod implicit_surface;
 pub mod merging;
 pub mod notice;
 pub mod notice_batching;
@@ -25,6 +26,7 @@ pub mod observer;
 pub mod prefixing;
 pub mod prim_view;
 pub mod recording;
+pub mod registry;
 pub mod retained;
 
 use crate::data_source::{ContainerHandle, DataSource, Names, locate};

@@ -172,6 +172,18 @@ well_known_tokens! {
     mask => "mask",
     instance_locations => "instanceLocations",
 
+    // implicit surfaces
+    cube => "cube",
+    sphere => "sphere",
+    cylinder => "cylinder",
+    cone => "cone",
+    capsule => "capsule",
+    size => "size",
+    axis => "axis",
+    x => "X",
+    y => "Y",
+    z => "Z",
+
     // __dependencies
     depended_on_prim_path => "dependedOnPrimPath",
     depended_on_data_source_locator => "dependedOnDataSourceLocator",
