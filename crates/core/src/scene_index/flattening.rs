@@ -43,7 +43,7 @@ use super::filtering::{InputNotices, observe_input};
 use super::notice::{self, AddedEntry, DirtiedEntry, RemovedEntry};
 use super::{NoticeSender, Prim, SceneIndex, SceneIndexHandle, SceneIndexObserver};
 use crate::data_source::overlay::OverlayContainer;
-use crate::data_source::retained::RetainedContainer;
+use crate::data_source::retained::{RetainedContainer, RetainedSampled};
 use crate::data_source::{
     ContainerDataSource, ContainerHandle, DataSource, Names, SampleTimes, SampledDataSource,
     SampledHandle, TypedSampled, merged_sample_times,
@@ -55,7 +55,7 @@ use crate::schema::{
     MaterialBindingSchema, MaterialBindingsSchema, PrimvarsSchema, PurposeSchema, VisibilitySchema,
     XformSchema,
 };
-use crate::sync::{Arc, AtomicU64, OnceLock, Ordering, RwLock, read, write};
+use crate::sync::{Arc, AtomicU64, LazyLock, OnceLock, Ordering, RwLock, Weak, read, write};
 use crate::token::Token;
 use crate::tokens::tokens;
 use crate::value::{Value, ValueKind};
@@ -115,7 +115,7 @@ type InheritedPrimvars = Arc<[(Token, DataSource)]>;
 struct Entry {
     /// World matrix at offset 0 (`None`: no matrix anywhere up the chain) and the handed-out
     /// `xform` container.
-    xform: Option<(Option<DMat4>, DataSource)>,
+    xform: Option<Arc<FlattenedXform>>,
     visibility: Option<(bool, DataSource)>,
     purpose: Option<(Token, DataSource)>,
     /// Constant primvars this prim passes to its children, and the handed-out container.
@@ -123,7 +123,7 @@ struct Entry {
     bindings: Option<(Arc<[Binding]>, Option<DataSource>)>,
     /// Registered children: every cached path's ancestors are registered, so a cached subtree
     /// can be walked without asking the input.
-    children: Vec<Token>,
+    children: Vec<Path>,
 }
 
 impl Entry {
@@ -167,7 +167,7 @@ impl Cache {
                     .entry(parent.clone())
                     .or_default()
                     .children
-                    .push(child.name());
+                    .push(child.clone());
                 if existed {
                     break;
                 }
@@ -190,16 +190,16 @@ impl Cache {
             .parent()
             .and_then(|parent| self.entries.get_mut(&parent))
         {
-            parent.children.retain(|&name| name != path.name());
+            parent.children.retain(|child| child != path);
         }
-        let mut stack: Vec<(Path, Entry)> = vec![(path.clone(), top)];
-        while let Some((current, entry)) = stack.pop() {
-            for &name in &entry.children {
-                let child = current.child_unchecked(name);
-                if let Some(child_entry) = self.entries.remove(&child) {
-                    stack.push((child, child_entry));
-                }
-            }
+        let mut stack: Vec<Entry> = vec![top];
+        while let Some(entry) = stack.pop() {
+            stack.extend(
+                entry
+                    .children
+                    .iter()
+                    .filter_map(|child| self.entries.remove(child)),
+            );
         }
     }
 
@@ -209,11 +209,7 @@ impl Cache {
         let Some(entry) = self.entries.get(path) else {
             return;
         };
-        let mut stack: Vec<Path> = entry
-            .children
-            .iter()
-            .map(|&n| path.child_unchecked(n))
-            .collect();
+        let mut stack: Vec<Path> = entry.children.clone();
         while let Some(current) = stack.pop() {
             let Some(entry) = self.entries.get_mut(&current) else {
                 continue;
@@ -227,7 +223,7 @@ impl Cache {
             if locators.is_empty() {
                 continue;
             }
-            stack.extend(entry.children.iter().map(|&n| current.child_unchecked(n)));
+            stack.extend(entry.children.iter().cloned());
             out.push(DirtiedEntry {
                 path: current,
                 locators,
@@ -299,18 +295,42 @@ fn xform_chain(input: &dyn SceneIndex, path: &Path) -> Vec<LocalXform> {
     chain
 }
 
-/// The flattened matrix: cached at offset 0, recomputed up the chain at other offsets.
-struct FlattenedMatrix {
-    world0: DMat4,
+/// The flattened `xform` container and its `matrix` in one allocation: the matrix is cached at
+/// offset 0 and recomputed up the chain at other offsets; `resetXformStack` is always true.
+struct FlattenedXform {
+    /// The world matrix at offset 0; `None` when no matrix is authored up the chain.
+    world: Option<DMat4>,
     path: Path,
     input: SceneIndexHandle,
     precision: Precision,
+    me: Weak<FlattenedXform>,
 }
 
-impl SampledDataSource for FlattenedMatrix {
+static TRUE: LazyLock<DataSource> = LazyLock::new(|| RetainedSampled::data_source(true));
+
+impl ContainerDataSource for FlattenedXform {
+    fn names(&self) -> Names {
+        [tokens().matrix, tokens().reset_xform_stack]
+            .into_iter()
+            .collect()
+    }
+
+    fn get(&self, name: Token) -> Option<DataSource> {
+        if name == tokens().matrix {
+            let me: SampledHandle = self.me.upgrade()?;
+            Some(DataSource::Sampled(me))
+        } else if name == tokens().reset_xform_stack {
+            Some(TRUE.clone())
+        } else {
+            None
+        }
+    }
+}
+
+impl SampledDataSource for FlattenedXform {
     fn value(&self, shutter_offset: f32) -> Value {
         if shutter_offset == 0.0 {
-            return Value::Matrix4d(self.world0);
+            return Value::Matrix4d(self.world.unwrap_or(DMat4::IDENTITY));
         }
         let chain = xform_chain(self.input.as_ref(), &self.path);
         let world = chain.iter().rev().fold(None, |world, local| {
@@ -417,14 +437,14 @@ impl Inner {
     }
 
     fn xform(&self, path: &Path) -> DataSource {
-        if let Some(data) = self.cached(path, |e| e.xform.as_ref().map(|x| x.1.clone())) {
-            return data;
+        if let Some(xform) = self.cached(path, |e| e.xform.clone()) {
+            return DataSource::Container(xform);
         }
         let epoch = self.epoch.load(Ordering::Acquire);
         let mut chain: Vec<(Path, LocalXform)> = Vec::new();
         let mut base: Option<DMat4> = None;
         for ancestor in path.ancestors() {
-            if let Some(world) = self.cached(&ancestor, |e| e.xform.as_ref().map(|x| x.0)) {
+            if let Some(world) = self.cached(&ancestor, |e| e.xform.as_ref().map(|x| x.world)) {
                 base = world;
                 break;
             }
@@ -441,29 +461,24 @@ impl Inner {
             let matrix = local.matrix.as_ref().and_then(|m| m.value(0.0).ok());
             world = compose(self.precision, world, matrix, local.reset);
             let data = self.xform_data_source(&ancestor, world);
-            computed.push((ancestor, (world, data)));
+            computed.push((ancestor, data));
         }
         let result = computed
             .last()
-            .map(|(_, (_, data))| data.clone())
+            .map(|(_, data)| data.clone())
             .unwrap_or_else(|| self.xform_data_source(path, base));
         self.store(epoch, computed, |entry, value| entry.xform = Some(value));
-        result
+        DataSource::Container(result)
     }
 
-    fn xform_data_source(&self, path: &Path, world: Option<DMat4>) -> DataSource {
-        let matrix: SampledHandle = Arc::new(FlattenedMatrix {
-            world0: world.unwrap_or(DMat4::IDENTITY),
+    fn xform_data_source(&self, path: &Path, world: Option<DMat4>) -> Arc<FlattenedXform> {
+        Arc::new_cyclic(|me| FlattenedXform {
+            world,
             path: path.clone(),
             input: self.input.clone(),
             precision: self.precision,
-        });
-        DataSource::Container(
-            XformSchema::builder()
-                .matrix(matrix)
-                .reset_xform_stack(true)
-                .build(),
-        )
+            me: me.clone(),
+        })
     }
 
     fn visibility(&self, path: &Path) -> DataSource {
@@ -829,7 +844,10 @@ impl InputNotices for FlatteningSceneIndex {
                 cache.invalidate_descendants(&entry.path, &names, &mut out);
             }
         }
-        notice::merge_dirtied(&mut out);
+        if entries.len() > 1 {
+            // Descendants of one entry are distinct and below it; only several inputs can repeat.
+            notice::merge_dirtied(&mut out);
+        }
         self.sender.send_dirtied(self, &out);
     }
 }
