@@ -14,7 +14,12 @@
 //!
 //! [`Precision::F64`] (the default) composes in double precision and is bit-identical to USD given
 //! USD's local matrices. [`Precision::F32`] composes in single precision (a measured speed and
-//! accuracy trade) and widens the result, so consumers always read a `DMat4`.
+//! accuracy trade) and widens the result, so consumers always read a `DMat4`. Measured against
+//! USD on the reference scenes (`tests/flattening_oracle.rs`, largest entry error over largest
+//! reference entry, per matrix): 1000-deep chain 1.5e-6, time-sampled scene 7.1e-8, shading
+//! scene 0 (no transforms), extreme scene 1.0 (a 1e8 translation cancelled to 1e-3 loses every
+//! digit in single precision; USD's double result keeps it). Compose in f64 and cast late
+//! (camera-relative) where that matters.
 //!
 //! # Laziness, caching, invalidation
 //!

@@ -181,6 +181,33 @@ mod tests {
     }
 
     #[test]
+    fn a_mesh_only_renderer_adds_implicit_surface_tessellation() {
+        use crate::scene_index::PrimEntry;
+        use crate::scene_index::implicit_surface::ImplicitSurfaceSceneIndex;
+        use crate::tokens::tokens;
+        let registry = SceneIndexRegistry::new();
+        registry.register(
+            "tessellate",
+            Some("MeshOnly"),
+            0,
+            InsertionPosition::AtEnd,
+            Arc::new(|input| ImplicitSurfaceSceneIndex::new(input)),
+        );
+        let source = RetainedSceneIndex::new();
+        source.add_prims(vec![PrimEntry::new(
+            Path::parse("/Ball").unwrap(),
+            tokens().sphere,
+            None,
+        )]);
+        let handle: SceneIndexHandle = source;
+        let mesh_only = registry.append_filters("MeshOnly", handle.clone());
+        let full = registry.append_filters("Full", handle);
+        let ball = Path::parse("/Ball").unwrap();
+        assert_eq!(mesh_only.prim(&ball).ty, tokens().mesh);
+        assert_eq!(full.prim(&ball).ty, tokens().sphere);
+    }
+
+    #[test]
     fn each_renderer_gets_its_own_chain() {
         let registry = SceneIndexRegistry::new();
         registry.register(
