@@ -54,10 +54,12 @@
 //! | [`schema`] | typed views: xform, mesh, primvars, material bindings, ... |
 //! | [`scene_index`] | the scene index trait, notices, observers, the retained scene index, traversal |
 //! | [`dump`] | text dumps |
+//! | [`legacy`] | dirty bits and the dirty-bits ↔ locators translator |
 //! | [`sync`] | the one place locks and atomics come from |
 
 pub mod data_source;
 pub mod dump;
+pub mod legacy;
 pub mod locator;
 pub mod locator_set;
 pub mod path;
@@ -132,4 +134,14 @@ const _: () = {
     send_sync::<schema::DependenciesSchema>();
     send_sync::<schema::DependencySchema>();
     send_sync::<dump::DumpOptions>();
+    send_sync::<legacy::DirtyBitsTranslator>();
+    send_sync::<legacy::CustomTranslator>();
+    send_sync::<legacy::RprimDirtyBits>();
+    send_sync::<scene_index::flattening::FlatteningSceneIndex>();
+    send_sync::<scene_index::dependency_forwarding::DependencyForwardingSceneIndex>();
+    send_sync::<scene_index::merging::MergingSceneIndex>();
+    send_sync::<scene_index::prefixing::PrefixingSceneIndex>();
+    send_sync::<scene_index::notice_batching::NoticeBatchingSceneIndex>();
+    send_sync::<scene_index::implicit_surface::ImplicitSurfaceSceneIndex>();
+    send_sync::<scene_index::registry::SceneIndexRegistry>();
 };

@@ -113,6 +113,17 @@ impl LocatorSet {
         self.generators.partition_point(|g| g < locator)
     }
 
+    /// A set from generators the caller guarantees are sorted and minimal (checked in debug
+    /// builds): for precomputed tables on hot paths.
+    pub(crate) fn from_sorted_minimal(generators: SmallVec<[Locator; 4]>) -> LocatorSet {
+        debug_assert!(
+            generators
+                .windows(2)
+                .all(|w| w[0] < w[1] && !w[1].has_prefix(&w[0]))
+        );
+        LocatorSet { generators }
+    }
+
     /// Adds `locator` (and so all its descendants).
     pub fn insert(&mut self, locator: Locator) {
         let position = self.lower_bound(&locator);
@@ -218,6 +229,16 @@ impl LocatorSet {
                 .cloned()
                 .collect(),
         }
+    }
+
+    /// The generators that have `locator` as a prefix (itself included), as a slice: O(log n).
+    pub fn under(&self, locator: &Locator) -> &[Locator] {
+        let start = self.lower_bound(locator);
+        let count = self.generators[start..]
+            .iter()
+            .take_while(|g| g.has_prefix(locator))
+            .count();
+        &self.generators[start..start + count]
     }
 
     /// The locators in both sets (one merge pass).
@@ -400,6 +421,11 @@ mod tests {
             set(&["primvars/color", "primvars/points"])
         );
         assert!(set(&["xform"]).intersection(&l("primvars")).is_empty());
+        assert_eq!(
+            set(&["a", "primvars/color", "primvars/points", "z"]).under(&l("primvars")),
+            &[l("primvars/color"), l("primvars/points")]
+        );
+        assert!(set(&["primvars"]).under(&l("primvars/color")).is_empty());
         assert_eq!(
             LocatorSet::universal().intersection(&l("mesh")),
             set(&["mesh"])

@@ -1,0 +1,743 @@
+//! Dirty bits ↔ locators, both directions, per prim type.
+//!
+//! The frontend turns `mark_*_dirty(bits)` into Dirtied notices with these locators; the
+//! backend turns Dirtied locators back into bits for `sync`. Unlike Hydra's
+//! `HdDirtyBitsTranslator`, the locator → bits direction is **order-independent and
+//! hierarchical**: every rule whose locator intersects the set fires, and a rule with
+//! per-child refinements applies all of them when the set holds the rule's locator or an
+//! ancestor of it. So `{mesh}` gives Topology | DoubleSided | SubdivTags (Hydra: DoubleSided
+//! only, bug B1), `{extComputationPrimvars}` gives Primvar (Hydra: nothing, bug B2), the
+//! universal set gives the type's all-dirty (Hydra: DirtyInstancer only for lights), the empty
+//! set gives clean.
+//!
+//! # Rprims (mesh, basisCurves, points, volume, cube, sphere, cylinder, cone, capsule)
+//!
+//! | bit | locators (bits → locators) | back (locators → bits) |
+//! |---|---|---|
+//! | all of `ALL_DIRTY` | the universal set | `ALL_DIRTY` |
+//! | Topology | mesh: `mesh/subdivisionScheme`, `mesh/topology`; basisCurves: `basisCurves/topology` | Topology. **Lost** on points, volume and the shapes (no topology locator) |
+//! | Primvar | `primvars`, `extComputationPrimvars`, and `<shape>` for a shape | **expands** to Primvar \| Points \| Normals \| Widths (`primvars` whole; deliberate, as Hydra) |
+//! | Points / Normals / Widths | `primvars/points` / `primvars/normals` / `primvars/widths` (not emitted when Primvar is set: `primvars` covers them) | the same bit |
+//! | DisplayStyle | `displayStyle` | **expands** to DisplayStyle \| CullStyle \| Repr |
+//! | CullStyle / Repr | `displayStyle/cullStyle` / `displayStyle/reprSelector` (not emitted with DisplayStyle) | the same bit |
+//! | Extent | `extent` | Extent |
+//! | MaterialId | `materialBindings` | MaterialId |
+//! | Transform | `xform` | Transform |
+//! | Visibility | `visibility` | Visibility |
+//! | DoubleSided | mesh: `mesh/doubleSided` | DoubleSided. **Lost** on other types |
+//! | SubdivTags | mesh: `mesh/subdivisionTags` | SubdivTags. **Lost** on other types |
+//! | Instancer | `instancedBy` | Instancer |
+//! | InstanceIndex | `instancerTopology` | InstanceIndex |
+//! | RenderTag | `purpose` | RenderTag |
+//! | Categories | `categories` | Categories |
+//! | VolumeField | `volumeFieldBinding` | VolumeField |
+//! | InitRepr, Varying, PrimID, ComputationPrimvarDesc, NewRepr, custom bits | none: they are internal to the render delegate; the frontend passes them straight through ([`RprimDirtyBits::UNTRANSLATED`]) | — |
+//!
+//! Locators with no rule (`coordSysBinding`, `__dependencies`, `mesh/...` on a non-mesh, ...)
+//! give no bits.
+//!
+//! # Sprims, bprims, instancers
+//!
+//! | type | bits → locators | locators → bits | round trip |
+//! |---|---|---|---|
+//! | camera | Params, ClipPlanes, WindowPolicy → `camera`; Transform → `xform` | `camera` → the three; `xform` → Transform | any one of the three **expands** to all three |
+//! | every light type, `lightFilter`, `meshLight` | Params, ShadowParams, Collection → `light`; Params also → `primvars`, `visibility`; Collection also → `collections`; Resource → `material`; Transform → `xform`; Instancer → `instancedBy` | `light` → Params \| ShadowParams \| Collection \| Resource; `material` → Resource; `primvars`, `visibility` → Params; `collections` → Collection (Hydra: nothing); `xform` → Transform; `instancedBy` → Instancer | Params, ShadowParams, Collection **expand** to the four `light` bits |
+//! | material | Params, Resource → `material` | `material` → both | either **expands** to both |
+//! | coordSys | Name → `coordSys/name`; Transform → `xform` | the reverse | identity |
+//! | instancer | Instancer → `instancedBy`; InstanceIndex → `instancerTopology`; Primvar → `primvars`; Transform → `xform`; Visibility → `visibility`; Categories → `instanceCategories`, `categories` | the reverse | identity |
+//! | renderBuffer | Description ↔ `renderBuffer` | | identity |
+//! | renderSettings | each bit ↔ `renderSettings/{active, frame, namespacedSettings, renderProducts, includedPurposes, materialBindingPurposes, renderingColorSpace, shutterInterval}` | `renderSettings` → all | identity |
+//!
+//! For every class, bits that contain the class's `ALL_DIRTY` give the universal set, and the
+//! universal set gives `ALL_DIRTY`.
+//!
+//! # Unknown and custom types
+//!
+//! A type that is neither built in nor registered translates to **all-dirty** in both
+//! directions (the universal set; every bit), never to nothing. [`DirtyBitsTranslator::register`]
+//! adds a translator for a custom type; for a built-in type, a registered translator is applied
+//! in addition to the built-in rules (its results are unioned).
+
+use rustc_hash::FxHashMap;
+
+use super::dirty_bits::{
+    CameraDirtyBits, CoordSysDirtyBits, InstancerDirtyBits, LightDirtyBits, MaterialDirtyBits,
+    RenderBufferDirtyBits, RenderSettingsDirtyBits, RprimDirtyBits,
+};
+use crate::locator::Locator;
+use crate::locator_set::LocatorSet;
+use crate::sync::{Arc, AtomicBool, LazyLock, Ordering, RwLock, read, write};
+use crate::token::Token;
+use crate::tokens::tokens;
+
+impl RprimDirtyBits {
+    /// The bits no locator carries: internal to the render delegate, passed through as bits.
+    pub const UNTRANSLATED: RprimDirtyBits = RprimDirtyBits::INIT_REPR
+        .union(RprimDirtyBits::VARYING)
+        .union(RprimDirtyBits::PRIM_ID)
+        .union(RprimDirtyBits::COMPUTATION_PRIMVAR_DESC)
+        .union(RprimDirtyBits::NEW_REPR)
+        .union(RprimDirtyBits::CUSTOM_BITS)
+        .union(RprimDirtyBits::from_bits_retain(1 << 31));
+}
+
+/// The class a prim type belongs to, for translation.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum PrimClass {
+    /// Geometry synced by an `Rprim`.
+    Rprim,
+    /// State prims (camera, lights, materials, coordinate systems).
+    Sprim,
+    /// Buffer prims (render buffers, render settings).
+    Bprim,
+    /// Instancers.
+    Instancer,
+}
+
+/// A custom translator: both directions on raw bits.
+#[derive(Clone)]
+pub struct CustomTranslator {
+    /// Bits to locators.
+    pub to_locators: Arc<dyn Fn(u32) -> LocatorSet + Send + Sync>,
+    /// Locators to bits.
+    pub to_bits: Arc<dyn Fn(&LocatorSet) -> u32 + Send + Sync>,
+}
+
+/// A locator → bits rule: `whole` when the set holds the locator or an ancestor (or, without
+/// children, anything intersecting it); otherwise each generator below picks its child's bits.
+struct Rule {
+    locator: Locator,
+    whole: u32,
+    children: Vec<(Token, u32)>,
+    other_child: u32,
+}
+
+fn rule(locator: Locator, whole: u32) -> Rule {
+    Rule {
+        locator,
+        whole,
+        children: Vec::new(),
+        other_child: 0,
+    }
+}
+
+fn loc(tokens: &[Token]) -> Locator {
+    Locator::new(tokens)
+}
+
+/// Rules indexed by their (single-token) locator, and bit emissions in locator order: one hash
+/// lookup per generator one way, one pass of `LocatorSet::append` (O(1) each) the other.
+struct Compiled {
+    all_dirty: u32,
+    /// `(bits, locator, bits of earlier entries whose locator covers this one)`, sorted.
+    emit: Vec<(u32, Locator, u32)>,
+    rules: Vec<Rule>,
+    by_token: FxHashMap<Token, usize>,
+}
+
+impl Compiled {
+    fn new(all_dirty: u32, mut emit: Vec<(u32, Locator)>, rules: Vec<Rule>) -> Compiled {
+        // Sorted emission lets `append` drop a locator covered by an earlier one (Points under
+        // Primvar's `primvars`, CullStyle under DisplayStyle's `displayStyle`).
+        emit.sort_by(|a, b| a.1.cmp(&b.1));
+        emit.dedup_by(|later, earlier| {
+            let same = later.1 == earlier.1;
+            if same {
+                earlier.0 |= later.0;
+            }
+            same
+        });
+        let emit = emit
+            .iter()
+            .map(|(mask, locator)| {
+                let covering = emit
+                    .iter()
+                    .filter(|(_, other)| other != locator && locator.has_prefix(other))
+                    .fold(0, |acc, (m, _)| acc | m);
+                (*mask, locator.clone(), covering)
+            })
+            .collect();
+        let by_token = rules
+            .iter()
+            .enumerate()
+            .map(|(i, rule)| (rule.locator.first(), i))
+            .collect();
+        Compiled {
+            all_dirty,
+            emit,
+            rules,
+            by_token,
+        }
+    }
+
+    fn to_locators(&self, bits: u32) -> LocatorSet {
+        if bits & self.all_dirty == self.all_dirty {
+            return LocatorSet::universal();
+        }
+        let generators = self
+            .emit
+            .iter()
+            .filter(|(mask, _, covering)| bits & mask != 0 && bits & covering == 0)
+            .map(|(_, locator, _)| locator.clone())
+            .collect();
+        LocatorSet::from_sorted_minimal(generators)
+    }
+
+    fn to_bits(&self, set: &LocatorSet) -> u32 {
+        if set.is_universal() {
+            return self.all_dirty;
+        }
+        let mut bits = 0;
+        for generator in set {
+            let Some(&index) = self.by_token.get(&generator.first()) else {
+                continue;
+            };
+            let rule = &self.rules[index];
+            bits |= match generator.element(1) {
+                Some(child) if !rule.children.is_empty() => rule
+                    .children
+                    .iter()
+                    .find(|(name, _)| *name == child)
+                    .map_or(rule.other_child, |(_, b)| *b),
+                _ => rule.whole,
+            };
+        }
+        bits
+    }
+}
+
+/// The rprim kinds the rules distinguish.
+#[derive(Clone, Copy, PartialEq, Eq)]
+enum RprimKind {
+    Mesh,
+    BasisCurves,
+    Points,
+    Volume,
+    Shape(Token),
+}
+
+fn rprim_kind(ty: Token) -> Option<RprimKind> {
+    let t = tokens();
+    Some(match ty {
+        _ if ty == t.mesh => RprimKind::Mesh,
+        _ if ty == t.basis_curves => RprimKind::BasisCurves,
+        _ if ty == t.points => RprimKind::Points,
+        _ if ty == t.volume => RprimKind::Volume,
+        _ if [t.cube, t.sphere, t.cylinder, t.cone, t.capsule].contains(&ty) => {
+            RprimKind::Shape(ty)
+        }
+        _ => return None,
+    })
+}
+
+fn rprim_rules(kind: RprimKind) -> Vec<Rule> {
+    let t = tokens();
+    let b = |bits: RprimDirtyBits| bits.bits();
+    let mut rules = vec![
+        rule(loc(&[t.categories]), b(RprimDirtyBits::CATEGORIES)),
+        Rule {
+            locator: loc(&[t.display_style]),
+            whole: b(RprimDirtyBits::DISPLAY_STYLE
+                | RprimDirtyBits::CULL_STYLE
+                | RprimDirtyBits::REPR),
+            children: vec![
+                (t.cull_style, b(RprimDirtyBits::CULL_STYLE)),
+                (t.repr_selector, b(RprimDirtyBits::REPR)),
+            ],
+            other_child: b(RprimDirtyBits::DISPLAY_STYLE),
+        },
+        rule(loc(&[t.extent]), b(RprimDirtyBits::EXTENT)),
+        rule(
+            loc(&[t.ext_computation_primvars]),
+            b(RprimDirtyBits::PRIMVAR),
+        ),
+        rule(loc(&[t.instanced_by]), b(RprimDirtyBits::INSTANCER)),
+        rule(
+            loc(&[t.instancer_topology]),
+            b(RprimDirtyBits::INSTANCE_INDEX),
+        ),
+        rule(loc(&[t.material_bindings]), b(RprimDirtyBits::MATERIAL_ID)),
+        Rule {
+            locator: loc(&[t.primvars]),
+            whole: b(RprimDirtyBits::PRIMVAR
+                | RprimDirtyBits::POINTS
+                | RprimDirtyBits::NORMALS
+                | RprimDirtyBits::WIDTHS),
+            children: vec![
+                (t.points, b(RprimDirtyBits::POINTS)),
+                (t.normals, b(RprimDirtyBits::NORMALS)),
+                (t.widths, b(RprimDirtyBits::WIDTHS)),
+            ],
+            other_child: b(RprimDirtyBits::PRIMVAR),
+        },
+        rule(loc(&[t.purpose]), b(RprimDirtyBits::RENDER_TAG)),
+        rule(loc(&[t.visibility]), b(RprimDirtyBits::VISIBILITY)),
+        rule(
+            loc(&[t.volume_field_binding]),
+            b(RprimDirtyBits::VOLUME_FIELD),
+        ),
+        rule(loc(&[t.xform]), b(RprimDirtyBits::TRANSFORM)),
+    ];
+    match kind {
+        RprimKind::Mesh => rules.push(Rule {
+            locator: loc(&[t.mesh]),
+            whole: b(RprimDirtyBits::TOPOLOGY
+                | RprimDirtyBits::DOUBLE_SIDED
+                | RprimDirtyBits::SUBDIV_TAGS),
+            children: vec![
+                (t.topology, b(RprimDirtyBits::TOPOLOGY)),
+                (t.subdivision_scheme, b(RprimDirtyBits::TOPOLOGY)),
+                (t.double_sided, b(RprimDirtyBits::DOUBLE_SIDED)),
+                (t.subdivision_tags, b(RprimDirtyBits::SUBDIV_TAGS)),
+            ],
+            other_child: 0,
+        }),
+        RprimKind::BasisCurves => rules.push(Rule {
+            locator: loc(&[t.basis_curves]),
+            whole: b(RprimDirtyBits::TOPOLOGY),
+            children: vec![(t.topology, b(RprimDirtyBits::TOPOLOGY))],
+            other_child: 0,
+        }),
+        RprimKind::Shape(shape) => rules.push(rule(loc(&[shape]), b(RprimDirtyBits::PRIMVAR))),
+        RprimKind::Points | RprimKind::Volume => {}
+    }
+    rules
+}
+
+fn rprim_emit(kind: RprimKind) -> Vec<(u32, Locator)> {
+    let t = tokens();
+    let b = |bits: RprimDirtyBits| bits.bits();
+    let mut emit = vec![
+        (b(RprimDirtyBits::CATEGORIES), loc(&[t.categories])),
+        (b(RprimDirtyBits::DISPLAY_STYLE), loc(&[t.display_style])),
+        (
+            b(RprimDirtyBits::CULL_STYLE),
+            loc(&[t.display_style, t.cull_style]),
+        ),
+        (
+            b(RprimDirtyBits::REPR),
+            loc(&[t.display_style, t.repr_selector]),
+        ),
+        (b(RprimDirtyBits::EXTENT), loc(&[t.extent])),
+        (
+            b(RprimDirtyBits::PRIMVAR),
+            loc(&[t.ext_computation_primvars]),
+        ),
+        (b(RprimDirtyBits::INSTANCER), loc(&[t.instanced_by])),
+        (
+            b(RprimDirtyBits::INSTANCE_INDEX),
+            loc(&[t.instancer_topology]),
+        ),
+        (b(RprimDirtyBits::MATERIAL_ID), loc(&[t.material_bindings])),
+        (b(RprimDirtyBits::PRIMVAR), loc(&[t.primvars])),
+        (b(RprimDirtyBits::POINTS), loc(&[t.primvars, t.points])),
+        (b(RprimDirtyBits::NORMALS), loc(&[t.primvars, t.normals])),
+        (b(RprimDirtyBits::WIDTHS), loc(&[t.primvars, t.widths])),
+        (b(RprimDirtyBits::RENDER_TAG), loc(&[t.purpose])),
+        (b(RprimDirtyBits::VISIBILITY), loc(&[t.visibility])),
+        (
+            b(RprimDirtyBits::VOLUME_FIELD),
+            loc(&[t.volume_field_binding]),
+        ),
+        (b(RprimDirtyBits::TRANSFORM), loc(&[t.xform])),
+    ];
+    match kind {
+        RprimKind::Mesh => emit.extend([
+            (b(RprimDirtyBits::TOPOLOGY), loc(&[t.mesh, t.topology])),
+            (
+                b(RprimDirtyBits::TOPOLOGY),
+                loc(&[t.mesh, t.subdivision_scheme]),
+            ),
+            (
+                b(RprimDirtyBits::DOUBLE_SIDED),
+                loc(&[t.mesh, t.double_sided]),
+            ),
+            (
+                b(RprimDirtyBits::SUBDIV_TAGS),
+                loc(&[t.mesh, t.subdivision_tags]),
+            ),
+        ]),
+        RprimKind::BasisCurves => emit.push((
+            b(RprimDirtyBits::TOPOLOGY),
+            loc(&[t.basis_curves, t.topology]),
+        )),
+        RprimKind::Shape(shape) => emit.push((b(RprimDirtyBits::PRIMVAR), loc(&[shape]))),
+        RprimKind::Points | RprimKind::Volume => {}
+    }
+    emit
+}
+
+fn camera_table() -> Compiled {
+    let t = tokens();
+    let params =
+        (CameraDirtyBits::PARAMS | CameraDirtyBits::CLIP_PLANES | CameraDirtyBits::WINDOW_POLICY)
+            .bits();
+    Compiled::new(
+        CameraDirtyBits::ALL_DIRTY.bits(),
+        vec![
+            (params, loc(&[t.camera])),
+            (CameraDirtyBits::TRANSFORM.bits(), loc(&[t.xform])),
+        ],
+        vec![
+            rule(loc(&[t.camera]), params),
+            rule(loc(&[t.xform]), CameraDirtyBits::TRANSFORM.bits()),
+        ],
+    )
+}
+
+fn light_table() -> Compiled {
+    let t = tokens();
+    let l = |b: LightDirtyBits| b.bits();
+    Compiled::new(
+        l(LightDirtyBits::ALL_DIRTY),
+        vec![
+            (
+                l(LightDirtyBits::PARAMS
+                    | LightDirtyBits::SHADOW_PARAMS
+                    | LightDirtyBits::COLLECTION),
+                loc(&[t.light]),
+            ),
+            (l(LightDirtyBits::PARAMS), loc(&[t.primvars])),
+            (l(LightDirtyBits::PARAMS), loc(&[t.visibility])),
+            (l(LightDirtyBits::COLLECTION), loc(&[t.collections])),
+            (l(LightDirtyBits::RESOURCE), loc(&[t.material])),
+            (l(LightDirtyBits::TRANSFORM), loc(&[t.xform])),
+            (l(LightDirtyBits::INSTANCER), loc(&[t.instanced_by])),
+        ],
+        vec![
+            rule(loc(&[t.collections]), l(LightDirtyBits::COLLECTION)),
+            rule(loc(&[t.instanced_by]), l(LightDirtyBits::INSTANCER)),
+            rule(
+                loc(&[t.light]),
+                l(LightDirtyBits::PARAMS
+                    | LightDirtyBits::RESOURCE
+                    | LightDirtyBits::SHADOW_PARAMS
+                    | LightDirtyBits::COLLECTION),
+            ),
+            rule(loc(&[t.material]), l(LightDirtyBits::RESOURCE)),
+            rule(loc(&[t.primvars]), l(LightDirtyBits::PARAMS)),
+            rule(loc(&[t.visibility]), l(LightDirtyBits::PARAMS)),
+            rule(loc(&[t.xform]), l(LightDirtyBits::TRANSFORM)),
+        ],
+    )
+}
+
+fn material_table() -> Compiled {
+    let all = MaterialDirtyBits::ALL_DIRTY.bits();
+    Compiled::new(
+        all,
+        vec![(all, loc(&[tokens().material]))],
+        vec![rule(loc(&[tokens().material]), all)],
+    )
+}
+
+fn coord_sys_table() -> Compiled {
+    let t = tokens();
+    let (name, transform) = (
+        CoordSysDirtyBits::NAME.bits(),
+        CoordSysDirtyBits::TRANSFORM.bits(),
+    );
+    Compiled::new(
+        CoordSysDirtyBits::ALL_DIRTY.bits(),
+        vec![
+            (name, loc(&[t.coord_sys, t.name])),
+            (transform, loc(&[t.xform])),
+        ],
+        vec![
+            rule(loc(&[t.coord_sys]), name),
+            rule(loc(&[t.xform]), transform),
+        ],
+    )
+}
+
+fn instancer_table() -> Compiled {
+    let t = tokens();
+    let i = |b: InstancerDirtyBits| b.bits();
+    Compiled::new(
+        i(InstancerDirtyBits::ALL_DIRTY),
+        vec![
+            (i(InstancerDirtyBits::CATEGORIES), loc(&[t.categories])),
+            (i(InstancerDirtyBits::INSTANCER), loc(&[t.instanced_by])),
+            (
+                i(InstancerDirtyBits::CATEGORIES),
+                loc(&[t.instance_categories]),
+            ),
+            (
+                i(InstancerDirtyBits::INSTANCE_INDEX),
+                loc(&[t.instancer_topology]),
+            ),
+            (i(InstancerDirtyBits::PRIMVAR), loc(&[t.primvars])),
+            (i(InstancerDirtyBits::VISIBILITY), loc(&[t.visibility])),
+            (i(InstancerDirtyBits::TRANSFORM), loc(&[t.xform])),
+        ],
+        vec![
+            rule(loc(&[t.categories]), i(InstancerDirtyBits::CATEGORIES)),
+            rule(loc(&[t.instanced_by]), i(InstancerDirtyBits::INSTANCER)),
+            rule(
+                loc(&[t.instance_categories]),
+                i(InstancerDirtyBits::CATEGORIES),
+            ),
+            rule(
+                loc(&[t.instancer_topology]),
+                i(InstancerDirtyBits::INSTANCE_INDEX),
+            ),
+            rule(loc(&[t.primvars]), i(InstancerDirtyBits::PRIMVAR)),
+            rule(loc(&[t.visibility]), i(InstancerDirtyBits::VISIBILITY)),
+            rule(loc(&[t.xform]), i(InstancerDirtyBits::TRANSFORM)),
+        ],
+    )
+}
+
+fn render_buffer_table() -> Compiled {
+    let d = RenderBufferDirtyBits::DESCRIPTION.bits();
+    Compiled::new(
+        d,
+        vec![(d, loc(&[tokens().render_buffer]))],
+        vec![rule(loc(&[tokens().render_buffer]), d)],
+    )
+}
+
+fn render_settings_table() -> Compiled {
+    let t = tokens();
+    let s = |b: RenderSettingsDirtyBits| b.bits();
+    let fields = [
+        (t.active, s(RenderSettingsDirtyBits::ACTIVE)),
+        (t.frame, s(RenderSettingsDirtyBits::FRAME_NUMBER)),
+        (
+            t.included_purposes,
+            s(RenderSettingsDirtyBits::INCLUDED_PURPOSES),
+        ),
+        (
+            t.material_binding_purposes,
+            s(RenderSettingsDirtyBits::MATERIAL_BINDING_PURPOSES),
+        ),
+        (
+            t.namespaced_settings,
+            s(RenderSettingsDirtyBits::NAMESPACED_SETTINGS),
+        ),
+        (
+            t.render_products,
+            s(RenderSettingsDirtyBits::RENDER_PRODUCTS),
+        ),
+        (
+            t.rendering_color_space,
+            s(RenderSettingsDirtyBits::RENDERING_COLOR_SPACE),
+        ),
+        (
+            t.shutter_interval,
+            s(RenderSettingsDirtyBits::SHUTTER_INTERVAL),
+        ),
+    ];
+    Compiled::new(
+        s(RenderSettingsDirtyBits::ALL_DIRTY),
+        fields
+            .iter()
+            .map(|&(name, bit)| (bit, loc(&[t.render_settings, name])))
+            .collect(),
+        vec![Rule {
+            locator: loc(&[t.render_settings]),
+            whole: s(RenderSettingsDirtyBits::ALL_DIRTY),
+            children: fields.to_vec(),
+            other_child: 0,
+        }],
+    )
+}
+
+struct BuiltIn {
+    rprims: FxHashMap<Token, Compiled>,
+    tables: FxHashMap<(PrimClass, Token), Compiled>,
+}
+
+static BUILT_IN: LazyLock<BuiltIn> = LazyLock::new(|| {
+    let t = tokens();
+    let mut rules_by_type = FxHashMap::default();
+    for ty in [
+        t.mesh,
+        t.basis_curves,
+        t.points,
+        t.volume,
+        t.cube,
+        t.sphere,
+        t.cylinder,
+        t.cone,
+        t.capsule,
+    ] {
+        if let Some(kind) = rprim_kind(ty) {
+            rules_by_type.insert(
+                ty,
+                Compiled::new(
+                    RprimDirtyBits::ALL_DIRTY.bits(),
+                    rprim_emit(kind),
+                    rprim_rules(kind),
+                ),
+            );
+        }
+    }
+    let mut tables = FxHashMap::default();
+    tables.insert((PrimClass::Sprim, t.camera), camera_table());
+    for light in light_types() {
+        tables.insert((PrimClass::Sprim, light), light_table());
+    }
+    tables.insert((PrimClass::Sprim, t.material), material_table());
+    tables.insert((PrimClass::Sprim, t.coord_sys), coord_sys_table());
+    tables.insert((PrimClass::Instancer, t.instancer), instancer_table());
+    tables.insert((PrimClass::Bprim, t.render_buffer), render_buffer_table());
+    tables.insert(
+        (PrimClass::Bprim, t.render_settings),
+        render_settings_table(),
+    );
+    BuiltIn {
+        rprims: rules_by_type,
+        tables,
+    }
+});
+
+/// The sprim types translated as lights.
+pub fn light_types() -> [Token; 11] {
+    let t = tokens();
+    [
+        t.distant_light,
+        t.sphere_light,
+        t.rect_light,
+        t.disk_light,
+        t.cylinder_light,
+        t.dome_light,
+        t.simple_light,
+        t.portal_light,
+        t.mesh_light,
+        t.light_filter,
+        t.light,
+    ]
+}
+
+/// Translates dirty bits and locator sets per prim type; see the module docs. Cheap to share
+/// (`Arc`); registration may happen from any thread.
+#[derive(Default)]
+pub struct DirtyBitsTranslator {
+    custom: RwLock<FxHashMap<(PrimClass, Token), CustomTranslator>>,
+    /// Lets translation skip the lock until something is registered.
+    has_custom: AtomicBool,
+}
+
+impl DirtyBitsTranslator {
+    /// A translator with the built-in rules.
+    pub fn new() -> DirtyBitsTranslator {
+        DirtyBitsTranslator::default()
+    }
+
+    /// Registers `translator` for `prim_type` of `class` (replacing an earlier registration).
+    pub fn register(&self, class: PrimClass, prim_type: Token, translator: CustomTranslator) {
+        write(&self.custom).insert((class, prim_type), translator);
+        self.has_custom.store(true, Ordering::Release);
+    }
+
+    fn custom(&self, class: PrimClass, prim_type: Token) -> Option<CustomTranslator> {
+        if !self.has_custom.load(Ordering::Acquire) {
+            return None;
+        }
+        read(&self.custom).get(&(class, prim_type)).cloned()
+    }
+
+    /// True if `prim_type` of `class` has built-in or registered rules.
+    pub fn is_known(&self, class: PrimClass, prim_type: Token) -> bool {
+        let built_in = match class {
+            PrimClass::Rprim => BUILT_IN.rprims.contains_key(&prim_type),
+            _ => BUILT_IN.tables.contains_key(&(class, prim_type)),
+        };
+        built_in || self.custom(class, prim_type).is_some()
+    }
+
+    /// Rprim bits → locators.
+    pub fn rprim_bits_to_locators(&self, prim_type: Token, bits: RprimDirtyBits) -> LocatorSet {
+        let built_in = BUILT_IN
+            .rprims
+            .get(&prim_type)
+            .map(|table| table.to_locators(bits.bits()));
+        self.combine_locators(PrimClass::Rprim, prim_type, bits.bits(), built_in)
+    }
+
+    /// Rprim locators → bits.
+    pub fn rprim_locators_to_bits(
+        &self,
+        prim_type: Token,
+        locators: &LocatorSet,
+    ) -> RprimDirtyBits {
+        let built_in = BUILT_IN
+            .rprims
+            .get(&prim_type)
+            .map(|table| table.to_bits(locators));
+        let bits = self.combine_bits(
+            PrimClass::Rprim,
+            prim_type,
+            locators,
+            built_in,
+            RprimDirtyBits::ALL_DIRTY.bits(),
+        );
+        RprimDirtyBits::from_bits_retain(bits)
+    }
+
+    /// Sprim, bprim or instancer bits → locators.
+    pub fn bits_to_locators(&self, class: PrimClass, prim_type: Token, bits: u32) -> LocatorSet {
+        if class == PrimClass::Rprim {
+            return self.rprim_bits_to_locators(prim_type, RprimDirtyBits::from_bits_retain(bits));
+        }
+        let built_in = BUILT_IN
+            .tables
+            .get(&(class, prim_type))
+            .map(|table| table.to_locators(bits));
+        self.combine_locators(class, prim_type, bits, built_in)
+    }
+
+    /// Sprim, bprim or instancer locators → bits.
+    pub fn locators_to_bits(
+        &self,
+        class: PrimClass,
+        prim_type: Token,
+        locators: &LocatorSet,
+    ) -> u32 {
+        if class == PrimClass::Rprim {
+            return self.rprim_locators_to_bits(prim_type, locators).bits();
+        }
+        let built_in = BUILT_IN
+            .tables
+            .get(&(class, prim_type))
+            .map(|table| table.to_bits(locators));
+        self.combine_bits(class, prim_type, locators, built_in, !(1 << 1))
+    }
+
+    fn combine_locators(
+        &self,
+        class: PrimClass,
+        prim_type: Token,
+        bits: u32,
+        built_in: Option<LocatorSet>,
+    ) -> LocatorSet {
+        match (built_in, self.custom(class, prim_type)) {
+            (Some(set), None) => set,
+            (Some(set), Some(custom)) => set.union(&(custom.to_locators)(bits)),
+            (None, Some(custom)) => (custom.to_locators)(bits),
+            (None, None) if bits == 0 => LocatorSet::new(),
+            (None, None) => LocatorSet::universal(),
+        }
+    }
+
+    fn combine_bits(
+        &self,
+        class: PrimClass,
+        prim_type: Token,
+        locators: &LocatorSet,
+        built_in: Option<u32>,
+        all: u32,
+    ) -> u32 {
+        match (built_in, self.custom(class, prim_type)) {
+            (Some(bits), None) => bits,
+            (Some(bits), Some(custom)) => bits | (custom.to_bits)(locators),
+            (None, Some(custom)) => (custom.to_bits)(locators),
+            (None, None) if locators.is_empty() => 0,
+            (None, None) => all,
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests;
