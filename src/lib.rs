@@ -17,3 +17,6 @@
 
 /// Tokens, paths, values, data sources, locators, schemas and the scene index API.
 pub use hydra_core as core;
+
+/// Frontend emulation: the legacy render index and `SceneDelegate` presented as a scene index.
+pub use hydra_legacy_frontend as frontend;

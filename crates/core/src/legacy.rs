@@ -1,11 +1,16 @@
 //! The legacy vocabulary both emulation shims share: dirty bits with Hydra's names and
-//! positions, and the translator between dirty bits and locators.
+//! positions, the translator between dirty bits and locators, and the `SceneDelegate` pull API.
 
 pub mod dirty_bits;
+pub mod scene_delegate;
 pub mod translator;
 
 pub use dirty_bits::{
     CameraDirtyBits, CoordSysDirtyBits, InstancerDirtyBits, LightDirtyBits, MaterialDirtyBits,
     RenderBufferDirtyBits, RenderSettingsDirtyBits, RprimDirtyBits,
+};
+pub use scene_delegate::{
+    BasisCurvesTopology, MaterialNetwork, MaterialNode, MeshTopology, PrimvarDescriptor,
+    SceneDelegate,
 };
 pub use translator::{CustomTranslator, DirtyBitsTranslator, PrimClass};

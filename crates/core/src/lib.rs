@@ -54,7 +54,7 @@
 //! | [`schema`] | typed views: xform, mesh, primvars, material bindings, ... |
 //! | [`scene_index`] | the scene index trait, notices, observers, the retained scene index, traversal |
 //! | [`dump`] | text dumps |
-//! | [`legacy`] | dirty bits and the dirty-bits ↔ locators translator |
+//! | [`legacy`] | dirty bits, the dirty-bits ↔ locators translator, the `SceneDelegate` trait |
 //! | [`sync`] | the one place locks and atomics come from |
 
 pub mod data_source;
@@ -137,6 +137,8 @@ const _: () = {
     send_sync::<legacy::DirtyBitsTranslator>();
     send_sync::<legacy::CustomTranslator>();
     send_sync::<legacy::RprimDirtyBits>();
+    send_sync::<dyn legacy::SceneDelegate>();
+    send_sync::<legacy::MeshTopology>();
     send_sync::<scene_index::flattening::FlatteningSceneIndex>();
     send_sync::<scene_index::dependency_forwarding::DependencyForwardingSceneIndex>();
     send_sync::<scene_index::merging::MergingSceneIndex>();

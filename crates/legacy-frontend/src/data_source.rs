@@ -1,0 +1,6 @@
+//! The data sources the frontend hands out for legacy prims.
+
+pub mod legacy_prim;
+mod sampled;
+
+pub use legacy_prim::LegacyPrimDataSource;

@@ -1,0 +1,571 @@
+//! The data source of one legacy prim: a container whose children call the `SceneDelegate`
+//! lazily.
+//!
+//! # What each prim type lists, and what each name calls
+//!
+//! `names()` depends only on the prim type (it never calls the delegate), and `get()` serves
+//! exactly the listed names (Hydra's legacy prim does not: hydra-facts section 4).
+//!
+//! | prim types | names |
+//! |---|---|
+//! | `mesh` | `xform`, `visibility`, `purpose`, `extent`, `materialBindings`, `instancedBy`, `primvars`, `mesh` |
+//! | `basisCurves` | the same with `basisCurves` instead of `mesh` |
+//! | other rprims (`points`, `volume`, shapes, custom) | the gprim names without `mesh` / `basisCurves` |
+//! | `camera` | `camera`, `xform` |
+//! | every light type, `lightFilter` | `light`, `xform`, `material` |
+//! | `material` | `material` |
+//! | `instancer` | `xform`, `primvars`, `instancerTopology`, `instancedBy` |
+//! | other sprims and bprims | none (their data is reachable only through the delegate) |
+//!
+//! | name | delegate calls | cached |
+//! |---|---|---|
+//! | `xform` | `transform` at offset 0, `sample_transform` for other offsets and sample times; `resetXformStack` is true (delegate transforms are world transforms) | no |
+//! | `visibility` / `purpose` | `visible` / `render_tag` on each read | no |
+//! | `extent`, `materialBindings`, `instancedBy` | `extent` / `material_id` / `instancer_id` once per container handed out | per handle |
+//! | `mesh`, `basisCurves` | `mesh_topology` / `basis_curves_topology` **once per container handed out**, shared by all its children; `double_sided` on read | per handle |
+//! | `primvars` | `primvar_descriptors` for each interpolation when first read, then `get` / `sample_primvar` / `indexed_primvar` on each value read | **descriptors cached** until a `primvars` locator is dirtied ([`LegacyPrimDataSource::invalidate`]) |
+//! | `camera` / `light` | `camera_param` / `light_param` per field on each read | no |
+//! | `material` | `material_resource` once per container handed out | per handle |
+//! | `instancerTopology` | `instancer_prototypes` and `instance_indices` once per container handed out | per handle |
+//!
+//! Everything is thread-safe; the one shared cache (primvars) sits behind a lock.
+
+use hydra_core::data_source::lazy::LazyContainer;
+use hydra_core::data_source::retained::{RetainedContainer, RetainedSampled, RetainedVector};
+use hydra_core::data_source::{ContainerDataSource, ContainerHandle, DataSource, Names};
+use hydra_core::legacy::translator::light_types;
+use hydra_core::legacy::{MeshTopology, PrimClass, SceneDelegate, scene_delegate};
+use hydra_core::locator::Locator;
+use hydra_core::locator_set::LocatorSet;
+use hydra_core::path::Path;
+use hydra_core::schema::{
+    ExtentSchema, InstancedBySchema, InstancerTopologySchema, MaterialBindingSchema,
+    MaterialBindingsSchema, MaterialConnectionSchema, MaterialNetworkSchema, MaterialNodeSchema,
+    MaterialSchema, MeshSchema, MeshTopologySchema, PrimvarSchema, PrimvarsSchema,
+};
+use hydra_core::sync::{Arc, OnceLock, RwLock, read, write};
+use hydra_core::token::Token;
+use hydra_core::tokens::tokens;
+use hydra_core::value::{Value, ValueKind};
+
+use super::sampled::{DelegateValue, nearest};
+
+/// The data of one prim inserted through the legacy render index; see the module docs.
+pub struct LegacyPrimDataSource {
+    id: Path,
+    ty: Token,
+    class: PrimClass,
+    delegate: Arc<dyn SceneDelegate>,
+    primvars: RwLock<Option<ContainerHandle>>,
+}
+
+impl LegacyPrimDataSource {
+    /// The data source of prim `id` of type `ty`, served by `delegate`.
+    pub fn new(
+        id: Path,
+        ty: Token,
+        class: PrimClass,
+        delegate: Arc<dyn SceneDelegate>,
+    ) -> Arc<LegacyPrimDataSource> {
+        Arc::new(LegacyPrimDataSource {
+            id,
+            ty,
+            class,
+            delegate,
+            primvars: RwLock::new(None),
+        })
+    }
+
+    /// The delegate serving this prim.
+    pub fn delegate(&self) -> &Arc<dyn SceneDelegate> {
+        &self.delegate
+    }
+
+    /// Drops the caches `locators` cover (only `primvars` is cached); true if one was dropped.
+    pub fn invalidate(&self, locators: &LocatorSet) -> bool {
+        if locators.intersects(&Locator::from_token(tokens().primvars)) {
+            return write(&self.primvars).take().is_some();
+        }
+        false
+    }
+
+    fn listed(&self) -> &'static [Name] {
+        let t = tokens();
+        match self.class {
+            PrimClass::Rprim if self.ty == t.mesh => &[
+                Name::Xform,
+                Name::Visibility,
+                Name::Purpose,
+                Name::Extent,
+                Name::MaterialBindings,
+                Name::InstancedBy,
+                Name::Primvars,
+                Name::Mesh,
+            ],
+            PrimClass::Rprim if self.ty == t.basis_curves => &[
+                Name::Xform,
+                Name::Visibility,
+                Name::Purpose,
+                Name::Extent,
+                Name::MaterialBindings,
+                Name::InstancedBy,
+                Name::Primvars,
+                Name::BasisCurves,
+            ],
+            PrimClass::Rprim => &[
+                Name::Xform,
+                Name::Visibility,
+                Name::Purpose,
+                Name::Extent,
+                Name::MaterialBindings,
+                Name::InstancedBy,
+                Name::Primvars,
+            ],
+            PrimClass::Sprim if self.ty == t.camera => &[Name::Camera, Name::Xform],
+            PrimClass::Sprim if light_types().contains(&self.ty) => {
+                &[Name::Light, Name::Xform, Name::Material]
+            }
+            PrimClass::Sprim if self.ty == t.material => &[Name::Material],
+            PrimClass::Instancer => &[
+                Name::Xform,
+                Name::Primvars,
+                Name::InstancerTopology,
+                Name::InstancedBy,
+            ],
+            PrimClass::Sprim | PrimClass::Bprim => &[],
+        }
+    }
+
+    fn build(&self, name: Name) -> DataSource {
+        let (id, delegate) = (self.id.clone(), self.delegate.clone());
+        match name {
+            Name::Xform => xform(id, delegate),
+            Name::Visibility => {
+                let value = DelegateValue::uniform(Some(ValueKind::Bool), move || {
+                    Value::Bool(delegate.visible(&id))
+                });
+                RetainedContainer::data_source([(tokens().visibility, value)])
+            }
+            Name::Purpose => {
+                let value = DelegateValue::uniform(Some(ValueKind::Token), move || {
+                    Value::Token(delegate.render_tag(&id))
+                });
+                RetainedContainer::data_source([(tokens().purpose, value)])
+            }
+            Name::Extent => lazy(move || match delegate.extent(&id) {
+                Some((min, max)) => ExtentSchema::builder().min(min).max(max).build(),
+                None => RetainedContainer::empty(),
+            }),
+            Name::MaterialBindings => lazy(move || match delegate.material_id(&id) {
+                Some(material) => MaterialBindingsSchema::builder()
+                    .binding(
+                        tokens().empty,
+                        MaterialBindingSchema::builder().path(material).build(),
+                    )
+                    .build(),
+                None => RetainedContainer::empty(),
+            }),
+            Name::InstancedBy => lazy(move || match delegate.instancer_id(&id) {
+                Some(instancer) => InstancedBySchema::builder()
+                    .paths(Arc::<[Path]>::from(vec![instancer]))
+                    .build(),
+                None => RetainedContainer::empty(),
+            }),
+            Name::Primvars => DataSource::Container(self.primvars()),
+            Name::Mesh => mesh(id, delegate),
+            Name::BasisCurves => basis_curves(id, delegate),
+            Name::Camera => params(id, delegate, camera_fields(), |d, id, name| {
+                d.camera_param(id, name)
+            }),
+            Name::Light => params(id, delegate, light_fields(), |d, id, name| {
+                d.light_param(id, name)
+            }),
+            Name::Material => lazy(move || material(delegate.material_resource(&id))),
+            Name::InstancerTopology => lazy(move || instancer_topology(&id, delegate.as_ref())),
+        }
+    }
+
+    fn primvars(&self) -> ContainerHandle {
+        if let Some(cached) = read(&self.primvars).clone() {
+            return cached;
+        }
+        let mut builder = PrimvarsSchema::builder();
+        for interpolation in scene_delegate::interpolations() {
+            for descriptor in self.delegate.primvar_descriptors(&self.id, interpolation) {
+                builder = builder.primvar(
+                    descriptor.name,
+                    primvar(&self.id, &self.delegate, &descriptor),
+                );
+            }
+        }
+        let built = builder.build();
+        write(&self.primvars).get_or_insert(built).clone()
+    }
+}
+
+#[derive(Clone, Copy, PartialEq, Eq)]
+enum Name {
+    Xform,
+    Visibility,
+    Purpose,
+    Extent,
+    MaterialBindings,
+    InstancedBy,
+    Primvars,
+    Mesh,
+    BasisCurves,
+    Camera,
+    Light,
+    Material,
+    InstancerTopology,
+}
+
+impl Name {
+    fn token(self) -> Token {
+        let t = tokens();
+        match self {
+            Name::Xform => t.xform,
+            Name::Visibility => t.visibility,
+            Name::Purpose => t.purpose,
+            Name::Extent => t.extent,
+            Name::MaterialBindings => t.material_bindings,
+            Name::InstancedBy => t.instanced_by,
+            Name::Primvars => t.primvars,
+            Name::Mesh => t.mesh,
+            Name::BasisCurves => t.basis_curves,
+            Name::Camera => t.camera,
+            Name::Light => t.light,
+            Name::Material => t.material,
+            Name::InstancerTopology => t.instancer_topology,
+        }
+    }
+}
+
+impl ContainerDataSource for LegacyPrimDataSource {
+    fn names(&self) -> Names {
+        self.listed().iter().map(|name| name.token()).collect()
+    }
+
+    fn get(&self, name: Token) -> Option<DataSource> {
+        let found = self.listed().iter().find(|listed| listed.token() == name)?;
+        Some(self.build(*found))
+    }
+}
+
+fn lazy(build: impl FnOnce() -> ContainerHandle + Send + 'static) -> DataSource {
+    DataSource::Container(LazyContainer::handle(build))
+}
+
+fn xform(id: Path, delegate: Arc<dyn SceneDelegate>) -> DataSource {
+    let (value_id, value_delegate) = (id.clone(), delegate.clone());
+    let matrix = DelegateValue::data_source(
+        Some(ValueKind::Matrix4d),
+        move |offset| {
+            if offset == 0.0 {
+                Value::Matrix4d(value_delegate.transform(&value_id))
+            } else {
+                let samples = value_delegate.sample_transform(&value_id);
+                Value::Matrix4d(
+                    nearest(&samples, offset)
+                        .unwrap_or_else(|| value_delegate.transform(&value_id)),
+                )
+            }
+        },
+        Some(Box::new(move || {
+            delegate
+                .sample_transform(&id)
+                .into_iter()
+                .map(|(t, _)| t)
+                .collect()
+        })),
+    );
+    RetainedContainer::data_source([
+        (tokens().matrix, matrix),
+        (
+            tokens().reset_xform_stack,
+            RetainedSampled::data_source(true),
+        ),
+    ])
+}
+
+fn mesh(id: Path, delegate: Arc<dyn SceneDelegate>) -> DataSource {
+    let topology: Arc<OnceLock<MeshTopology>> = Arc::new(OnceLock::new());
+    let field = |pick: fn(&MeshTopology) -> Value, kind: ValueKind| {
+        let (topology, delegate, id) = (topology.clone(), delegate.clone(), id.clone());
+        DelegateValue::uniform(Some(kind), move || {
+            pick(topology.get_or_init(|| delegate.mesh_topology(&id)))
+        })
+    };
+    let topology_container = MeshTopologySchema::builder()
+        .face_vertex_counts(field(
+            |t| Value::IntArray(t.face_vertex_counts.clone()),
+            ValueKind::IntArray,
+        ))
+        .face_vertex_indices(field(
+            |t| Value::IntArray(t.face_vertex_indices.clone()),
+            ValueKind::IntArray,
+        ))
+        .hole_indices(field(
+            |t| Value::IntArray(t.hole_indices.clone()),
+            ValueKind::IntArray,
+        ))
+        .orientation(field(
+            |t| {
+                Value::Token(if t.orientation.is_empty() {
+                    tokens().right_handed
+                } else {
+                    t.orientation
+                })
+            },
+            ValueKind::Token,
+        ))
+        .build();
+    let scheme = field(
+        |t| {
+            Value::Token(if t.scheme.is_empty() {
+                tokens().none
+            } else {
+                t.scheme
+            })
+        },
+        ValueKind::Token,
+    );
+    let double_sided = DelegateValue::uniform(Some(ValueKind::Bool), move || {
+        Value::Bool(delegate.double_sided(&id))
+    });
+    DataSource::Container(
+        MeshSchema::builder()
+            .topology(topology_container)
+            .subdivision_scheme(scheme)
+            .double_sided(double_sided)
+            .build(),
+    )
+}
+
+fn basis_curves(id: Path, delegate: Arc<dyn SceneDelegate>) -> DataSource {
+    use hydra_core::legacy::BasisCurvesTopology;
+    use hydra_core::schema::{BasisCurvesSchema, BasisCurvesTopologySchema};
+    let topology: Arc<OnceLock<BasisCurvesTopology>> = Arc::new(OnceLock::new());
+    let field = |pick: fn(&BasisCurvesTopology) -> Value, kind: ValueKind| {
+        let (topology, delegate, id) = (topology.clone(), delegate.clone(), id.clone());
+        DelegateValue::uniform(Some(kind), move || {
+            pick(topology.get_or_init(|| delegate.basis_curves_topology(&id)))
+        })
+    };
+    let topology_container = BasisCurvesTopologySchema::builder()
+        .curve_vertex_counts(field(
+            |t| Value::IntArray(t.curve_vertex_counts.clone()),
+            ValueKind::IntArray,
+        ))
+        .curve_indices(field(
+            |t| Value::IntArray(t.curve_indices.clone()),
+            ValueKind::IntArray,
+        ))
+        .basis(field(|t| Value::Token(t.basis), ValueKind::Token))
+        .type_(field(|t| Value::Token(t.curve_type), ValueKind::Token))
+        .wrap(field(|t| Value::Token(t.wrap), ValueKind::Token))
+        .build();
+    DataSource::Container(
+        BasisCurvesSchema::builder()
+            .topology(topology_container)
+            .build(),
+    )
+}
+
+fn primvar(
+    id: &Path,
+    delegate: &Arc<dyn SceneDelegate>,
+    descriptor: &scene_delegate::PrimvarDescriptor,
+) -> ContainerHandle {
+    let name = descriptor.name;
+    let builder = PrimvarSchema::builder()
+        .interpolation(descriptor.interpolation)
+        .role(descriptor.role);
+    if descriptor.indexed {
+        let (values_id, values_delegate) = (id.clone(), delegate.clone());
+        let (indices_id, indices_delegate) = (id.clone(), delegate.clone());
+        return builder
+            .indexed_primvar_value(DelegateValue::uniform(None, move || {
+                values_delegate
+                    .indexed_primvar(&values_id, name)
+                    .map(|(v, _)| v)
+                    .unwrap_or_default()
+            }))
+            .indices(DelegateValue::uniform(
+                Some(ValueKind::IntArray),
+                move || {
+                    Value::IntArray(
+                        indices_delegate
+                            .indexed_primvar(&indices_id, name)
+                            .map(|(_, i)| i)
+                            .unwrap_or_else(|| Arc::from(Vec::new())),
+                    )
+                },
+            ))
+            .build();
+    }
+    let (value_id, value_delegate) = (id.clone(), delegate.clone());
+    let (times_id, times_delegate) = (id.clone(), delegate.clone());
+    let value = DelegateValue::data_source(
+        None,
+        move |offset| {
+            let at_zero = if offset == 0.0 {
+                value_delegate.get(&value_id, name)
+            } else {
+                Value::Empty
+            };
+            if !at_zero.is_empty() {
+                return at_zero;
+            }
+            nearest(&value_delegate.sample_primvar(&value_id, name), offset).unwrap_or_default()
+        },
+        Some(Box::new(move || {
+            times_delegate
+                .sample_primvar(&times_id, name)
+                .into_iter()
+                .map(|(t, _)| t)
+                .collect()
+        })),
+    );
+    builder.primvar_value(value).build()
+}
+
+type ParamGetter = fn(&dyn SceneDelegate, &Path, Token) -> Value;
+
+/// Named parameters served by one delegate call each, on read. Lists only the parameters the
+/// delegate has a value for, so `names` and `get` agree.
+struct Params {
+    id: Path,
+    delegate: Arc<dyn SceneDelegate>,
+    fields: Vec<Token>,
+    getter: ParamGetter,
+}
+
+impl ContainerDataSource for Params {
+    fn names(&self) -> Names {
+        self.fields
+            .iter()
+            .copied()
+            .filter(|&f| !(self.getter)(self.delegate.as_ref(), &self.id, f).is_empty())
+            .collect()
+    }
+
+    fn get(&self, name: Token) -> Option<DataSource> {
+        if !self.fields.contains(&name)
+            || (self.getter)(self.delegate.as_ref(), &self.id, name).is_empty()
+        {
+            return None;
+        }
+        let (id, delegate, getter) = (self.id.clone(), self.delegate.clone(), self.getter);
+        Some(DelegateValue::uniform(None, move || {
+            getter(delegate.as_ref(), &id, name)
+        }))
+    }
+}
+
+fn params(
+    id: Path,
+    delegate: Arc<dyn SceneDelegate>,
+    fields: Vec<Token>,
+    getter: ParamGetter,
+) -> DataSource {
+    DataSource::Container(Arc::new(Params {
+        id,
+        delegate,
+        fields,
+        getter,
+    }))
+}
+
+fn camera_fields() -> Vec<Token> {
+    let t = tokens();
+    vec![
+        t.projection,
+        t.horizontal_aperture,
+        t.vertical_aperture,
+        t.horizontal_aperture_offset,
+        t.vertical_aperture_offset,
+        t.focal_length,
+        t.clipping_range,
+        t.f_stop,
+        t.focus_distance,
+        t.shutter_open,
+        t.shutter_close,
+        t.exposure,
+    ]
+}
+
+fn light_fields() -> Vec<Token> {
+    let t = tokens();
+    vec![
+        t.intensity,
+        t.exposure,
+        t.color,
+        t.radius,
+        t.angle,
+        t.width,
+        t.height,
+        t.normalize,
+        t.shadow_enable,
+        t.texture_file,
+    ]
+}
+
+fn material(network: Option<scene_delegate::MaterialNetwork>) -> ContainerHandle {
+    let Some(network) = network else {
+        return RetainedContainer::empty();
+    };
+    let connection = |node: Token, output: Token| {
+        MaterialConnectionSchema::builder()
+            .upstream_node_path(node)
+            .upstream_node_output_name(output)
+            .build()
+    };
+    let nodes = network.nodes.iter().map(|node| {
+        let parameters = node.parameters.iter().map(|(name, value)| {
+            (
+                *name,
+                RetainedContainer::data_source([(
+                    tokens().value,
+                    RetainedSampled::data_source(value.clone()),
+                )]),
+            )
+        });
+        let connections = node.connections.iter().map(|(input, upstream, output)| {
+            (
+                *input,
+                RetainedVector::data_source(vec![DataSource::Container(connection(
+                    *upstream, *output,
+                ))]),
+            )
+        });
+        let built = MaterialNodeSchema::builder()
+            .node_identifier(node.identifier)
+            .parameters(RetainedContainer::handle(parameters))
+            .input_connections(RetainedContainer::handle(connections))
+            .build();
+        (node.name, DataSource::Container(built))
+    });
+    let terminals = network.terminals.iter().map(|(terminal, node, output)| {
+        (*terminal, DataSource::Container(connection(*node, *output)))
+    });
+    let built = MaterialNetworkSchema::builder()
+        .nodes(RetainedContainer::handle(nodes))
+        .terminals(RetainedContainer::handle(terminals))
+        .build();
+    MaterialSchema::builder()
+        .network(tokens().empty, built)
+        .build()
+}
+
+fn instancer_topology(id: &Path, delegate: &dyn SceneDelegate) -> ContainerHandle {
+    let prototypes = delegate.instancer_prototypes(id);
+    let indices: Vec<DataSource> = prototypes
+        .iter()
+        .map(|proto| RetainedSampled::data_source(delegate.instance_indices(id, proto)))
+        .collect();
+    InstancerTopologySchema::builder()
+        .prototypes(Arc::<[Path]>::from(prototypes))
+        .instance_indices(RetainedVector::handle(indices))
+        .build()
+}

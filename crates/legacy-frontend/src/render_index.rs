@@ -1,0 +1,304 @@
+//! The front render index: the old insert / remove / mark-dirty API, feeding a scene index.
+//!
+//! `insert_rprim(type, delegate, id)` adds a prim to the [`LegacyPrimSceneIndex`] (nothing is
+//! asked of the delegate); `mark_rprim_dirty(id, bits)` translates the bits to locators with the
+//! shared [`DirtyBitsTranslator`] and sends them as a Dirtied notice. The scene index to consume
+//! is [`RenderIndex::scene_index`]: a notice batching scene index over the legacy prims, so that
+//! [`begin_batch`](RenderIndex::begin_batch) / [`end_batch`](RenderIndex::end_batch) (nested)
+//! turn bulk edits into consolidated batches.
+//!
+//! Bits with no locator (InitRepr, Varying, PrimID, ComputationPrimvarDesc, NewRepr and custom
+//! bits) are internal to a render delegate and produce no notice; a mark with only such bits is
+//! accepted and sends nothing.
+//!
+//! Errors are typed: an id that was never inserted, inserted twice, or marked through the wrong
+//! class is refused with [`RenderIndexError`], never dropped silently.
+
+use hydra_core::data_source::ContainerHandle;
+use hydra_core::legacy::{DirtyBitsTranslator, PrimClass, RprimDirtyBits, SceneDelegate};
+use hydra_core::path::Path;
+use hydra_core::scene_index::notice_batching::NoticeBatchingSceneIndex;
+use hydra_core::scene_index::{DirtiedEntry, SceneIndexHandle};
+use hydra_core::sync::{Arc, RwLock, read, write};
+use hydra_core::token::Token;
+use rustc_hash::FxHashMap;
+
+use crate::legacy_prim_scene_index::{LegacyPrim, LegacyPrimSceneIndex};
+
+/// Why the render index refused a call. Nothing was changed or sent.
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+#[non_exhaustive]
+pub enum RenderIndexError {
+    /// The id was never inserted (or was removed).
+    #[error("no prim {id} was inserted in the render index")]
+    NotInserted {
+        /// The id.
+        id: Path,
+    },
+    /// The id is already in the render index.
+    #[error("a prim {id} is already in the render index")]
+    AlreadyInserted {
+        /// The id.
+        id: Path,
+    },
+    /// The id belongs to another prim class than the call.
+    #[error("{id} is a {found:?}, not a {expected:?}")]
+    WrongClass {
+        /// The id.
+        id: Path,
+        /// The class the call is for.
+        expected: PrimClass,
+        /// The class the prim was inserted as.
+        found: PrimClass,
+    },
+}
+
+/// The front render index; see the module docs.
+pub struct RenderIndex {
+    legacy: Arc<LegacyPrimSceneIndex>,
+    batching: Arc<NoticeBatchingSceneIndex>,
+    translator: Arc<DirtyBitsTranslator>,
+    prims: RwLock<FxHashMap<Path, (PrimClass, Token)>>,
+}
+
+impl RenderIndex {
+    /// A render index using `translator` (share it with the backend).
+    pub fn new(translator: Arc<DirtyBitsTranslator>) -> RenderIndex {
+        let legacy = LegacyPrimSceneIndex::new();
+        let input: SceneIndexHandle = legacy.clone();
+        let batching = NoticeBatchingSceneIndex::new(input);
+        RenderIndex {
+            legacy,
+            batching,
+            translator,
+            prims: RwLock::default(),
+        }
+    }
+
+    /// The scene index presenting the inserted prims.
+    pub fn scene_index(&self) -> SceneIndexHandle {
+        self.batching.clone()
+    }
+
+    /// The legacy prim scene index itself (before batching).
+    pub fn legacy_scene_index(&self) -> &Arc<LegacyPrimSceneIndex> {
+        &self.legacy
+    }
+
+    /// The translator in use.
+    pub fn translator(&self) -> &Arc<DirtyBitsTranslator> {
+        &self.translator
+    }
+
+    /// Opens a (nested) notice batch.
+    pub fn begin_batch(&self) {
+        self.batching.begin_batch();
+    }
+
+    /// Closes a batch; the outermost end sends the consolidated notices.
+    pub fn end_batch(&self) {
+        self.batching.end_batch();
+    }
+
+    /// Number of inserted prims.
+    pub fn len(&self) -> usize {
+        read(&self.prims).len()
+    }
+
+    /// True when nothing is inserted.
+    pub fn is_empty(&self) -> bool {
+        self.len() == 0
+    }
+
+    /// The class and type `id` was inserted with.
+    pub fn prim_type(&self, id: &Path) -> Option<(PrimClass, Token)> {
+        read(&self.prims).get(id).copied()
+    }
+
+    fn insert(
+        &self,
+        class: PrimClass,
+        ty: Token,
+        delegate: Arc<dyn SceneDelegate>,
+        id: Path,
+        native: Option<ContainerHandle>,
+    ) -> Result<(), RenderIndexError> {
+        {
+            let mut prims = write(&self.prims);
+            if prims.contains_key(&id) {
+                return Err(RenderIndexError::AlreadyInserted { id });
+            }
+            prims.insert(id.clone(), (class, ty));
+        }
+        self.legacy.add_legacy_prims(vec![LegacyPrim {
+            id,
+            ty,
+            class,
+            delegate,
+            native,
+        }]);
+        Ok(())
+    }
+
+    /// Inserts an rprim of type `ty` (`mesh`, `basisCurves`, ...) served by `delegate`.
+    pub fn insert_rprim(
+        &self,
+        ty: Token,
+        delegate: Arc<dyn SceneDelegate>,
+        id: Path,
+    ) -> Result<(), RenderIndexError> {
+        self.insert(PrimClass::Rprim, ty, delegate, id, None)
+    }
+
+    /// Inserts an rprim whose data is partly ported: `native` wins where it has data.
+    pub fn insert_rprim_with_data(
+        &self,
+        ty: Token,
+        delegate: Arc<dyn SceneDelegate>,
+        id: Path,
+        native: ContainerHandle,
+    ) -> Result<(), RenderIndexError> {
+        self.insert(PrimClass::Rprim, ty, delegate, id, Some(native))
+    }
+
+    /// Inserts an sprim (camera, light, material, coordSys, ...).
+    pub fn insert_sprim(
+        &self,
+        ty: Token,
+        delegate: Arc<dyn SceneDelegate>,
+        id: Path,
+    ) -> Result<(), RenderIndexError> {
+        self.insert(PrimClass::Sprim, ty, delegate, id, None)
+    }
+
+    /// Inserts a bprim (renderBuffer, renderSettings, ...).
+    pub fn insert_bprim(
+        &self,
+        ty: Token,
+        delegate: Arc<dyn SceneDelegate>,
+        id: Path,
+    ) -> Result<(), RenderIndexError> {
+        self.insert(PrimClass::Bprim, ty, delegate, id, None)
+    }
+
+    /// Inserts an instancer.
+    pub fn insert_instancer(
+        &self,
+        delegate: Arc<dyn SceneDelegate>,
+        id: Path,
+    ) -> Result<(), RenderIndexError> {
+        self.insert(
+            PrimClass::Instancer,
+            hydra_core::tokens::tokens().instancer,
+            delegate,
+            id,
+            None,
+        )
+    }
+
+    fn remove(&self, class: PrimClass, id: &Path) -> Result<(), RenderIndexError> {
+        self.check(class, id)?;
+        write(&self.prims).remove(id);
+        self.legacy
+            .remove_legacy_prims(vec![id.clone()])
+            .map_err(|_| RenderIndexError::NotInserted { id: id.clone() })
+    }
+
+    /// Removes an rprim (sparsely: prims below it stay).
+    pub fn remove_rprim(&self, id: &Path) -> Result<(), RenderIndexError> {
+        self.remove(PrimClass::Rprim, id)
+    }
+
+    /// Removes an sprim.
+    pub fn remove_sprim(&self, id: &Path) -> Result<(), RenderIndexError> {
+        self.remove(PrimClass::Sprim, id)
+    }
+
+    /// Removes a bprim.
+    pub fn remove_bprim(&self, id: &Path) -> Result<(), RenderIndexError> {
+        self.remove(PrimClass::Bprim, id)
+    }
+
+    /// Removes an instancer (sparsely too; Hydra removes an instancer's whole subtree, which
+    /// the other classes do not).
+    pub fn remove_instancer(&self, id: &Path) -> Result<(), RenderIndexError> {
+        self.remove(PrimClass::Instancer, id)
+    }
+
+    fn check(&self, class: PrimClass, id: &Path) -> Result<Token, RenderIndexError> {
+        match read(&self.prims).get(id) {
+            None => Err(RenderIndexError::NotInserted { id: id.clone() }),
+            Some(&(found, _)) if found != class => Err(RenderIndexError::WrongClass {
+                id: id.clone(),
+                expected: class,
+                found,
+            }),
+            Some(&(_, ty)) => Ok(ty),
+        }
+    }
+
+    fn mark(&self, class: PrimClass, id: &Path, bits: u32) -> Result<(), RenderIndexError> {
+        let ty = self.check(class, id)?;
+        let locators = self.translator.bits_to_locators(class, ty, bits);
+        if locators.is_empty() {
+            return Ok(());
+        }
+        self.legacy
+            .dirty_legacy_prims(vec![DirtiedEntry {
+                path: id.clone(),
+                locators,
+            }])
+            .map_err(|_| RenderIndexError::NotInserted { id: id.clone() })
+    }
+
+    /// Marks an rprim dirty.
+    pub fn mark_rprim_dirty(
+        &self,
+        id: &Path,
+        bits: RprimDirtyBits,
+    ) -> Result<(), RenderIndexError> {
+        self.mark(PrimClass::Rprim, id, bits.bits())
+    }
+
+    /// Marks an sprim dirty with its class's bits (camera, light, material, ... bits).
+    pub fn mark_sprim_dirty(&self, id: &Path, bits: u32) -> Result<(), RenderIndexError> {
+        self.mark(PrimClass::Sprim, id, bits)
+    }
+
+    /// Marks a bprim dirty.
+    pub fn mark_bprim_dirty(&self, id: &Path, bits: u32) -> Result<(), RenderIndexError> {
+        self.mark(PrimClass::Bprim, id, bits)
+    }
+
+    /// Marks an instancer dirty.
+    pub fn mark_instancer_dirty(&self, id: &Path, bits: u32) -> Result<(), RenderIndexError> {
+        self.mark(PrimClass::Instancer, id, bits)
+    }
+
+    /// Marks every inserted rprim dirty, in one batch (Hydra's emulation misses prims that
+    /// did not come from a legacy delegate; here every inserted rprim is one).
+    pub fn mark_all_rprims_dirty(&self, bits: RprimDirtyBits) -> Result<(), RenderIndexError> {
+        let rprims: Vec<(Path, Token)> = read(&self.prims)
+            .iter()
+            .filter(|(_, (class, _))| *class == PrimClass::Rprim)
+            .map(|(id, (_, ty))| (id.clone(), *ty))
+            .collect();
+        let entries: Vec<DirtiedEntry> = rprims
+            .into_iter()
+            .map(|(path, ty)| DirtiedEntry {
+                locators: self.translator.rprim_bits_to_locators(ty, bits),
+                path,
+            })
+            .filter(|entry| !entry.locators.is_empty())
+            .collect();
+        self.begin_batch();
+        let result = self.legacy.dirty_legacy_prims(entries);
+        self.end_batch();
+        result.map_err(|error| match error {
+            hydra_core::scene_index::RetainedSceneIndexError::NotFound { path } => {
+                RenderIndexError::NotInserted { id: path }
+            }
+            _ => RenderIndexError::NotInserted { id: Path::root() },
+        })
+    }
+}

@@ -1,0 +1,431 @@
+//! Tests of the frontend: laziness (a counting delegate), caching, notices per bit, errors.
+
+use std::fmt::Write;
+
+use glam::{DMat4, DVec3, Vec3};
+use hydra_core::legacy::{
+    CameraDirtyBits, CoordSysDirtyBits, DirtyBitsTranslator, InstancerDirtyBits, LightDirtyBits,
+    MaterialDirtyBits, MeshTopology, PrimClass, PrimvarDescriptor, RenderBufferDirtyBits,
+    RprimDirtyBits, SceneDelegate, dirty_bits,
+};
+use hydra_core::path::Path;
+use hydra_core::scene_index::SceneIndexObserver;
+use hydra_core::scene_index::recording::RecordingObserver;
+use hydra_core::schema::{MeshTopologySchema, PrimvarsSchema, XformSchema};
+use hydra_core::sync::{Arc, Mutex, lock};
+use hydra_core::token::Token;
+use hydra_core::tokens::tokens;
+use hydra_core::value::Value;
+use rustc_hash::FxHashMap;
+
+use crate::{RenderIndex, RenderIndexError};
+
+/// Counts every call, by method name.
+#[derive(Default)]
+struct Counting {
+    calls: Mutex<FxHashMap<&'static str, usize>>,
+}
+
+impl Counting {
+    fn count(&self, name: &'static str) {
+        *lock(&self.calls).entry(name).or_default() += 1;
+    }
+
+    fn take(&self) -> Vec<(&'static str, usize)> {
+        let mut calls: Vec<_> = std::mem::take(&mut *lock(&self.calls))
+            .into_iter()
+            .collect();
+        calls.sort();
+        calls
+    }
+}
+
+impl SceneDelegate for Counting {
+    fn transform(&self, _id: &Path) -> DMat4 {
+        self.count("transform");
+        DMat4::from_translation(DVec3::X)
+    }
+
+    fn mesh_topology(&self, _id: &Path) -> MeshTopology {
+        self.count("mesh_topology");
+        MeshTopology {
+            face_vertex_counts: Arc::from(vec![4]),
+            face_vertex_indices: Arc::from(vec![0, 1, 2, 3]),
+            ..MeshTopology::default()
+        }
+    }
+
+    fn visible(&self, _id: &Path) -> bool {
+        self.count("visible");
+        true
+    }
+
+    fn get(&self, _id: &Path, key: Token) -> Value {
+        self.count("get");
+        if key == tokens().points {
+            Value::from(vec![Vec3::ZERO; 4])
+        } else {
+            Value::Empty
+        }
+    }
+
+    fn primvar_descriptors(&self, _id: &Path, interpolation: Token) -> Vec<PrimvarDescriptor> {
+        self.count("primvar_descriptors");
+        if interpolation == tokens().vertex {
+            vec![PrimvarDescriptor {
+                name: tokens().points,
+                interpolation,
+                role: tokens().point,
+                indexed: false,
+            }]
+        } else {
+            Vec::new()
+        }
+    }
+}
+
+fn p(text: &str) -> Path {
+    Path::parse(text).unwrap()
+}
+
+fn index() -> RenderIndex {
+    RenderIndex::new(Arc::new(DirtyBitsTranslator::new()))
+}
+
+fn observe(index: &RenderIndex) -> (Arc<RecordingObserver>, Arc<dyn SceneIndexObserver>) {
+    let recorder = RecordingObserver::new();
+    let observer: Arc<dyn SceneIndexObserver> = recorder.clone();
+    index.scene_index().add_observer(&observer);
+    (recorder, observer)
+}
+
+#[test]
+fn inserting_10k_meshes_asks_the_delegate_nothing_and_reads_ask_only_what_they_read() {
+    let index = index();
+    let delegate = Arc::new(Counting::default());
+    for i in 0..10_000 {
+        index
+            .insert_rprim(tokens().mesh, delegate.clone(), p(&format!("/World/M{i}")))
+            .unwrap();
+    }
+    assert_eq!(index.len(), 10_000);
+    assert!(
+        delegate.take().is_empty(),
+        "inserting calls the delegate zero times"
+    );
+
+    let scene = index.scene_index();
+    let data = scene.prim(&p("/World/M7")).data.unwrap();
+    assert!(delegate.take().is_empty(), "getting the prim is free");
+    let matrix = XformSchema::from_prim(&data).unwrap().matrix().unwrap();
+    assert!(
+        delegate.take().is_empty(),
+        "getting the matrix data source is free"
+    );
+    assert_eq!(
+        matrix.value(0.0).unwrap(),
+        DMat4::from_translation(DVec3::X)
+    );
+    assert_eq!(
+        delegate.take(),
+        [("transform", 1)],
+        "reading xform calls transform once and nothing else"
+    );
+    let _ = matrix.value(0.0);
+    assert_eq!(
+        delegate.take(),
+        [("transform", 1)],
+        "transforms are not cached: the delegate owns them"
+    );
+
+    // One mesh container shares one topology call between its children.
+    let topology = MeshTopologySchema::from_prim(&data).unwrap();
+    let counts = topology.face_vertex_counts().unwrap().value(0.0).unwrap();
+    let indices = topology.face_vertex_indices().unwrap().value(0.0).unwrap();
+    assert_eq!((counts.len(), indices.len()), (1, 4));
+    assert_eq!(delegate.take(), [("mesh_topology", 1)]);
+
+    // Primvar descriptors are cached until primvars are dirtied.
+    let primvars =
+        || PrimvarsSchema::from_prim(&scene.prim(&p("/World/M7")).data.unwrap()).unwrap();
+    assert_eq!(primvars().names().as_slice(), &[tokens().points]);
+    assert_eq!(delegate.take(), [("primvar_descriptors", 6)]);
+    let value = primvars()
+        .primvar(tokens().points)
+        .unwrap()
+        .value()
+        .unwrap()
+        .value(0.0);
+    assert_eq!(value.array_len(), Some(4));
+    assert_eq!(
+        delegate.take(),
+        [("get", 1)],
+        "descriptors came from the cache"
+    );
+    index
+        .mark_rprim_dirty(&p("/World/M7"), RprimDirtyBits::POINTS)
+        .unwrap();
+    let _ = primvars();
+    assert_eq!(
+        delegate.take(),
+        [("primvar_descriptors", 6)],
+        "a primvars locator drops the cache"
+    );
+    index
+        .mark_rprim_dirty(&p("/World/M7"), RprimDirtyBits::TRANSFORM)
+        .unwrap();
+    let _ = primvars();
+    assert!(delegate.take().is_empty(), "other locators keep it");
+}
+
+#[test]
+fn names_and_get_agree_for_every_type() {
+    let index = index();
+    let delegate: Arc<dyn SceneDelegate> = Arc::new(Counting::default());
+    let t = tokens();
+    let cases: [(PrimClass, Token, &str); 8] = [
+        (PrimClass::Rprim, t.mesh, "/Mesh"),
+        (PrimClass::Rprim, t.basis_curves, "/Curves"),
+        (PrimClass::Rprim, t.points, "/Points"),
+        (PrimClass::Sprim, t.camera, "/Camera"),
+        (PrimClass::Sprim, t.sphere_light, "/Light"),
+        (PrimClass::Sprim, t.material, "/Material"),
+        (PrimClass::Instancer, t.instancer, "/Instancer"),
+        (PrimClass::Bprim, t.render_buffer, "/Buffer"),
+    ];
+    for (class, ty, path) in cases {
+        match class {
+            PrimClass::Rprim => index.insert_rprim(ty, delegate.clone(), p(path)),
+            PrimClass::Sprim => index.insert_sprim(ty, delegate.clone(), p(path)),
+            PrimClass::Bprim => index.insert_bprim(ty, delegate.clone(), p(path)),
+            PrimClass::Instancer => index.insert_instancer(delegate.clone(), p(path)),
+        }
+        .unwrap();
+    }
+    let scene = index.scene_index();
+    let mut listing = String::new();
+    for (_, ty, path) in cases {
+        let prim = scene.prim(&p(path));
+        assert_eq!(prim.ty, ty);
+        let data = prim.data.unwrap();
+        let names = data.names();
+        for name in &names {
+            assert!(
+                data.get(*name).is_some(),
+                "{path} lists {name} and must serve it"
+            );
+        }
+        assert!(data.get(Token::new("notListed")).is_none());
+        let _ = writeln!(
+            listing,
+            "{ty}: {}",
+            names
+                .iter()
+                .map(|n| n.as_str())
+                .collect::<Vec<_>>()
+                .join(", ")
+        );
+    }
+    insta::assert_snapshot!("names_per_type", listing);
+}
+
+#[test]
+fn notices_of_each_rprim_bit_on_a_mesh() {
+    let index = index();
+    let id = p("/World/Mesh");
+    index
+        .insert_rprim(tokens().mesh, Arc::new(Counting::default()), id.clone())
+        .unwrap();
+    let (recorder, _keep) = observe(&index);
+    let mut transcript = String::new();
+    for (bit, name) in dirty_bits::RPRIM_BIT_NAMES {
+        index.mark_rprim_dirty(&id, bit).unwrap();
+        let _ = write!(transcript, "{name:<28} {}", recorder.take_transcript());
+        if !transcript.ends_with('\n') {
+            transcript.push_str("(no notice)\n");
+        }
+    }
+    index
+        .mark_rprim_dirty(&id, RprimDirtyBits::ALL_DIRTY)
+        .unwrap();
+    let _ = write!(
+        transcript,
+        "{:<28} {}",
+        "AllDirty",
+        recorder.take_transcript()
+    );
+    insta::assert_snapshot!("mesh_bits_notices", transcript);
+}
+
+#[test]
+fn notices_of_each_sprim_bprim_and_instancer_bit() {
+    let index = index();
+    let delegate: Arc<dyn SceneDelegate> = Arc::new(Counting::default());
+    let t = tokens();
+    index
+        .insert_sprim(t.camera, delegate.clone(), p("/Camera"))
+        .unwrap();
+    index
+        .insert_sprim(t.distant_light, delegate.clone(), p("/Sun"))
+        .unwrap();
+    index
+        .insert_sprim(t.material, delegate.clone(), p("/Looks/Metal"))
+        .unwrap();
+    index
+        .insert_sprim(t.coord_sys, delegate.clone(), p("/Coords"))
+        .unwrap();
+    index
+        .insert_instancer(delegate.clone(), p("/Instancer"))
+        .unwrap();
+    index
+        .insert_bprim(t.render_buffer, delegate.clone(), p("/Buffer"))
+        .unwrap();
+    let (recorder, _keep) = observe(&index);
+    let cases: Vec<(&str, &str, u32)> = vec![
+        ("/Camera", "Transform", CameraDirtyBits::TRANSFORM.bits()),
+        ("/Camera", "Params", CameraDirtyBits::PARAMS.bits()),
+        ("/Camera", "ClipPlanes", CameraDirtyBits::CLIP_PLANES.bits()),
+        (
+            "/Camera",
+            "WindowPolicy",
+            CameraDirtyBits::WINDOW_POLICY.bits(),
+        ),
+        ("/Sun", "Transform", LightDirtyBits::TRANSFORM.bits()),
+        ("/Sun", "Params", LightDirtyBits::PARAMS.bits()),
+        ("/Sun", "ShadowParams", LightDirtyBits::SHADOW_PARAMS.bits()),
+        ("/Sun", "Collection", LightDirtyBits::COLLECTION.bits()),
+        ("/Sun", "Resource", LightDirtyBits::RESOURCE.bits()),
+        ("/Sun", "Instancer", LightDirtyBits::INSTANCER.bits()),
+        ("/Looks/Metal", "Params", MaterialDirtyBits::PARAMS.bits()),
+        (
+            "/Looks/Metal",
+            "Resource",
+            MaterialDirtyBits::RESOURCE.bits(),
+        ),
+        ("/Coords", "Name", CoordSysDirtyBits::NAME.bits()),
+        ("/Coords", "Transform", CoordSysDirtyBits::TRANSFORM.bits()),
+        ("/Instancer", "Primvar", InstancerDirtyBits::PRIMVAR.bits()),
+        (
+            "/Instancer",
+            "Transform",
+            InstancerDirtyBits::TRANSFORM.bits(),
+        ),
+        (
+            "/Instancer",
+            "InstanceIndex",
+            InstancerDirtyBits::INSTANCE_INDEX.bits(),
+        ),
+        (
+            "/Buffer",
+            "Description",
+            RenderBufferDirtyBits::DESCRIPTION.bits(),
+        ),
+    ];
+    let mut transcript = String::new();
+    for (path, name, bits) in cases {
+        let id = p(path);
+        let result = match index.prim_type(&id).unwrap().0 {
+            PrimClass::Sprim => index.mark_sprim_dirty(&id, bits),
+            PrimClass::Bprim => index.mark_bprim_dirty(&id, bits),
+            PrimClass::Instancer => index.mark_instancer_dirty(&id, bits),
+            PrimClass::Rprim => index.mark_rprim_dirty(&id, RprimDirtyBits::from_bits_retain(bits)),
+        };
+        result.unwrap();
+        let _ = write!(
+            transcript,
+            "{path} {name:<14} {}",
+            recorder.take_transcript()
+        );
+    }
+    insta::assert_snapshot!("sprim_bits_notices", transcript);
+}
+
+#[test]
+fn bad_ids_are_typed_errors() {
+    let index = index();
+    let delegate: Arc<dyn SceneDelegate> = Arc::new(Counting::default());
+    let id = p("/A");
+    assert_eq!(
+        index.mark_rprim_dirty(&id, RprimDirtyBits::POINTS),
+        Err(RenderIndexError::NotInserted { id: id.clone() })
+    );
+    assert_eq!(
+        index.remove_rprim(&id),
+        Err(RenderIndexError::NotInserted { id: id.clone() })
+    );
+    index
+        .insert_sprim(tokens().camera, delegate.clone(), id.clone())
+        .unwrap();
+    assert_eq!(
+        index.insert_rprim(tokens().mesh, delegate.clone(), id.clone()),
+        Err(RenderIndexError::AlreadyInserted { id: id.clone() })
+    );
+    assert_eq!(
+        index.mark_rprim_dirty(&id, RprimDirtyBits::POINTS),
+        Err(RenderIndexError::WrongClass {
+            id: id.clone(),
+            expected: PrimClass::Rprim,
+            found: PrimClass::Sprim
+        })
+    );
+    assert_eq!(
+        index
+            .mark_rprim_dirty(&id, RprimDirtyBits::POINTS)
+            .unwrap_err()
+            .to_string(),
+        "/A is a Sprim, not a Rprim"
+    );
+    // Internal bits only: accepted, nothing sent.
+    index
+        .insert_rprim(tokens().mesh, delegate, p("/B"))
+        .unwrap();
+    let (recorder, _keep) = observe(&index);
+    index
+        .mark_rprim_dirty(
+            &p("/B"),
+            RprimDirtyBits::VARYING | RprimDirtyBits::from_bits_retain(1 << 26),
+        )
+        .unwrap();
+    assert!(recorder.take().is_empty());
+}
+
+#[test]
+fn removal_is_sparse_and_batches_consolidate() {
+    let index = index();
+    let delegate: Arc<dyn SceneDelegate> = Arc::new(Counting::default());
+    index
+        .insert_rprim(tokens().mesh, delegate.clone(), p("/Group"))
+        .unwrap();
+    index
+        .insert_rprim(tokens().mesh, delegate.clone(), p("/Group/Child"))
+        .unwrap();
+    index
+        .insert_rprim(tokens().mesh, delegate, p("/Other"))
+        .unwrap();
+    let (recorder, _keep) = observe(&index);
+    index.begin_batch();
+    index
+        .mark_rprim_dirty(&p("/Group/Child"), RprimDirtyBits::TRANSFORM)
+        .unwrap();
+    index.begin_batch();
+    index
+        .mark_rprim_dirty(&p("/Group/Child"), RprimDirtyBits::POINTS)
+        .unwrap();
+    index
+        .mark_all_rprims_dirty(RprimDirtyBits::VISIBILITY)
+        .unwrap();
+    index.end_batch();
+    index.remove_rprim(&p("/Group")).unwrap();
+    index.remove_rprim(&p("/Other")).unwrap();
+    index.end_batch();
+    insta::assert_snapshot!("sparse_removal_in_a_batch", recorder.take_transcript());
+    let scene = index.scene_index();
+    assert_eq!(
+        scene.prim(&p("/Group")).ty,
+        Token::empty(),
+        "the parent stays as a typeless placeholder"
+    );
+    assert_eq!(scene.prim(&p("/Group/Child")).ty, tokens().mesh);
+    assert!(!scene.prim(&p("/Other")).is_defined());
+    assert_eq!(index.len(), 1);
+}
