@@ -13,4 +13,4 @@ pub use scene_delegate::{
     BasisCurvesTopology, MaterialNetwork, MaterialNode, MeshTopology, PrimvarDescriptor,
     SceneDelegate,
 };
-pub use translator::{CustomTranslator, DirtyBitsTranslator, PrimClass};
+pub use translator::{CustomTranslator, DirtyBitsTranslator, PrimClass, pass_through_locator};

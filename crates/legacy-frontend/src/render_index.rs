@@ -7,9 +7,9 @@
 //! [`begin_batch`](RenderIndex::begin_batch) / [`end_batch`](RenderIndex::end_batch) (nested)
 //! turn bulk edits into consolidated batches.
 //!
-//! Bits with no locator (InitRepr, Varying, PrimID, ComputationPrimvarDesc, NewRepr and custom
-//! bits) are internal to a render delegate and produce no notice; a mark with only such bits is
-//! accepted and sends nothing.
+//! Bits with no schema locator (InitRepr, Varying, PrimID, ComputationPrimvarDesc, NewRepr and
+//! custom bits) travel as `__dirtyBits/bit<N>` locators, so they reach a legacy render delegate
+//! through the backend unchanged; a mark with no bits at all sends nothing.
 //!
 //! Errors are typed: an id that was never inserted, inserted twice, or marked through the wrong
 //! class is refused with [`RenderIndexError`], never dropped silently.

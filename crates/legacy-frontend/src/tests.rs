@@ -375,7 +375,6 @@ fn bad_ids_are_typed_errors() {
             .to_string(),
         "/A is a Sprim, not a Rprim"
     );
-    // Internal bits only: accepted, nothing sent.
     index
         .insert_rprim(tokens().mesh, delegate, p("/B"))
         .unwrap();
@@ -386,7 +385,15 @@ fn bad_ids_are_typed_errors() {
             RprimDirtyBits::VARYING | RprimDirtyBits::from_bits_retain(1 << 26),
         )
         .unwrap();
-    assert!(recorder.take().is_empty());
+    assert_eq!(
+        recorder.take_transcript(),
+        "dirtied /B { __dirtyBits/bit1, __dirtyBits/bit26 }\n",
+        "internal and custom bits travel under __dirtyBits"
+    );
+    index
+        .mark_rprim_dirty(&p("/B"), RprimDirtyBits::empty())
+        .unwrap();
+    assert!(recorder.take().is_empty(), "no bits, no notice");
 }
 
 #[test]

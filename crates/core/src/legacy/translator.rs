@@ -15,7 +15,7 @@
 //! | bit | locators (bits → locators) | back (locators → bits) |
 //! |---|---|---|
 //! | all of `ALL_DIRTY` | the universal set | `ALL_DIRTY` |
-//! | Topology | mesh: `mesh/subdivisionScheme`, `mesh/topology`; basisCurves: `basisCurves/topology` | Topology. **Lost** on points, volume and the shapes (no topology locator) |
+//! | Topology | mesh: `mesh/subdivisionScheme`, `mesh/topology`; basisCurves: `basisCurves/topology` | Topology (on points, volume and the shapes, which have no topology locator, it travels as `__dirtyBits/bit8`) |
 //! | Primvar | `primvars`, `extComputationPrimvars`, and `<shape>` for a shape | **expands** to Primvar \| Points \| Normals \| Widths (`primvars` whole; deliberate, as Hydra) |
 //! | Points / Normals / Widths | `primvars/points` / `primvars/normals` / `primvars/widths` (not emitted when Primvar is set: `primvars` covers them) | the same bit |
 //! | DisplayStyle | `displayStyle` | **expands** to DisplayStyle \| CullStyle \| Repr |
@@ -24,14 +24,14 @@
 //! | MaterialId | `materialBindings` | MaterialId |
 //! | Transform | `xform` | Transform |
 //! | Visibility | `visibility` | Visibility |
-//! | DoubleSided | mesh: `mesh/doubleSided` | DoubleSided. **Lost** on other types |
-//! | SubdivTags | mesh: `mesh/subdivisionTags` | SubdivTags. **Lost** on other types |
+//! | DoubleSided | mesh: `mesh/doubleSided` | DoubleSided (other types: `__dirtyBits/bit12`) |
+//! | SubdivTags | mesh: `mesh/subdivisionTags` | SubdivTags (other types: `__dirtyBits/bit14`) |
 //! | Instancer | `instancedBy` | Instancer |
 //! | InstanceIndex | `instancerTopology` | InstanceIndex |
 //! | RenderTag | `purpose` | RenderTag |
 //! | Categories | `categories` | Categories |
 //! | VolumeField | `volumeFieldBinding` | VolumeField |
-//! | InitRepr, Varying, PrimID, ComputationPrimvarDesc, NewRepr, custom bits | none: they are internal to the render delegate; the frontend passes them straight through ([`RprimDirtyBits::UNTRANSLATED`]) | — |
+//! | InitRepr, Varying, PrimID, ComputationPrimvarDesc, NewRepr, custom bits ([`RprimDirtyBits::UNTRANSLATED`]) | `__dirtyBits/bit<N>`, one each: no scene-index consumer reads them, but they reach a legacy render delegate intact (Hydra drops PrimID and ComputationPrimvarDesc in emulation) | the same bit |
 //!
 //! Locators with no rule (`coordSysBinding`, `__dependencies`, `mesh/...` on a non-mesh, ...)
 //! give no bits.
@@ -49,7 +49,8 @@
 //! | renderSettings | each bit ↔ `renderSettings/{active, frame, namespacedSettings, renderProducts, includedPurposes, materialBindingPurposes, renderingColorSpace, shutterInterval}` | `renderSettings` → all | identity |
 //!
 //! For every class, bits that contain the class's `ALL_DIRTY` give the universal set, and the
-//! universal set gives `ALL_DIRTY`.
+//! universal set gives `ALL_DIRTY`. Bits a class does not name travel as `__dirtyBits/bit<N>`
+//! ([`pass_through_locator`]) and come back unchanged, so custom bits survive every translation.
 //!
 //! # Unknown and custom types
 //!
@@ -71,7 +72,8 @@ use crate::token::Token;
 use crate::tokens::tokens;
 
 impl RprimDirtyBits {
-    /// The bits no locator carries: internal to the render delegate, passed through as bits.
+    /// The bits no schema locator carries: internal to the render delegate; they travel as
+    /// `__dirtyBits/bit<N>` locators.
     pub const UNTRANSLATED: RprimDirtyBits = RprimDirtyBits::INIT_REPR
         .union(RprimDirtyBits::VARYING)
         .union(RprimDirtyBits::PRIM_ID)
@@ -135,8 +137,36 @@ struct Compiled {
     by_token: FxHashMap<Token, usize>,
 }
 
+/// `__dirtyBits/bit<N>` for each bit position: how bits with no schema locator travel.
+static PASS_THROUGH: LazyLock<[Locator; 32]> = LazyLock::new(|| {
+    std::array::from_fn(|n| {
+        Locator::new(&[Token::new("__dirtyBits"), Token::new(&format!("bit{n}"))])
+    })
+});
+
+/// The locator that carries bit `n` when no schema locator does.
+pub fn pass_through_locator(n: u32) -> Locator {
+    PASS_THROUGH[(n % 32) as usize].clone()
+}
+
 impl Compiled {
-    fn new(all_dirty: u32, mut emit: Vec<(u32, Locator)>, rules: Vec<Rule>) -> Compiled {
+    fn new(all_dirty: u32, mut emit: Vec<(u32, Locator)>, mut rules: Vec<Rule>) -> Compiled {
+        // Bits no schema locator carries travel under `__dirtyBits`, one locator each.
+        let covered = emit.iter().fold(0u32, |acc, (mask, _)| acc | mask);
+        let pass_through = !covered;
+        let bit_names: Vec<(Token, u32)> = (0..32)
+            .filter(|n| pass_through & (1 << n) != 0)
+            .map(|n| {
+                emit.push((1 << n, PASS_THROUGH[n as usize].clone()));
+                (PASS_THROUGH[n as usize].last(), 1u32 << n)
+            })
+            .collect();
+        rules.push(Rule {
+            locator: PASS_THROUGH[0].remove_last(),
+            whole: pass_through,
+            children: bit_names,
+            other_child: 0,
+        });
         // Sorted emission lets `append` drop a locator covered by an earlier one (Points under
         // Primvar's `primvars`, CullStyle under DisplayStyle's `displayStyle`).
         emit.sort_by(|a, b| a.1.cmp(&b.1));

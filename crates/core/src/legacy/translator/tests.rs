@@ -33,16 +33,10 @@ fn single_bits() -> impl Iterator<Item = RprimDirtyBits> {
 /// What one bit comes back as after bits → locators → bits, per the module docs' table.
 fn documented_round_trip(ty: &str, bit: RprimDirtyBits) -> RprimDirtyBits {
     use RprimDirtyBits as B;
-    let mesh = ty == "mesh";
-    let topology_kept = mesh || ty == "basisCurves";
-    if B::UNTRANSLATED.contains(bit) {
-        return B::empty();
-    }
+    let _ = ty; // bits without a locator on a type travel under __dirtyBits: nothing is lost
     match bit {
         B::PRIMVAR => B::PRIMVAR | B::POINTS | B::NORMALS | B::WIDTHS,
         B::DISPLAY_STYLE => B::DISPLAY_STYLE | B::CULL_STYLE | B::REPR,
-        B::TOPOLOGY if !topology_kept => B::empty(),
-        B::DOUBLE_SIDED | B::SUBDIV_TAGS if !mesh => B::empty(),
         other => other,
     }
 }
@@ -361,11 +355,13 @@ fn sprim_single_bits_round_trip_as_documented() {
         let bit = 1u32 << n;
         let locators = translator.bits_to_locators(PrimClass::Instancer, t("instancer"), bit);
         let back = translator.locators_to_bits(PrimClass::Instancer, t("instancer"), &locators);
-        if named.bits() & bit != 0 {
-            assert_eq!(back, bit, "instancer bit {bit:#x} round-trips");
-        } else {
-            assert!(locators.is_empty(), "instancer bit {bit:#x} has no locator");
-        }
+        assert_eq!(back, bit, "instancer bit {bit:#x} round-trips");
+        let passes_through = locators.contains(&pass_through_locator(n));
+        assert_eq!(
+            passes_through,
+            named.bits() & bit == 0,
+            "unnamed instancer bits travel under __dirtyBits"
+        );
     }
     for n in 1..9 {
         let bit = 1u32 << n;
@@ -431,6 +427,33 @@ fn unknown_types_are_all_dirty_and_custom_types_can_register() {
         translator.rprim_locators_to_bits(t("tetMesh"), &set(&["tetMesh/cells"])),
         RprimDirtyBits::TOPOLOGY
     );
+}
+
+#[test]
+fn custom_bits_survive_every_class() {
+    let translator = DirtyBitsTranslator::new();
+    let custom = 1u32 << 27;
+    for (class, ty) in [
+        (PrimClass::Sprim, "camera"),
+        (PrimClass::Sprim, "domeLight"),
+        (PrimClass::Sprim, "material"),
+        (PrimClass::Bprim, "renderBuffer"),
+        (PrimClass::Instancer, "instancer"),
+    ] {
+        let locators = translator.bits_to_locators(class, t(ty), custom);
+        assert_eq!(locators, LocatorSet::from(pass_through_locator(27)));
+        assert_eq!(
+            translator.locators_to_bits(class, t(ty), &locators),
+            custom,
+            "{ty}"
+        );
+    }
+    let mesh_bits = RprimDirtyBits::from_bits_retain(custom) | RprimDirtyBits::POINTS;
+    let back = translator.rprim_locators_to_bits(
+        t("mesh"),
+        &translator.rprim_bits_to_locators(t("mesh"), mesh_bits),
+    );
+    assert_eq!(back, mesh_bits);
 }
 
 #[test]
