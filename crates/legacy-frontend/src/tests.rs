@@ -436,3 +436,64 @@ fn removal_is_sparse_and_batches_consolidate() {
     assert!(!scene.prim(&p("/Other")).is_defined());
     assert_eq!(index.len(), 1);
 }
+
+#[test]
+fn ported_fields_and_legacy_bits_dirty_side_by_side() {
+    use hydra_core::data_source::retained::RetainedContainer;
+    use hydra_core::locator::Locator;
+    use hydra_core::locator_set::LocatorSet;
+    use hydra_core::scene_index::DirtiedEntry;
+    let index = index();
+    let delegate = Arc::new(Counting::default());
+    let ported = XformSchema::builder()
+        .matrix(DMat4::from_scale(DVec3::splat(3.0)))
+        .reset_xform_stack(true)
+        .build();
+    let native = RetainedContainer::handle([(tokens().xform, ported.into())]);
+    let id = p("/Half/Ported");
+    index
+        .insert_rprim_with_data(tokens().mesh, delegate.clone(), id.clone(), native)
+        .unwrap();
+    let (recorder, _keep) = observe(&index);
+    let data = index.scene_index().prim(&id).data.unwrap();
+    let matrix = XformSchema::from_prim(&data)
+        .unwrap()
+        .matrix()
+        .unwrap()
+        .value(0.0)
+        .unwrap();
+    assert_eq!(matrix.x_axis.x, 3.0);
+    assert!(
+        delegate.take().is_empty(),
+        "the ported xform never reaches the delegate"
+    );
+    let topology = MeshTopologySchema::from_prim(&data)
+        .unwrap()
+        .face_vertex_counts()
+        .unwrap()
+        .value(0.0)
+        .unwrap();
+    assert_eq!(topology.len(), 1);
+    assert_eq!(
+        delegate.take(),
+        [("mesh_topology", 1)],
+        "the rest still comes from the delegate"
+    );
+    // The ported field is dirtied the new way, the legacy ones with bits, in one batch.
+    index.begin_batch();
+    index
+        .legacy_scene_index()
+        .dirty_legacy_prims(vec![DirtiedEntry {
+            path: id.clone(),
+            locators: LocatorSet::from(Locator::parse("xform/matrix").unwrap()),
+        }])
+        .unwrap();
+    index
+        .mark_rprim_dirty(&id, RprimDirtyBits::TOPOLOGY)
+        .unwrap();
+    index.end_batch();
+    assert_eq!(
+        recorder.take_transcript(),
+        "dirtied /Half/Ported { mesh/subdivisionScheme, mesh/topology, xform/matrix }\n"
+    );
+}
