@@ -380,17 +380,17 @@ fn flatten_report(repeats: usize, floor_ns: f64) {
 }
 
 fn root_edit_report(repeats: usize) {
-    let (t_n, sent_n) = root_edit(100, 100, repeats);
-    let (t_2n, sent_2n) = root_edit(200, 100, repeats);
+    let (t_n, sent_n) = root_edit(500, 100, repeats);
+    let (t_2n, sent_2n) = root_edit(1000, 100, repeats);
     println!("root xform edit, all cached:");
     println!(
-        "  N = {:>6}: {:10.0} ns, {sent_n} entries sent",
-        100 * 101 + 1,
+        "  N = {:>7}: {:12.0} ns, {sent_n} entries sent",
+        500 * 101 + 1,
         t_n
     );
     println!(
-        "  N = {:>6}: {:10.0} ns, {sent_2n} entries sent",
-        200 * 101 + 1,
+        "  N = {:>7}: {:12.0} ns, {sent_2n} entries sent",
+        1000 * 101 + 1,
         t_2n
     );
     println!("  T(2N)/T(N) = {:.2}   (bar: 1.6 to 2.4)", t_2n / t_n);
