@@ -20,3 +20,6 @@ pub use hydra_core as core;
 
 /// Frontend emulation: the legacy render index and `SceneDelegate` presented as a scene index.
 pub use hydra_legacy_frontend as frontend;
+
+/// Backend emulation: a scene index presented as a `SceneDelegate` to old render delegates.
+pub use hydra_legacy_backend as backend;

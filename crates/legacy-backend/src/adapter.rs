@@ -1,0 +1,329 @@
+//! `SceneIndexAdapterSceneDelegate`: any scene index answering the old pull API.
+//!
+//! Every method reads the prim's data sources through the schemas, with Hydra's defaults
+//! (hydra-facts section 3): identity transform, `none` scheme and `rightHanded` orientation,
+//! visible, `geometry` render tag, no material, single-sided meshes (basis curves are always
+//! double-sided). Transforms are read as given: the input must be flattened (the backend
+//! pipelines put a flattening scene index in front). Nothing is cached; the scene index's data
+//! sources decide what is cheap.
+
+use glam::{DMat4, DVec3};
+use hydra_core::data_source::{ContainerHandle, locate};
+use hydra_core::legacy::{
+    BasisCurvesTopology, MaterialNetwork, MaterialNode, MeshTopology, PrimvarDescriptor,
+    SceneDelegate,
+};
+use hydra_core::locator::Locator;
+use hydra_core::path::Path;
+use hydra_core::scene_index::SceneIndexHandle;
+use hydra_core::schema::{
+    BasisCurvesTopologySchema, ExtentSchema, InstancedBySchema, InstancerTopologySchema,
+    MaterialBindingsSchema, MaterialSchema, MeshSchema, PrimvarsSchema, PurposeSchema,
+    VisibilitySchema, XformSchema,
+};
+use hydra_core::sync::Arc;
+use hydra_core::token::Token;
+use hydra_core::tokens::tokens;
+use hydra_core::value::Value;
+
+/// Serves the `SceneDelegate` API from a scene index; see the module docs.
+pub struct SceneIndexAdapterSceneDelegate {
+    scene: SceneIndexHandle,
+}
+
+impl SceneIndexAdapterSceneDelegate {
+    /// Reads from `scene`.
+    pub fn new(scene: SceneIndexHandle) -> SceneIndexAdapterSceneDelegate {
+        SceneIndexAdapterSceneDelegate { scene }
+    }
+
+    /// The scene index read.
+    pub fn scene(&self) -> &SceneIndexHandle {
+        &self.scene
+    }
+
+    fn data(&self, id: &Path) -> Option<ContainerHandle> {
+        self.scene.prim(id).data
+    }
+
+    fn value_at(&self, id: &Path, locator: &[Token]) -> Value {
+        self.data(id)
+            .and_then(|data| locate(&data, &Locator::new(locator)))
+            .and_then(|found| found.as_sampled().map(|s| s.value(0.0)))
+            .unwrap_or_default()
+    }
+}
+
+fn ints(value: Option<Result<Arc<[i32]>, hydra_core::data_source::DataSourceError>>) -> Arc<[i32]> {
+    value
+        .and_then(Result::ok)
+        .unwrap_or_else(|| Arc::from(Vec::new()))
+}
+
+impl SceneDelegate for SceneIndexAdapterSceneDelegate {
+    fn transform(&self, id: &Path) -> DMat4 {
+        self.data(id)
+            .and_then(|data| XformSchema::from_prim(&data))
+            .and_then(|xform| xform.matrix())
+            .and_then(|matrix| matrix.value(0.0).ok())
+            .unwrap_or(DMat4::IDENTITY)
+    }
+
+    fn sample_transform(&self, id: &Path) -> Vec<(f32, DMat4)> {
+        let Some(matrix) = self
+            .data(id)
+            .and_then(|data| XformSchema::from_prim(&data))
+            .and_then(|x| x.matrix())
+        else {
+            return vec![(0.0, DMat4::IDENTITY)];
+        };
+        let times = matrix
+            .sample_times(f32::MIN, f32::MAX)
+            .map(|t| t.to_vec())
+            .unwrap_or_else(|| vec![0.0]);
+        times
+            .into_iter()
+            .filter_map(|t| matrix.value(t).ok().map(|m| (t, m)))
+            .collect()
+    }
+
+    fn mesh_topology(&self, id: &Path) -> MeshTopology {
+        let Some(mesh) = self.data(id).and_then(|data| MeshSchema::from_prim(&data)) else {
+            return MeshTopology::default();
+        };
+        let scheme = mesh
+            .subdivision_scheme()
+            .and_then(|s| s.value(0.0).ok())
+            .unwrap_or(tokens().none);
+        let Some(topology) = mesh.topology() else {
+            return MeshTopology {
+                scheme,
+                ..MeshTopology::default()
+            };
+        };
+        MeshTopology {
+            scheme,
+            orientation: topology
+                .orientation()
+                .and_then(|o| o.value(0.0).ok())
+                .unwrap_or(tokens().right_handed),
+            face_vertex_counts: ints(topology.face_vertex_counts().map(|v| v.value(0.0))),
+            face_vertex_indices: ints(topology.face_vertex_indices().map(|v| v.value(0.0))),
+            hole_indices: ints(topology.hole_indices().map(|v| v.value(0.0))),
+        }
+    }
+
+    fn basis_curves_topology(&self, id: &Path) -> BasisCurvesTopology {
+        let Some(topology) = self
+            .data(id)
+            .and_then(|data| BasisCurvesTopologySchema::from_prim(&data))
+        else {
+            return BasisCurvesTopology::default();
+        };
+        let token = |t: Option<hydra_core::data_source::TypedSampled<Token>>, default: Token| {
+            t.and_then(|t| t.value(0.0).ok()).unwrap_or(default)
+        };
+        BasisCurvesTopology {
+            curve_type: token(topology.type_(), tokens().linear),
+            basis: token(topology.basis(), tokens().bezier),
+            wrap: token(topology.wrap(), tokens().nonperiodic),
+            curve_vertex_counts: ints(topology.curve_vertex_counts().map(|v| v.value(0.0))),
+            curve_indices: ints(topology.curve_indices().map(|v| v.value(0.0))),
+        }
+    }
+
+    fn extent(&self, id: &Path) -> Option<(DVec3, DVec3)> {
+        let extent = ExtentSchema::from_prim(&self.data(id)?)?;
+        Some((
+            extent.min()?.value(0.0).ok()?,
+            extent.max()?.value(0.0).ok()?,
+        ))
+    }
+
+    fn visible(&self, id: &Path) -> bool {
+        self.data(id)
+            .and_then(|data| VisibilitySchema::from_prim(&data))
+            .and_then(|v| v.visibility())
+            .and_then(|v| v.value(0.0).ok())
+            .unwrap_or(true)
+    }
+
+    fn double_sided(&self, id: &Path) -> bool {
+        if self.scene.prim(id).ty == tokens().basis_curves {
+            return true;
+        }
+        self.data(id)
+            .and_then(|data| MeshSchema::from_prim(&data))
+            .and_then(|m| m.double_sided())
+            .and_then(|d| d.value(0.0).ok())
+            .unwrap_or(false)
+    }
+
+    fn render_tag(&self, id: &Path) -> Token {
+        self.data(id)
+            .and_then(|data| PurposeSchema::from_prim(&data))
+            .and_then(|p| p.purpose())
+            .and_then(|p| p.value(0.0).ok())
+            .unwrap_or(tokens().geometry)
+    }
+
+    fn material_id(&self, id: &Path) -> Option<Path> {
+        let bindings = MaterialBindingsSchema::from_prim(&self.data(id)?)?;
+        bindings.binding(tokens().empty)?.path()?.value(0.0).ok()
+    }
+
+    fn instancer_id(&self, id: &Path) -> Option<Path> {
+        let paths = InstancedBySchema::from_prim(&self.data(id)?)?
+            .paths()?
+            .value(0.0)
+            .ok()?;
+        paths.first().cloned()
+    }
+
+    fn instancer_prototypes(&self, id: &Path) -> Vec<Path> {
+        self.data(id)
+            .and_then(|data| InstancerTopologySchema::from_prim(&data))
+            .and_then(|t| t.prototypes())
+            .and_then(|p| p.value(0.0).ok())
+            .map(|p| p.to_vec())
+            .unwrap_or_default()
+    }
+
+    fn instance_indices(&self, id: &Path, prototype: &Path) -> Arc<[i32]> {
+        let Some(topology) = self
+            .data(id)
+            .and_then(|data| InstancerTopologySchema::from_prim(&data))
+        else {
+            return Arc::from(Vec::new());
+        };
+        let prototypes = topology
+            .prototypes()
+            .and_then(|p| p.value(0.0).ok())
+            .unwrap_or_else(|| Arc::from(Vec::new()));
+        prototypes
+            .iter()
+            .position(|p| p == prototype)
+            .and_then(|i| topology.instance_indices_for(i))
+            .and_then(|v| v.value(0.0).ok())
+            .unwrap_or_else(|| Arc::from(Vec::new()))
+    }
+
+    fn get(&self, id: &Path, key: Token) -> Value {
+        self.data(id)
+            .and_then(|data| PrimvarsSchema::from_prim(&data))
+            .and_then(|p| p.primvar(key))
+            .and_then(|p| p.value())
+            .map(|v| v.value(0.0))
+            .unwrap_or_default()
+    }
+
+    fn sample_primvar(&self, id: &Path, key: Token) -> Vec<(f32, Value)> {
+        let Some(value) = self
+            .data(id)
+            .and_then(|data| PrimvarsSchema::from_prim(&data))
+            .and_then(|p| p.primvar(key))
+            .and_then(|p| p.value())
+        else {
+            return vec![(0.0, Value::Empty)];
+        };
+        let times = value
+            .sample_times(f32::MIN, f32::MAX)
+            .map(|t| t.to_vec())
+            .unwrap_or_else(|| vec![0.0]);
+        times.into_iter().map(|t| (t, value.value(t))).collect()
+    }
+
+    fn indexed_primvar(&self, id: &Path, key: Token) -> Option<(Value, Arc<[i32]>)> {
+        let primvar = PrimvarsSchema::from_prim(&self.data(id)?)?.primvar(key)?;
+        if !primvar.is_indexed() {
+            return None;
+        }
+        Some((
+            primvar.indexed_value()?.value(0.0),
+            primvar.indices()?.value(0.0).ok()?,
+        ))
+    }
+
+    fn primvar_descriptors(&self, id: &Path, interpolation: Token) -> Vec<PrimvarDescriptor> {
+        let Some(primvars) = self
+            .data(id)
+            .and_then(|data| PrimvarsSchema::from_prim(&data))
+        else {
+            return Vec::new();
+        };
+        primvars
+            .names()
+            .into_iter()
+            .filter_map(|name| {
+                let primvar = primvars.primvar(name)?;
+                let own = primvar.interpolation().and_then(|i| i.value(0.0).ok())?;
+                (own == interpolation).then(|| PrimvarDescriptor {
+                    name,
+                    interpolation,
+                    role: primvar
+                        .role()
+                        .and_then(|r| r.value(0.0).ok())
+                        .unwrap_or_default(),
+                    indexed: primvar.is_indexed(),
+                })
+            })
+            .collect()
+    }
+
+    fn camera_param(&self, id: &Path, name: Token) -> Value {
+        self.value_at(id, &[tokens().camera, name])
+    }
+
+    fn light_param(&self, id: &Path, name: Token) -> Value {
+        self.value_at(id, &[tokens().light, name])
+    }
+
+    fn material_resource(&self, id: &Path) -> Option<MaterialNetwork> {
+        let network = MaterialSchema::from_prim(&self.data(id)?)?.network_for(&[])?;
+        let nodes_container = network.nodes()?.as_container()?.clone();
+        let mut nodes = Vec::new();
+        for name in nodes_container.names() {
+            let Some(node) = network.node(name) else {
+                continue;
+            };
+            let parameters = node
+                .parameters()
+                .and_then(|p| p.as_container().cloned())
+                .map(|p| {
+                    p.names()
+                        .into_iter()
+                        .filter_map(|param| Some((param, node.parameter_value(param)?.value(0.0))))
+                        .collect()
+                })
+                .unwrap_or_default();
+            nodes.push(MaterialNode {
+                name,
+                identifier: node
+                    .node_identifier()
+                    .and_then(|i| i.value(0.0).ok())
+                    .unwrap_or_default(),
+                parameters,
+                connections: Vec::new(),
+            });
+        }
+        let terminals = network
+            .terminals()
+            .and_then(|t| t.as_container().cloned())
+            .map(|t| {
+                t.names()
+                    .into_iter()
+                    .filter_map(|terminal| {
+                        let connection = network.terminal(terminal)?;
+                        let node = connection.upstream_node_path()?.value(0.0).ok()?;
+                        let output = connection
+                            .upstream_node_output_name()
+                            .and_then(|o| o.value(0.0).ok())
+                            .unwrap_or_default();
+                        Some((terminal, node, output))
+                    })
+                    .collect()
+            })
+            .unwrap_or_default();
+        Some(MaterialNetwork { nodes, terminals })
+    }
+}

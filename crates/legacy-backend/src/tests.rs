@@ -1,0 +1,243 @@
+//! Backend tests: the round trip of dirty bits through the whole emulated pipeline, type
+//! changes, removal, and what the reference delegate holds.
+
+use std::fmt::Write;
+
+use glam::{DMat4, DVec3, Vec3};
+use hydra_core::legacy::{
+    DirtyBitsTranslator, MeshTopology, RprimDirtyBits, SceneDelegate, dirty_bits,
+};
+use hydra_core::path::Path;
+use hydra_core::scene_index::dependency_forwarding::DependencyForwardingSceneIndex;
+use hydra_core::scene_index::flattening::FlatteningSceneIndex;
+use hydra_core::scene_index::{PrimEntry, RetainedSceneIndex, SceneIndexHandle};
+use hydra_core::sync::Arc;
+use hydra_core::token::Token;
+use hydra_core::tokens::tokens;
+use hydra_core::value::Value;
+use hydra_legacy_frontend::RenderIndex as FrontIndex;
+
+use crate::{ReferenceRenderDelegate, RenderIndex};
+
+struct Cube;
+
+impl SceneDelegate for Cube {
+    fn transform(&self, _id: &Path) -> DMat4 {
+        DMat4::from_translation(DVec3::new(0.0, 0.0, 5.0))
+    }
+
+    fn mesh_topology(&self, _id: &Path) -> MeshTopology {
+        MeshTopology {
+            face_vertex_counts: Arc::from(vec![4; 6]),
+            face_vertex_indices: Arc::from((0..24).map(|i| i % 8).collect::<Vec<i32>>()),
+            ..MeshTopology::default()
+        }
+    }
+
+    fn get(&self, _id: &Path, key: Token) -> Value {
+        if key == tokens().points {
+            Value::from(vec![Vec3::ONE; 8])
+        } else {
+            Value::Empty
+        }
+    }
+
+    fn primvar_descriptors(
+        &self,
+        _id: &Path,
+        interpolation: Token,
+    ) -> Vec<hydra_core::legacy::PrimvarDescriptor> {
+        if interpolation != tokens().vertex {
+            return Vec::new();
+        }
+        vec![hydra_core::legacy::PrimvarDescriptor {
+            name: tokens().points,
+            interpolation,
+            role: tokens().point,
+            indexed: false,
+        }]
+    }
+}
+
+/// Legacy delegate → frontend → flattening → dependency forwarding → backend.
+fn pipeline() -> (FrontIndex, RenderIndex, ReferenceRenderDelegate) {
+    let translator = Arc::new(DirtyBitsTranslator::new());
+    let front = FrontIndex::new(translator.clone());
+    let flattened: SceneIndexHandle = FlatteningSceneIndex::new(front.scene_index());
+    let forwarded: SceneIndexHandle = DependencyForwardingSceneIndex::new(flattened);
+    let delegate = ReferenceRenderDelegate::new();
+    let back = RenderIndex::new(forwarded, Arc::new(delegate.clone()), translator);
+    (front, back, delegate)
+}
+
+fn documented(bit: RprimDirtyBits) -> RprimDirtyBits {
+    use RprimDirtyBits as B;
+    match bit {
+        B::PRIMVAR => B::PRIMVAR | B::POINTS | B::NORMALS | B::WIDTHS,
+        B::DISPLAY_STYLE => B::DISPLAY_STYLE | B::CULL_STYLE | B::REPR,
+        other => other,
+    }
+}
+
+#[test]
+fn every_bit_of_every_rprim_type_arrives_at_sync_as_documented() {
+    let (front, back, delegate) = pipeline();
+    let types = [
+        "mesh",
+        "basisCurves",
+        "points",
+        "volume",
+        "cube",
+        "sphere",
+        "cylinder",
+        "cone",
+        "capsule",
+    ];
+    for ty in types {
+        front
+            .insert_rprim(
+                Token::new(ty),
+                Arc::new(Cube),
+                Path::parse(&format!("/{ty}")).unwrap(),
+            )
+            .unwrap();
+    }
+    let stats = back.sync_all();
+    assert_eq!(stats.rprims, types.len());
+    for (_, bits) in delegate.take_log() {
+        assert_eq!(
+            bits,
+            RprimDirtyBits::ALL_DIRTY.bits(),
+            "a new prim is synced all-dirty"
+        );
+    }
+    let mut transcript = String::new();
+    for ty in types {
+        let id = Path::parse(&format!("/{ty}")).unwrap();
+        for n in 0..31 {
+            let bit = RprimDirtyBits::from_bits_retain(1 << n);
+            front.mark_rprim_dirty(&id, bit).unwrap();
+            back.sync_all();
+            let log = delegate.take_log();
+            assert_eq!(log.len(), 1, "{ty} bit {n}: exactly one prim re-synced");
+            assert_eq!(log[0].0, id);
+            let arrived = RprimDirtyBits::from_bits_retain(log[0].1);
+            assert_eq!(arrived, documented(bit), "{ty} bit {n}");
+            if ty == "mesh" {
+                let _ = writeln!(
+                    transcript,
+                    "{:<28} -> {}",
+                    dirty_bits::names(bit).join("|"),
+                    dirty_bits::names(arrived).join("|")
+                );
+            }
+        }
+    }
+    insta::assert_snapshot!("mesh_round_trip", transcript);
+}
+
+#[test]
+fn the_reference_delegate_holds_the_legacy_scene() {
+    let (front, back, delegate) = pipeline();
+    let id = Path::parse("/World/Cube").unwrap();
+    front
+        .insert_rprim(tokens().mesh, Arc::new(Cube), id.clone())
+        .unwrap();
+    back.sync_all();
+    let held = delegate.snapshot().geometry[&id].clone();
+    assert_eq!(held.counts, vec![4; 6]);
+    assert_eq!(held.indices.len(), 24);
+    assert_eq!(held.points, Value::from(vec![Vec3::ONE; 8]));
+    assert_eq!(
+        held.transform,
+        DMat4::from_translation(DVec3::new(0.0, 0.0, 5.0))
+    );
+    assert!(held.visible);
+    assert_eq!(held.render_tag, tokens().geometry);
+}
+
+#[test]
+fn type_changes_resyncs_and_removals() {
+    let scene = RetainedSceneIndex::new();
+    let delegate = ReferenceRenderDelegate::new();
+    let back = RenderIndex::new(
+        scene.clone(),
+        Arc::new(delegate.clone()),
+        Arc::new(DirtyBitsTranslator::new()),
+    );
+    let p = |t: &str| Path::parse(t).unwrap();
+    scene.add_prims(vec![
+        PrimEntry::new(p("/A"), tokens().mesh, None),
+        PrimEntry::new(p("/A/B"), tokens().camera, None),
+        PrimEntry::new(p("/Unsupported"), Token::new("myCustomThing"), None),
+    ]);
+    assert_eq!(
+        back.prim_count(),
+        2,
+        "an unsupported type is remembered, not inserted"
+    );
+    assert_eq!(
+        back.prim_type(&p("/Unsupported")),
+        Some((Token::new("myCustomThing"), None))
+    );
+    let stats = back.sync_all();
+    assert_eq!((stats.sprims, stats.rprims), (1, 1));
+    assert_eq!(
+        delegate.take_log().first().map(|(id, _)| id.clone()),
+        Some(p("/A/B")),
+        "sprims sync before rprims"
+    );
+    scene.add_prims(vec![PrimEntry::new(p("/A"), tokens().mesh, None)]);
+    assert_eq!(
+        back.dirty_bits(&p("/A")),
+        Some(RprimDirtyBits::ALL_DIRTY.bits()),
+        "same type: resync, all dirty"
+    );
+    scene.add_prims(vec![PrimEntry::new(p("/A"), tokens().basis_curves, None)]);
+    assert_eq!(
+        back.prim_type(&p("/A")).map(|t| t.0),
+        Some(tokens().basis_curves),
+        "another type: a new prim"
+    );
+    back.sync_all();
+    delegate.take_log();
+    scene.remove_prims(vec![p("/A")]).unwrap();
+    assert_eq!(back.prim_count(), 0, "the subtree's prims are gone");
+    assert_eq!(back.sync_all(), Default::default());
+}
+
+#[test]
+fn parallel_sync_of_many_prims_equals_a_sequential_sync() {
+    let scene = RetainedSceneIndex::new();
+    let entries: Vec<PrimEntry> = (0..2000)
+        .map(|i| {
+            PrimEntry::new(
+                Path::parse(&format!("/G{}/M{i}", i % 10)).unwrap(),
+                tokens().mesh,
+                None,
+            )
+        })
+        .collect();
+    scene.add_prims(entries);
+    let parallel = ReferenceRenderDelegate::new();
+    let sequential = ReferenceRenderDelegate::new();
+    let translator = Arc::new(DirtyBitsTranslator::new());
+    let a = RenderIndex::new(
+        scene.clone(),
+        Arc::new(parallel.clone()),
+        translator.clone(),
+    );
+    let b = RenderIndex::new(scene.clone(), Arc::new(sequential.clone()), translator);
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(8)
+        .build()
+        .unwrap();
+    pool.install(|| a.sync_all());
+    rayon::ThreadPoolBuilder::new()
+        .num_threads(1)
+        .build()
+        .unwrap()
+        .install(|| b.sync_all());
+    assert_eq!(parallel.snapshot().geometry, sequential.snapshot().geometry);
+    assert_eq!(parallel.snapshot().log.len(), 2000);
+}
