@@ -2,7 +2,8 @@
 //!
 //! This umbrella crate re-exports the workspace's crates under short names and owns the
 //! cross-crate tests (`tests/`) and benchmarks (`benches/`). See `README.md` for the project and
-//! `ARCHITECTURE.md` for the crates and their invariants.
+//! `ARCHITECTURE.md` for the crates and their invariants. [`pipeline`] holds the ready-made
+//! mixed pipelines (legacy and native inputs, one legacy render delegate, native observers).
 //!
 //! ```
 //! use hydra::core::path::Path;
@@ -14,6 +15,8 @@
 //! assert_eq!(scene.prim(&Path::parse("/World/Cube")?).ty, tokens().mesh);
 //! # Ok::<(), hydra::core::path::PathError>(())
 //! ```
+
+pub mod pipeline;
 
 /// Tokens, paths, values, data sources, locators, schemas and the scene index API.
 pub use hydra_core as core;

@@ -91,6 +91,12 @@ impl<T: ValueType> IntoDataSource for TypedSampled<T> {
     }
 }
 
+impl IntoDataSource for crate::value::Value {
+    fn into_data_source(self) -> DataSource {
+        RetainedSampled::data_source(self)
+    }
+}
+
 impl<T: ValueType> IntoDataSource for T {
     fn into_data_source(self) -> DataSource {
         RetainedSampled::data_source(self.into_value())

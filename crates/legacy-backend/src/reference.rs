@@ -2,7 +2,8 @@
 //!
 //! It supports every built-in rprim type, cameras, every light type, materials, instancers and
 //! render buffers. Each sync pulls exactly what its bits name and stores it in a shared
-//! [`ReferenceScene`], and appends `(prim, bits)` to the sync log, so a test can compare what a
+//! [`ReferenceScene`] (a prim's entry goes when the prim is destroyed), and appends `(prim, bits)`
+//! to the sync log, so a test can compare what a
 //! renderer holds with a fresh full sync and see which prims were re-synced with which bits.
 
 use std::collections::BTreeMap;
@@ -89,7 +90,14 @@ impl ReferenceRenderDelegate {
 
 struct Geometry {
     ty: Token,
+    id: Path,
     scene: Arc<Mutex<ReferenceScene>>,
+}
+
+impl Drop for Geometry {
+    fn drop(&mut self) {
+        lock(&self.scene).geometry.remove(&self.id);
+    }
 }
 
 impl Rprim for Geometry {
@@ -139,7 +147,14 @@ impl Rprim for Geometry {
 
 struct State {
     ty: Token,
+    id: Path,
     scene: Arc<Mutex<ReferenceScene>>,
+}
+
+impl Drop for State {
+    fn drop(&mut self) {
+        lock(&self.scene).states.remove(&self.id);
+    }
 }
 
 impl Sprim for State {
@@ -216,16 +231,18 @@ impl RenderDelegate for ReferenceRenderDelegate {
         vec![tokens().render_buffer, tokens().render_settings]
     }
 
-    fn create_rprim(&self, ty: Token, _id: &Path) -> Box<dyn Rprim> {
+    fn create_rprim(&self, ty: Token, id: &Path) -> Box<dyn Rprim> {
         Box::new(Geometry {
             ty,
+            id: id.clone(),
             scene: self.scene.clone(),
         })
     }
 
-    fn create_sprim(&self, ty: Token, _id: &Path) -> Box<dyn Sprim> {
+    fn create_sprim(&self, ty: Token, id: &Path) -> Box<dyn Sprim> {
         Box::new(State {
             ty,
+            id: id.clone(),
             scene: self.scene.clone(),
         })
     }
