@@ -241,3 +241,77 @@ fn parallel_sync_of_many_prims_equals_a_sequential_sync() {
     assert_eq!(parallel.snapshot().geometry, sequential.snapshot().geometry);
     assert_eq!(parallel.snapshot().log.len(), 2000);
 }
+
+#[test]
+fn every_bit_of_every_sprim_bprim_and_instancer_type_arrives_as_documented() {
+    use hydra_core::legacy::{CameraDirtyBits, LightDirtyBits, MaterialDirtyBits, PrimClass};
+    let (front, back, delegate) = pipeline();
+    let t = tokens();
+    let translator = DirtyBitsTranslator::new();
+    let prims: Vec<(PrimClass, Token, &str)> = vec![
+        (PrimClass::Sprim, t.camera, "/Camera"),
+        (PrimClass::Sprim, t.rect_light, "/Rect"),
+        (PrimClass::Sprim, t.dome_light, "/Dome"),
+        (PrimClass::Sprim, t.material, "/Looks/M"),
+        (PrimClass::Sprim, t.coord_sys, "/Coords"),
+        (PrimClass::Instancer, t.instancer, "/Instancer"),
+        (PrimClass::Bprim, t.render_buffer, "/Buffer"),
+        (PrimClass::Bprim, t.render_settings, "/Settings"),
+    ];
+    let scene_delegate: Arc<dyn SceneDelegate> = Arc::new(Cube);
+    for (class, ty, path) in &prims {
+        let id = Path::parse(path).unwrap();
+        match class {
+            PrimClass::Sprim => front.insert_sprim(*ty, scene_delegate.clone(), id),
+            PrimClass::Bprim => front.insert_bprim(*ty, scene_delegate.clone(), id),
+            PrimClass::Instancer => front.insert_instancer(scene_delegate.clone(), id),
+            PrimClass::Rprim => unreachable!("no rprims here"),
+        }
+        .unwrap();
+    }
+    back.sync_all();
+    delegate.take_log();
+    let camera_params =
+        (CameraDirtyBits::PARAMS | CameraDirtyBits::CLIP_PLANES | CameraDirtyBits::WINDOW_POLICY)
+            .bits();
+    let light_four = (LightDirtyBits::PARAMS
+        | LightDirtyBits::SHADOW_PARAMS
+        | LightDirtyBits::COLLECTION
+        | LightDirtyBits::RESOURCE)
+        .bits();
+    for (class, ty, path) in &prims {
+        let id = Path::parse(path).unwrap();
+        for n in 0..32 {
+            let bit = 1u32 << n;
+            let expected = match *ty {
+                ty if ty == t.camera && bit & camera_params != 0 => camera_params,
+                ty if (ty == t.rect_light || ty == t.dome_light)
+                    && bit & light_four != 0
+                    && bit != LightDirtyBits::RESOURCE.bits() =>
+                {
+                    light_four
+                }
+                ty if ty == t.material && bit & MaterialDirtyBits::ALL_DIRTY.bits() != 0 => {
+                    MaterialDirtyBits::ALL_DIRTY.bits()
+                }
+                _ => bit,
+            };
+            let all = translator.locators_to_bits(
+                *class,
+                *ty,
+                &hydra_core::locator_set::LocatorSet::universal(),
+            );
+            let expected = if bit & all == all { all } else { expected };
+            match class {
+                PrimClass::Sprim => front.mark_sprim_dirty(&id, bit),
+                PrimClass::Bprim => front.mark_bprim_dirty(&id, bit),
+                PrimClass::Instancer => front.mark_instancer_dirty(&id, bit),
+                PrimClass::Rprim => unreachable!("no rprims here"),
+            }
+            .unwrap();
+            back.sync_all();
+            let log = delegate.take_log();
+            assert_eq!(log, vec![(id.clone(), expected)], "{ty} bit {n}");
+        }
+    }
+}
