@@ -15,6 +15,7 @@
 //! [`RenderIndex::sync_all`] syncs every dirty prim on the rayon pool it is called from: sprims
 //! (cameras, lights, materials, instancers) first, then bprims, then rprims, as Hydra does, each
 //! through the [`SceneIndexAdapterSceneDelegate`]; bits are cleared after sync.
+//! The index keeps the set of dirty paths, so a sync costs what is dirty, not the scene's size.
 
 use std::collections::BTreeSet;
 
@@ -27,7 +28,7 @@ use hydra_core::scene_index::{
 use hydra_core::sync::{Arc, Mutex, Weak, lock};
 use hydra_core::token::Token;
 use rayon::prelude::*;
-use rustc_hash::FxHashMap;
+use rustc_hash::{FxHashMap, FxHashSet};
 
 use crate::adapter::SceneIndexAdapterSceneDelegate;
 use crate::render_delegate::{Bprim, RenderDelegate, Rprim, Sprim};
@@ -50,6 +51,8 @@ struct Table {
     entries: FxHashMap<Path, Entry>,
     /// Every known path, sorted: a subtree is a contiguous range.
     paths: BTreeSet<Path>,
+    /// The paths with pending bits: a sync costs what is dirty, not the scene's size.
+    dirty: FxHashSet<Path>,
 }
 
 struct Inner {
@@ -113,6 +116,7 @@ impl Inner {
                     .map(|(class, _)| self.all_dirty(*class, entry.ty));
                 if let (Some(all), Some(known)) = (all, table.entries.get_mut(&entry.path)) {
                     known.dirty |= all;
+                    table.dirty.insert(entry.path.clone());
                 }
                 continue;
             }
@@ -129,6 +133,11 @@ impl Inner {
                 },
             );
             table.paths.insert(entry.path.clone());
+            if dirty != 0 {
+                table.dirty.insert(entry.path.clone());
+            } else {
+                table.dirty.remove(&entry.path);
+            }
         }
     }
 
@@ -148,6 +157,7 @@ impl Inner {
             for path in doomed {
                 table.paths.remove(&path);
                 table.entries.remove(&path);
+                table.dirty.remove(&path);
             }
         }
     }
@@ -161,9 +171,13 @@ impl Inner {
             let Some((class, _)) = &known.prim else {
                 continue;
             };
-            known.dirty |= self
+            let bits = self
                 .translator
                 .locators_to_bits(*class, known.ty, &entry.locators);
+            if bits != 0 {
+                known.dirty |= bits;
+                table.dirty.insert(entry.path.clone());
+            }
         }
     }
 }
@@ -269,14 +283,14 @@ impl RenderIndex {
     pub fn sync_all(&self) -> SyncStats {
         let delegate: &dyn SceneDelegate = &self.inner.adapter;
         let mut table = lock(&self.inner.table);
-        let mut dirty: Vec<(&Path, &mut Entry)> = table
-            .entries
-            .iter_mut()
-            .filter(|(_, e)| e.dirty != 0 && e.prim.is_some())
+        let pending: Vec<Path> = table.dirty.drain().collect();
+        let mut dirty: Vec<(Path, Entry)> = pending
+            .into_iter()
+            .filter_map(|path| table.entries.remove(&path).map(|entry| (path, entry)))
             .collect();
         let mut stats = SyncStats::default();
         for pass in 0..3 {
-            let batch: Vec<&mut (&Path, &mut Entry)> = dirty
+            let batch: Vec<&mut (Path, Entry)> = dirty
                 .iter_mut()
                 .filter(|(_, e)| match &e.prim {
                     Some((_, BackPrim::Sprim(_))) => pass == 0,
@@ -303,6 +317,9 @@ impl RenderIndex {
                 }
                 entry.dirty = 0;
             });
+        }
+        for (path, entry) in dirty {
+            table.entries.insert(path, entry);
         }
         stats
     }
