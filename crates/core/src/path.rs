@@ -323,11 +323,36 @@ impl Hash for Path {
 }
 
 impl Ord for Path {
+    /// Element-wise by token bytes, a prefix first. Walks up to the nearest common ancestor
+    /// (interned nodes meet by pointer) and compares the two names just below it: no
+    /// allocation, and O(1) beyond equalizing depth for siblings.
     fn cmp(&self, other: &Path) -> Ordering {
         if self == other {
             return Ordering::Equal;
         }
-        self.elements().cmp(&other.elements())
+        let (mut a, mut b) = (&self.0, &other.0);
+        let (depth_a, depth_b) = (a.element_count, b.element_count);
+        while a.element_count > b.element_count {
+            a = &a.parent.as_ref().expect("deeper than its ancestor").0;
+        }
+        while b.element_count > a.element_count {
+            b = &b.parent.as_ref().expect("deeper than its ancestor").0;
+        }
+        if Arc::ptr_eq(a, b) {
+            // One is an ancestor of the other: the shorter sorts first.
+            return depth_a.cmp(&depth_b);
+        }
+        loop {
+            let (pa, pb) = (
+                &a.parent.as_ref().expect("not the root").0,
+                &b.parent.as_ref().expect("not the root").0,
+            );
+            if Arc::ptr_eq(pa, pb) {
+                return a.name.cmp(&b.name);
+            }
+            a = pa;
+            b = pb;
+        }
     }
 }
 
@@ -502,6 +527,18 @@ mod tests {
         paths.sort();
         let printed: Vec<String> = paths.iter().map(|a| a.to_string()).collect();
         assert_eq!(printed, ["/", "/A", "/A/A/Z", "/A/B", "/A/B/A", "/a", "/b"]);
+    }
+
+    proptest::proptest! {
+        #[test]
+        fn order_agrees_with_element_wise_comparison(
+            a in proptest::collection::vec(proptest::sample::select(vec!["a", "B", "c", "ab"]), 0..5),
+            b in proptest::collection::vec(proptest::sample::select(vec!["a", "B", "c", "ab"]), 0..5),
+        ) {
+            let build = |names: &[&str]| names.iter().fold(Path::root(), |p, n| p.child_unchecked(Token::new(n)));
+            let (pa, pb) = (build(&a), build(&b));
+            proptest::prop_assert_eq!(pa.cmp(&pb), pa.elements().cmp(&pb.elements()));
+        }
     }
 
     #[test]

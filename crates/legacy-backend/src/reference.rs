@@ -65,10 +65,19 @@ pub struct ReferenceScene {
     pub log: Vec<(Path, u32)>,
 }
 
+/// Live state: each prim owns its state (a sync touches only its own), registered by id for
+/// snapshots; the log is shared.
+#[derive(Default)]
+struct Registry {
+    geometry: Mutex<BTreeMap<Path, Arc<Mutex<GeometryState>>>>,
+    states: Mutex<BTreeMap<Path, Arc<Mutex<StateState>>>>,
+    log: Mutex<Vec<(Path, u32)>>,
+}
+
 /// The reference render delegate; see the module docs.
 #[derive(Clone, Default)]
 pub struct ReferenceRenderDelegate {
-    scene: Arc<Mutex<ReferenceScene>>,
+    registry: Arc<Registry>,
 }
 
 impl ReferenceRenderDelegate {
@@ -79,24 +88,43 @@ impl ReferenceRenderDelegate {
 
     /// A copy of what it holds now.
     pub fn snapshot(&self) -> ReferenceScene {
-        lock(&self.scene).clone()
+        let geometry = lock(&self.registry.geometry)
+            .iter()
+            .map(|(id, state)| (id.clone(), lock(state).clone()))
+            .collect();
+        let states = lock(&self.registry.states)
+            .iter()
+            .map(|(id, state)| (id.clone(), lock(state).clone()))
+            .collect();
+        ReferenceScene {
+            geometry,
+            states,
+            log: lock(&self.registry.log).clone(),
+        }
     }
 
     /// Takes the sync log, leaving it empty.
     pub fn take_log(&self) -> Vec<(Path, u32)> {
-        std::mem::take(&mut lock(&self.scene).log)
+        std::mem::take(&mut *lock(&self.registry.log))
     }
 }
 
 struct Geometry {
     ty: Token,
     id: Path,
-    scene: Arc<Mutex<ReferenceScene>>,
+    state: Arc<Mutex<GeometryState>>,
+    registry: Arc<Registry>,
 }
 
 impl Drop for Geometry {
     fn drop(&mut self) {
-        lock(&self.scene).geometry.remove(&self.id);
+        let mut geometry = lock(&self.registry.geometry);
+        if geometry
+            .get(&self.id)
+            .is_some_and(|state| Arc::ptr_eq(state, &self.state))
+        {
+            geometry.remove(&self.id);
+        }
     }
 }
 
@@ -104,15 +132,8 @@ impl Rprim for Geometry {
     fn sync(&mut self, delegate: &dyn SceneDelegate, id: &Path, bits: &mut RprimDirtyBits) {
         use RprimDirtyBits as B;
         let t = tokens();
-        let mut state = lock(&self.scene)
-            .geometry
-            .get(id)
-            .cloned()
-            .unwrap_or_else(|| GeometryState {
-                ty: self.ty,
-                visible: true,
-                ..Default::default()
-            });
+        let mut state = lock(&self.state);
+        state.ty = self.ty;
         if bits.intersects(B::TOPOLOGY) {
             if self.ty == t.basis_curves {
                 let topology = delegate.basis_curves_topology(id);
@@ -139,35 +160,35 @@ impl Rprim for Geometry {
         if bits.intersects(B::MATERIAL_ID) {
             state.material = delegate.material_id(id);
         }
-        let mut scene = lock(&self.scene);
-        scene.geometry.insert(id.clone(), state);
-        scene.log.push((id.clone(), bits.bits()));
+        drop(state);
+        lock(&self.registry.log).push((id.clone(), bits.bits()));
     }
 }
 
 struct State {
     ty: Token,
     id: Path,
-    scene: Arc<Mutex<ReferenceScene>>,
+    state: Arc<Mutex<StateState>>,
+    registry: Arc<Registry>,
 }
 
 impl Drop for State {
     fn drop(&mut self) {
-        lock(&self.scene).states.remove(&self.id);
+        let mut states = lock(&self.registry.states);
+        if states
+            .get(&self.id)
+            .is_some_and(|state| Arc::ptr_eq(state, &self.state))
+        {
+            states.remove(&self.id);
+        }
     }
 }
 
 impl Sprim for State {
     fn sync(&mut self, delegate: &dyn SceneDelegate, id: &Path, bits: &mut u32) {
         let t = tokens();
-        let mut state = lock(&self.scene)
-            .states
-            .get(id)
-            .cloned()
-            .unwrap_or_else(|| StateState {
-                ty: self.ty,
-                ..Default::default()
-            });
+        let mut state = lock(&self.state);
+        state.ty = self.ty;
         if self.ty == t.camera {
             if *bits & CameraDirtyBits::TRANSFORM.bits() != 0 {
                 state.transform = delegate.transform(id);
@@ -188,19 +209,18 @@ impl Sprim for State {
                 .map_or(0, |network| network.terminals.len());
             state.parameter = Value::Int64(terminals as i64);
         }
-        let mut scene = lock(&self.scene);
-        scene.states.insert(id.clone(), state);
-        scene.log.push((id.clone(), *bits));
+        drop(state);
+        lock(&self.registry.log).push((id.clone(), *bits));
     }
 }
 
 struct Buffer {
-    scene: Arc<Mutex<ReferenceScene>>,
+    registry: Arc<Registry>,
 }
 
 impl Bprim for Buffer {
     fn sync(&mut self, _delegate: &dyn SceneDelegate, id: &Path, bits: &mut u32) {
-        lock(&self.scene).log.push((id.clone(), *bits));
+        lock(&self.registry.log).push((id.clone(), *bits));
     }
 }
 
@@ -232,24 +252,37 @@ impl RenderDelegate for ReferenceRenderDelegate {
     }
 
     fn create_rprim(&self, ty: Token, id: &Path) -> Box<dyn Rprim> {
+        let state = Arc::new(Mutex::new(GeometryState {
+            ty,
+            visible: true,
+            ..GeometryState::default()
+        }));
+        lock(&self.registry.geometry).insert(id.clone(), state.clone());
         Box::new(Geometry {
             ty,
             id: id.clone(),
-            scene: self.scene.clone(),
+            state,
+            registry: self.registry.clone(),
         })
     }
 
     fn create_sprim(&self, ty: Token, id: &Path) -> Box<dyn Sprim> {
+        let state = Arc::new(Mutex::new(StateState {
+            ty,
+            ..StateState::default()
+        }));
+        lock(&self.registry.states).insert(id.clone(), state.clone());
         Box::new(State {
             ty,
             id: id.clone(),
-            scene: self.scene.clone(),
+            state,
+            registry: self.registry.clone(),
         })
     }
 
     fn create_bprim(&self, _ty: Token, _id: &Path) -> Box<dyn Bprim> {
         Box::new(Buffer {
-            scene: self.scene.clone(),
+            registry: self.registry.clone(),
         })
     }
 }

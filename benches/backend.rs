@@ -1,0 +1,309 @@
+//! The emulated pipeline against the direct legacy path, in the peer's scenario
+//! (`peer-cpp-hydra.md`): N cubes of 8 points and 6 quads (catmullClark) with two constant
+//! primvars plus points, a render delegate that keeps topology, points and transform.
+//!
+//! - direct: the reference render delegate's prims created and synced straight from the legacy
+//!   delegate (no scene index), in parallel as the back render index does;
+//! - emulated: the frontend render index, then the backend render index over its scene index
+//!   (the minimal emulation chain, as the peer measured), synced with `sync_all`.
+//!
+//! Phases: (a) populate, (b) first sync, (d) one transform edit and sync at 10k and at 1M prims.
+//! A counting global allocator gives the bytes the shims add per prim (live bytes after the
+//! first sync, emulated minus direct). Run: `cargo bench --bench backend` (`-- --quick` for
+//! 10k/100k instead of 100k/1M).
+
+// The counting allocator below is the one place this package needs `unsafe`: `GlobalAlloc` is
+// an unsafe trait.
+#![allow(unsafe_code)]
+
+use std::alloc::{GlobalAlloc, Layout, System};
+use std::sync::atomic::{AtomicIsize, Ordering};
+use std::time::{Duration, Instant};
+
+use glam::{DMat4, DVec3, Vec3};
+use hydra::backend::{ReferenceRenderDelegate, RenderDelegate, RenderIndex as BackIndex};
+use hydra::core::legacy::{
+    DirtyBitsTranslator, MeshTopology, PrimvarDescriptor, RprimDirtyBits, SceneDelegate,
+};
+use hydra::core::path::Path;
+use hydra::core::sync::Arc;
+use hydra::core::token::Token;
+use hydra::core::tokens::tokens;
+use hydra::core::value::Value;
+use hydra::frontend::RenderIndex as FrontIndex;
+use rayon::prelude::*;
+use rustc_hash::FxHashMap;
+
+struct Counting;
+
+static LIVE: AtomicIsize = AtomicIsize::new(0);
+
+// SAFETY: forwards every call to `System` unchanged and only counts sizes on the side.
+unsafe impl GlobalAlloc for Counting {
+    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
+        LIVE.fetch_add(layout.size() as isize, Ordering::Relaxed);
+        // SAFETY: same contract as the caller's.
+        unsafe { System.alloc(layout) }
+    }
+
+    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
+        LIVE.fetch_sub(layout.size() as isize, Ordering::Relaxed);
+        // SAFETY: `ptr` came from `alloc` above with this layout.
+        unsafe { System.dealloc(ptr, layout) }
+    }
+}
+
+#[global_allocator]
+static ALLOCATOR: Counting = Counting;
+
+fn live() -> isize {
+    LIVE.load(Ordering::Relaxed)
+}
+
+/// The peer's cube: shared topology and points, a transform per prim.
+struct Cubes {
+    transforms: std::sync::RwLock<FxHashMap<Path, DMat4>>,
+    topology: MeshTopology,
+    points: Value,
+    color: Value,
+    opacity: Value,
+}
+
+impl Cubes {
+    fn new(paths: &[Path]) -> Cubes {
+        let transforms = paths
+            .iter()
+            .enumerate()
+            .map(|(i, p)| {
+                (
+                    p.clone(),
+                    DMat4::from_translation(DVec3::new(i as f64, 0.0, 0.0)),
+                )
+            })
+            .collect();
+        let points: Vec<Vec3> = (0..8)
+            .map(|i| Vec3::new((i & 1) as f32, ((i >> 1) & 1) as f32, ((i >> 2) & 1) as f32))
+            .collect();
+        Cubes {
+            transforms: std::sync::RwLock::new(transforms),
+            topology: MeshTopology {
+                scheme: tokens().catmull_clark,
+                orientation: tokens().right_handed,
+                face_vertex_counts: Arc::from(vec![4; 6]),
+                face_vertex_indices: Arc::from(vec![
+                    0, 1, 3, 2, 4, 6, 7, 5, 0, 4, 5, 1, 2, 3, 7, 6, 0, 2, 6, 4, 1, 5, 7, 3,
+                ]),
+                hole_indices: Arc::from(Vec::new()),
+            },
+            points: Value::from(points),
+            color: Value::Vec3f(Vec3::new(0.8, 0.2, 0.2)),
+            opacity: Value::Float(1.0),
+        }
+    }
+}
+
+impl SceneDelegate for Cubes {
+    fn transform(&self, id: &Path) -> DMat4 {
+        self.transforms
+            .read()
+            .expect("no writer panicked")
+            .get(id)
+            .copied()
+            .unwrap_or(DMat4::IDENTITY)
+    }
+
+    fn mesh_topology(&self, _id: &Path) -> MeshTopology {
+        self.topology.clone()
+    }
+
+    fn get(&self, _id: &Path, key: Token) -> Value {
+        let t = tokens();
+        if key == t.points {
+            self.points.clone()
+        } else if key == t.display_color {
+            self.color.clone()
+        } else if key == t.display_opacity {
+            self.opacity.clone()
+        } else {
+            Value::Empty
+        }
+    }
+
+    fn primvar_descriptors(&self, _id: &Path, interpolation: Token) -> Vec<PrimvarDescriptor> {
+        let t = tokens();
+        if interpolation == t.vertex {
+            vec![PrimvarDescriptor {
+                name: t.points,
+                interpolation,
+                role: t.point,
+                indexed: false,
+            }]
+        } else if interpolation == t.constant {
+            vec![
+                PrimvarDescriptor {
+                    name: t.display_color,
+                    interpolation,
+                    role: t.color,
+                    indexed: false,
+                },
+                PrimvarDescriptor {
+                    name: t.display_opacity,
+                    interpolation,
+                    role: Token::empty(),
+                    indexed: false,
+                },
+            ]
+        } else {
+            Vec::new()
+        }
+    }
+}
+
+fn paths(n: usize) -> Vec<Path> {
+    (0..n)
+        .map(|i| Path::parse(&format!("/World/G{}/Cube{i}", i / 1000)).expect("path"))
+        .collect()
+}
+
+struct Phases {
+    populate: Duration,
+    first_sync: Duration,
+    bytes: isize,
+}
+
+fn direct(paths: &[Path], delegate: &Arc<Cubes>) -> Phases {
+    let before = live();
+    let render = ReferenceRenderDelegate::new();
+    let start = Instant::now();
+    let mut prims: Vec<_> = paths
+        .iter()
+        .map(|p| (p, render.create_rprim(tokens().mesh, p)))
+        .collect();
+    let populate = start.elapsed();
+    let start = Instant::now();
+    let scene: &dyn SceneDelegate = delegate.as_ref();
+    prims.par_iter_mut().for_each(|(id, prim)| {
+        let mut bits = RprimDirtyBits::ALL_DIRTY;
+        prim.sync(scene, id, &mut bits);
+    });
+    let first_sync = start.elapsed();
+    let bytes = live() - before;
+    drop(prims);
+    Phases {
+        populate,
+        first_sync,
+        bytes,
+    }
+}
+
+fn emulated(paths: &[Path], delegate: &Arc<Cubes>) -> (Phases, FrontIndex, BackIndex) {
+    let before = live();
+    let translator = Arc::new(DirtyBitsTranslator::new());
+    let front = FrontIndex::new(translator.clone());
+    let render = ReferenceRenderDelegate::new();
+    let back = BackIndex::new(front.scene_index(), Arc::new(render), translator);
+    let start = Instant::now();
+    front.begin_batch();
+    let legacy: Arc<dyn SceneDelegate> = delegate.clone();
+    for path in paths {
+        front
+            .insert_rprim(tokens().mesh, legacy.clone(), path.clone())
+            .expect("new id");
+    }
+    front.end_batch();
+    let populate = start.elapsed();
+    let start = Instant::now();
+    back.sync_all();
+    let first_sync = start.elapsed();
+    let bytes = live() - before;
+    (
+        Phases {
+            populate,
+            first_sync,
+            bytes,
+        },
+        front,
+        back,
+    )
+}
+
+fn one_edit(front: &FrontIndex, back: &BackIndex, id: &Path, edits: usize) -> f64 {
+    let start = Instant::now();
+    for _ in 0..edits {
+        front
+            .mark_rprim_dirty(id, RprimDirtyBits::TRANSFORM)
+            .expect("inserted");
+        back.sync_all();
+    }
+    start.elapsed().as_nanos() as f64 / edits as f64
+}
+
+fn main() {
+    let quick = std::env::args().any(|a| a == "--quick");
+    let (small, large) = if quick {
+        (10_000, 100_000)
+    } else {
+        (100_000, 1_000_000)
+    };
+
+    let ids = paths(small);
+    let delegate = Arc::new(Cubes::new(&ids));
+    let mut best_direct: Option<Phases> = None;
+    let mut best_emulated: Option<Phases> = None;
+    for _ in 0..3 {
+        let d = direct(&ids, &delegate);
+        let (e, _front, _back) = emulated(&ids, &delegate);
+        if best_direct
+            .as_ref()
+            .is_none_or(|b| d.first_sync < b.first_sync)
+        {
+            best_direct = Some(d);
+        }
+        if best_emulated
+            .as_ref()
+            .is_none_or(|b| e.first_sync < b.first_sync)
+        {
+            best_emulated = Some(e);
+        }
+    }
+    let (d, e) = (best_direct.expect("ran"), best_emulated.expect("ran"));
+    let per = |t: Duration| t.as_nanos() as f64 / small as f64;
+    println!("{small} cubes, direct legacy path vs emulated (frontend + backend), best of 3:");
+    println!(
+        "  (a) populate:   direct {:8.1} ms ({:6.0} ns/prim)   emulated {:8.1} ms ({:6.0} ns/prim)   ratio {:.2}",
+        d.populate.as_secs_f64() * 1e3,
+        per(d.populate),
+        e.populate.as_secs_f64() * 1e3,
+        per(e.populate),
+        e.populate.as_secs_f64() / d.populate.as_secs_f64()
+    );
+    println!(
+        "  (b) first sync: direct {:8.1} ms ({:6.0} ns/prim)   emulated {:8.1} ms ({:6.0} ns/prim)   ratio {:.2}   (bar: at most 3, aim 1.5)",
+        d.first_sync.as_secs_f64() * 1e3,
+        per(d.first_sync),
+        e.first_sync.as_secs_f64() * 1e3,
+        per(e.first_sync),
+        e.first_sync.as_secs_f64() / d.first_sync.as_secs_f64()
+    );
+    println!(
+        "  live bytes after first sync: direct {} B/prim, emulated {} B/prim, the shims add {} B/prim   (bar: at most 512, aim 128)",
+        d.bytes / small as isize,
+        e.bytes / small as isize,
+        (e.bytes - d.bytes) / small as isize
+    );
+
+    let edits = if quick { 2_000 } else { 10_000 };
+    let small_ids = paths(10_000);
+    let small_delegate = Arc::new(Cubes::new(&small_ids));
+    let (_, front_small, back_small) = emulated(&small_ids, &small_delegate);
+    let edit_small = one_edit(&front_small, &back_small, &small_ids[5_000], edits);
+    drop((front_small, back_small));
+    let large_ids = paths(large);
+    let large_delegate = Arc::new(Cubes::new(&large_ids));
+    let (_, front_large, back_large) = emulated(&large_ids, &large_delegate);
+    let edit_large = one_edit(&front_large, &back_large, &large_ids[large / 2], edits);
+    println!(
+        "  (d) one transform edit + sync: 10000 prims {edit_small:.0} ns, {large} prims {edit_large:.0} ns, ratio {:.2}   (bar: at most 1.5)",
+        edit_large / edit_small
+    );
+}
