@@ -240,12 +240,19 @@ fn one_edit(front: &FrontIndex, back: &BackIndex, id: &Path, edits: usize) -> f6
 
 fn main() {
     let quick = std::env::args().any(|a| a == "--quick");
+    let edits_only = std::env::args().any(|a| a == "--edits-only");
     let (small, large) = if quick {
         (10_000, 100_000)
     } else {
         (100_000, 1_000_000)
     };
+    if !edits_only {
+        sync_report(small);
+    }
+    edit_report(quick, large);
+}
 
+fn sync_report(small: usize) {
     let ids = paths(small);
     let delegate = Arc::new(Cubes::new(&ids));
     let mut best_direct: Option<Phases> = None;
@@ -291,7 +298,9 @@ fn main() {
         e.bytes / small as isize,
         (e.bytes - d.bytes) / small as isize
     );
+}
 
+fn edit_report(quick: bool, large: usize) {
     let edits = if quick { 2_000 } else { 10_000 };
     let small_ids = paths(10_000);
     let small_delegate = Arc::new(Cubes::new(&small_ids));

@@ -28,7 +28,7 @@ use hydra_core::scene_index::{
 use hydra_core::sync::{Arc, Mutex, Weak, lock};
 use hydra_core::token::Token;
 use rayon::prelude::*;
-use rustc_hash::{FxHashMap, FxHashSet};
+use rustc_hash::FxHashMap;
 
 use crate::adapter::SceneIndexAdapterSceneDelegate;
 use crate::render_delegate::{Bprim, RenderDelegate, Rprim, Sprim};
@@ -51,8 +51,9 @@ struct Table {
     entries: FxHashMap<Path, Entry>,
     /// Every known path, sorted: a subtree is a contiguous range.
     paths: BTreeSet<Path>,
-    /// The paths with pending bits: a sync costs what is dirty, not the scene's size.
-    dirty: FxHashSet<Path>,
+    /// Paths whose bits went from clean to dirty since the last sync (a path may repeat after a
+    /// type change; a removed one is skipped): a sync costs what is dirty, not the scene's size.
+    dirty: Vec<Path>,
 }
 
 struct Inner {
@@ -115,8 +116,11 @@ impl Inner {
                     .as_ref()
                     .map(|(class, _)| self.all_dirty(*class, entry.ty));
                 if let (Some(all), Some(known)) = (all, table.entries.get_mut(&entry.path)) {
+                    let was_clean = known.dirty == 0;
                     known.dirty |= all;
-                    table.dirty.insert(entry.path.clone());
+                    if was_clean && all != 0 {
+                        table.dirty.push(entry.path.clone());
+                    }
                 }
                 continue;
             }
@@ -134,9 +138,7 @@ impl Inner {
             );
             table.paths.insert(entry.path.clone());
             if dirty != 0 {
-                table.dirty.insert(entry.path.clone());
-            } else {
-                table.dirty.remove(&entry.path);
+                table.dirty.push(entry.path.clone());
             }
         }
     }
@@ -157,7 +159,6 @@ impl Inner {
             for path in doomed {
                 table.paths.remove(&path);
                 table.entries.remove(&path);
-                table.dirty.remove(&path);
             }
         }
     }
@@ -175,8 +176,11 @@ impl Inner {
                 .translator
                 .locators_to_bits(*class, known.ty, &entry.locators);
             if bits != 0 {
+                let was_clean = known.dirty == 0;
                 known.dirty |= bits;
-                table.dirty.insert(entry.path.clone());
+                if was_clean {
+                    table.dirty.push(entry.path.clone());
+                }
             }
         }
     }
@@ -283,7 +287,7 @@ impl RenderIndex {
     pub fn sync_all(&self) -> SyncStats {
         let delegate: &dyn SceneDelegate = &self.inner.adapter;
         let mut table = lock(&self.inner.table);
-        let pending: Vec<Path> = table.dirty.drain().collect();
+        let pending = std::mem::take(&mut table.dirty);
         let mut dirty: Vec<(Path, Entry)> = pending
             .into_iter()
             .filter_map(|path| table.entries.remove(&path).map(|entry| (path, entry)))
