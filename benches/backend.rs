@@ -10,7 +10,8 @@
 //! Phases: (a) populate, (b) first sync, (d) one transform edit and sync at 10k and at 1M prims.
 //! A counting global allocator gives the bytes the shims add per prim (live bytes after the
 //! first sync, emulated minus direct). Run: `cargo bench --bench backend` (`-- --quick` for
-//! 10k/100k instead of 100k/1M).
+//! 10k/100k instead of 100k/1M, `-- --edits-only` for phase (d) alone, `-- --sync-only` to
+//! repeat the emulated first sync of 100k cubes under a profiler).
 
 // The counting allocator below is the one place this package needs `unsafe`: `GlobalAlloc` is
 // an unsafe trait.
@@ -241,6 +242,18 @@ fn one_edit(front: &FrontIndex, back: &BackIndex, id: &Path, edits: usize) -> f6
 fn main() {
     let quick = std::env::args().any(|a| a == "--quick");
     let edits_only = std::env::args().any(|a| a == "--edits-only");
+    if std::env::args().any(|a| a == "--sync-only") {
+        let ids = paths(100_000);
+        let delegate = Arc::new(Cubes::new(&ids));
+        for _ in 0..5 {
+            let (phases, _front, _back) = emulated(&ids, &delegate);
+            println!(
+                "emulated first sync {:.0} ns/prim",
+                phases.first_sync.as_nanos() as f64 / ids.len() as f64
+            );
+        }
+        return;
+    }
     let (small, large) = if quick {
         (10_000, 100_000)
     } else {
