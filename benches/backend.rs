@@ -11,7 +11,8 @@
 //! A counting global allocator gives the bytes the shims add per prim (live bytes after the
 //! first sync, emulated minus direct). Run: `cargo bench --bench backend` (`-- --quick` for
 //! 10k/100k instead of 100k/1M, `-- --edits-only` for phase (d) alone, `-- --sync-only` to
-//! repeat the emulated first sync of 100k cubes under a profiler).
+//! repeat the emulated first sync of 100k cubes under a profiler, `-- --calls` for the cost of
+//! each adapter `SceneDelegate` call).
 
 // The counting allocator below is the one place this package needs `unsafe`: `GlobalAlloc` is
 // an unsafe trait.
@@ -228,6 +229,47 @@ fn emulated(paths: &[Path], delegate: &Arc<Cubes>) -> (Phases, FrontIndex, BackI
     )
 }
 
+/// Nanoseconds per `SceneDelegate` call of the backend adapter over the emulated scene, per
+/// method: where the emulated first sync spends its time.
+fn calls_report() {
+    let ids = paths(100_000);
+    let delegate = Arc::new(Cubes::new(&ids));
+    let (_, _front, back) = emulated(&ids, &delegate);
+    let adapter: &dyn SceneDelegate = back.scene_delegate();
+    let time = |name: &str, f: &dyn Fn(&Path)| {
+        let start = Instant::now();
+        for id in &ids {
+            f(id);
+        }
+        println!(
+            "  {name:<16} {:6.0} ns per call",
+            start.elapsed().as_nanos() as f64 / ids.len() as f64
+        );
+    };
+    println!("adapter calls over the emulated scene, 100k prims:");
+    time("transform", &|id| {
+        std::hint::black_box(adapter.transform(id));
+    });
+    time("mesh_topology", &|id| {
+        std::hint::black_box(adapter.mesh_topology(id));
+    });
+    time("get(points)", &|id| {
+        std::hint::black_box(adapter.get(id, tokens().points));
+    });
+    time("visible", &|id| {
+        std::hint::black_box(adapter.visible(id));
+    });
+    time("render_tag", &|id| {
+        std::hint::black_box(adapter.render_tag(id));
+    });
+    time("material_id", &|id| {
+        std::hint::black_box(adapter.material_id(id));
+    });
+    time("direct transform", &|id| {
+        std::hint::black_box(delegate.transform(id));
+    });
+}
+
 fn one_edit(front: &FrontIndex, back: &BackIndex, id: &Path, edits: usize) -> f64 {
     let start = Instant::now();
     for _ in 0..edits {
@@ -242,6 +284,10 @@ fn one_edit(front: &FrontIndex, back: &BackIndex, id: &Path, edits: usize) -> f6
 fn main() {
     let quick = std::env::args().any(|a| a == "--quick");
     let edits_only = std::env::args().any(|a| a == "--edits-only");
+    if std::env::args().any(|a| a == "--calls") {
+        calls_report();
+        return;
+    }
     if std::env::args().any(|a| a == "--sync-only") {
         let ids = paths(100_000);
         let delegate = Arc::new(Cubes::new(&ids));

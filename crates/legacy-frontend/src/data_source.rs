@@ -1,5 +1,6 @@
 //! The data sources the frontend hands out for legacy prims.
 
+mod leaf;
 pub mod legacy_prim;
 mod sampled;
 

@@ -34,20 +34,21 @@ use hydra_core::data_source::lazy::LazyContainer;
 use hydra_core::data_source::retained::{RetainedContainer, RetainedSampled, RetainedVector};
 use hydra_core::data_source::{ContainerDataSource, ContainerHandle, DataSource, Names};
 use hydra_core::legacy::translator::light_types;
-use hydra_core::legacy::{MeshTopology, PrimClass, SceneDelegate, scene_delegate};
+use hydra_core::legacy::{PrimClass, SceneDelegate, scene_delegate};
 use hydra_core::locator::Locator;
 use hydra_core::locator_set::LocatorSet;
 use hydra_core::path::Path;
 use hydra_core::schema::{
     ExtentSchema, InstancedBySchema, InstancerTopologySchema, MaterialBindingSchema,
     MaterialBindingsSchema, MaterialConnectionSchema, MaterialNetworkSchema, MaterialNodeSchema,
-    MaterialSchema, MeshSchema, MeshTopologySchema, PrimvarSchema, PrimvarsSchema,
+    MaterialSchema, PrimvarSchema, PrimvarsSchema,
 };
 use hydra_core::sync::{Arc, OnceLock, RwLock, read, write};
 use hydra_core::token::Token;
 use hydra_core::tokens::tokens;
 use hydra_core::value::{Value, ValueKind};
 
+use super::leaf::{Leaf, LeafKind, Mesh};
 use super::sampled::{DelegateValue, nearest};
 
 /// The data of one prim inserted through the legacy render index; see the module docs.
@@ -139,19 +140,9 @@ impl LegacyPrimDataSource {
     fn build(&self, name: Name) -> DataSource {
         let (id, delegate) = (self.id.clone(), self.delegate.clone());
         match name {
-            Name::Xform => xform(id, delegate),
-            Name::Visibility => {
-                let value = DelegateValue::uniform(Some(ValueKind::Bool), move || {
-                    Value::Bool(delegate.visible(&id))
-                });
-                RetainedContainer::data_source([(tokens().visibility, value)])
-            }
-            Name::Purpose => {
-                let value = DelegateValue::uniform(Some(ValueKind::Token), move || {
-                    Value::Token(delegate.render_tag(&id))
-                });
-                RetainedContainer::data_source([(tokens().purpose, value)])
-            }
+            Name::Xform => Leaf::data_source(LeafKind::Xform, id, delegate),
+            Name::Visibility => Leaf::data_source(LeafKind::Visibility, id, delegate),
+            Name::Purpose => Leaf::data_source(LeafKind::Purpose, id, delegate),
             Name::Extent => lazy(move || match delegate.extent(&id) {
                 Some((min, max)) => ExtentSchema::builder().min(min).max(max).build(),
                 None => RetainedContainer::empty(),
@@ -172,7 +163,7 @@ impl LegacyPrimDataSource {
                 None => RetainedContainer::empty(),
             }),
             Name::Primvars => DataSource::Container(self.primvars()),
-            Name::Mesh => mesh(id, delegate),
+            Name::Mesh => Mesh::data_source(id, delegate),
             Name::BasisCurves => basis_curves(id, delegate),
             Name::Camera => params(id, delegate, camera_fields(), |d, id, name| {
                 d.camera_param(id, name)
@@ -254,92 +245,6 @@ impl ContainerDataSource for LegacyPrimDataSource {
 
 fn lazy(build: impl FnOnce() -> ContainerHandle + Send + 'static) -> DataSource {
     DataSource::Container(LazyContainer::handle(build))
-}
-
-fn xform(id: Path, delegate: Arc<dyn SceneDelegate>) -> DataSource {
-    let (value_id, value_delegate) = (id.clone(), delegate.clone());
-    let matrix = DelegateValue::data_source(
-        Some(ValueKind::Matrix4d),
-        move |offset| {
-            if offset == 0.0 {
-                Value::Matrix4d(value_delegate.transform(&value_id))
-            } else {
-                let samples = value_delegate.sample_transform(&value_id);
-                Value::Matrix4d(
-                    nearest(&samples, offset)
-                        .unwrap_or_else(|| value_delegate.transform(&value_id)),
-                )
-            }
-        },
-        Some(Box::new(move || {
-            delegate
-                .sample_transform(&id)
-                .into_iter()
-                .map(|(t, _)| t)
-                .collect()
-        })),
-    );
-    RetainedContainer::data_source([
-        (tokens().matrix, matrix),
-        (
-            tokens().reset_xform_stack,
-            RetainedSampled::data_source(true),
-        ),
-    ])
-}
-
-fn mesh(id: Path, delegate: Arc<dyn SceneDelegate>) -> DataSource {
-    let topology: Arc<OnceLock<MeshTopology>> = Arc::new(OnceLock::new());
-    let field = |pick: fn(&MeshTopology) -> Value, kind: ValueKind| {
-        let (topology, delegate, id) = (topology.clone(), delegate.clone(), id.clone());
-        DelegateValue::uniform(Some(kind), move || {
-            pick(topology.get_or_init(|| delegate.mesh_topology(&id)))
-        })
-    };
-    let topology_container = MeshTopologySchema::builder()
-        .face_vertex_counts(field(
-            |t| Value::IntArray(t.face_vertex_counts.clone()),
-            ValueKind::IntArray,
-        ))
-        .face_vertex_indices(field(
-            |t| Value::IntArray(t.face_vertex_indices.clone()),
-            ValueKind::IntArray,
-        ))
-        .hole_indices(field(
-            |t| Value::IntArray(t.hole_indices.clone()),
-            ValueKind::IntArray,
-        ))
-        .orientation(field(
-            |t| {
-                Value::Token(if t.orientation.is_empty() {
-                    tokens().right_handed
-                } else {
-                    t.orientation
-                })
-            },
-            ValueKind::Token,
-        ))
-        .build();
-    let scheme = field(
-        |t| {
-            Value::Token(if t.scheme.is_empty() {
-                tokens().none
-            } else {
-                t.scheme
-            })
-        },
-        ValueKind::Token,
-    );
-    let double_sided = DelegateValue::uniform(Some(ValueKind::Bool), move || {
-        Value::Bool(delegate.double_sided(&id))
-    });
-    DataSource::Container(
-        MeshSchema::builder()
-            .topology(topology_container)
-            .subdivision_scheme(scheme)
-            .double_sided(double_sided)
-            .build(),
-    )
 }
 
 fn basis_curves(id: Path, delegate: Arc<dyn SceneDelegate>) -> DataSource {

@@ -1,0 +1,278 @@
+//! One-allocation data sources for the small legacy containers: `xform`, `visibility`,
+//! `purpose` and `mesh`.
+//!
+//! Each is a container that is also the sampled data source of its value fields (it hands out
+//! itself), so reading a field allocates nothing beyond the container. Values are read from the
+//! delegate on every call (not cached), except the mesh topology, fetched once per `mesh`
+//! container and shared by all its fields.
+
+use hydra_core::data_source::retained::RetainedSampled;
+use hydra_core::data_source::{
+    ContainerDataSource, DataSource, Names, SampleTimes, SampledDataSource,
+};
+use hydra_core::legacy::{MeshTopology, SceneDelegate};
+use hydra_core::path::Path;
+use hydra_core::sync::{Arc, LazyLock, OnceLock, Weak};
+use hydra_core::token::Token;
+use hydra_core::tokens::tokens;
+use hydra_core::value::{Value, ValueKind};
+
+use super::sampled::nearest;
+
+static TRUE: LazyLock<DataSource> = LazyLock::new(|| RetainedSampled::data_source(true));
+
+/// Which single-value container a [`Leaf`] is.
+#[derive(Clone, Copy, PartialEq, Eq)]
+pub(crate) enum LeafKind {
+    /// `xform`: `matrix` from `transform` / `sample_transform`, `resetXformStack` true.
+    Xform,
+    /// `visibility/visibility` from `visible`.
+    Visibility,
+    /// `purpose/purpose` from `render_tag`.
+    Purpose,
+}
+
+/// A legacy container with one value field; see the module docs.
+pub(crate) struct Leaf {
+    kind: LeafKind,
+    id: Path,
+    delegate: Arc<dyn SceneDelegate>,
+    me: Weak<Leaf>,
+}
+
+impl Leaf {
+    pub(crate) fn data_source(
+        kind: LeafKind,
+        id: Path,
+        delegate: Arc<dyn SceneDelegate>,
+    ) -> DataSource {
+        let leaf: Arc<Leaf> = Arc::new_cyclic(|me| Leaf {
+            kind,
+            id,
+            delegate,
+            me: me.clone(),
+        });
+        DataSource::Container(leaf)
+    }
+
+    fn value_field(&self) -> Token {
+        match self.kind {
+            LeafKind::Xform => tokens().matrix,
+            LeafKind::Visibility => tokens().visibility,
+            LeafKind::Purpose => tokens().purpose,
+        }
+    }
+
+    fn me(&self) -> Option<DataSource> {
+        let me: Arc<Leaf> = self.me.upgrade()?;
+        Some(DataSource::Sampled(me))
+    }
+}
+
+impl ContainerDataSource for Leaf {
+    fn names(&self) -> Names {
+        let mut names = Names::new();
+        names.push(self.value_field());
+        if self.kind == LeafKind::Xform {
+            names.push(tokens().reset_xform_stack);
+        }
+        names
+    }
+
+    fn get(&self, name: Token) -> Option<DataSource> {
+        if name == self.value_field() {
+            self.me()
+        } else if self.kind == LeafKind::Xform && name == tokens().reset_xform_stack {
+            Some(TRUE.clone())
+        } else {
+            None
+        }
+    }
+}
+
+impl SampledDataSource for Leaf {
+    fn value(&self, shutter_offset: f32) -> Value {
+        match self.kind {
+            LeafKind::Xform if shutter_offset == 0.0 => {
+                Value::Matrix4d(self.delegate.transform(&self.id))
+            }
+            LeafKind::Xform => {
+                let samples = self.delegate.sample_transform(&self.id);
+                Value::Matrix4d(
+                    nearest(&samples, shutter_offset)
+                        .unwrap_or_else(|| self.delegate.transform(&self.id)),
+                )
+            }
+            LeafKind::Visibility => Value::Bool(self.delegate.visible(&self.id)),
+            LeafKind::Purpose => Value::Token(self.delegate.render_tag(&self.id)),
+        }
+    }
+
+    fn value_kind(&self) -> Option<ValueKind> {
+        Some(match self.kind {
+            LeafKind::Xform => ValueKind::Matrix4d,
+            LeafKind::Visibility => ValueKind::Bool,
+            LeafKind::Purpose => ValueKind::Token,
+        })
+    }
+
+    fn sample_times(&self, start: f32, end: f32) -> Option<SampleTimes> {
+        if self.kind != LeafKind::Xform {
+            return None;
+        }
+        let times: Vec<f32> = self
+            .delegate
+            .sample_transform(&self.id)
+            .into_iter()
+            .map(|(t, _)| t)
+            .collect();
+        if times.len() < 2 {
+            return None;
+        }
+        let first = times.partition_point(|&t| t <= start).saturating_sub(1);
+        let last = times.partition_point(|&t| t < end).min(times.len() - 1);
+        Some(times[first..=last.max(first)].iter().copied().collect())
+    }
+}
+
+/// A field of the `mesh` container.
+#[derive(Clone, Copy, PartialEq, Eq)]
+enum MeshField {
+    FaceVertexCounts,
+    FaceVertexIndices,
+    HoleIndices,
+    Orientation,
+    SubdivisionScheme,
+    DoubleSided,
+}
+
+/// The shared state of one `mesh` container: the topology is fetched once, on first read.
+pub(crate) struct Mesh {
+    id: Path,
+    delegate: Arc<dyn SceneDelegate>,
+    topology: OnceLock<MeshTopology>,
+}
+
+impl Mesh {
+    pub(crate) fn data_source(id: Path, delegate: Arc<dyn SceneDelegate>) -> DataSource {
+        DataSource::Container(Arc::new(MeshContainer(Arc::new(Mesh {
+            id,
+            delegate,
+            topology: OnceLock::new(),
+        }))))
+    }
+
+    fn topology(&self) -> &MeshTopology {
+        self.topology
+            .get_or_init(|| self.delegate.mesh_topology(&self.id))
+    }
+}
+
+/// `mesh`: `topology`, `subdivisionScheme`, `doubleSided`.
+struct MeshContainer(Arc<Mesh>);
+
+/// `mesh/topology`.
+struct TopologyContainer(Arc<Mesh>);
+
+/// One field, read when asked.
+struct MeshValue(Arc<Mesh>, MeshField);
+
+fn field(mesh: &Arc<Mesh>, field: MeshField) -> DataSource {
+    DataSource::Sampled(Arc::new(MeshValue(mesh.clone(), field)))
+}
+
+impl ContainerDataSource for MeshContainer {
+    fn names(&self) -> Names {
+        let t = tokens();
+        [t.topology, t.subdivision_scheme, t.double_sided]
+            .into_iter()
+            .collect()
+    }
+
+    fn get(&self, name: Token) -> Option<DataSource> {
+        let t = tokens();
+        if name == t.topology {
+            Some(DataSource::Container(Arc::new(TopologyContainer(
+                self.0.clone(),
+            ))))
+        } else if name == t.subdivision_scheme {
+            Some(field(&self.0, MeshField::SubdivisionScheme))
+        } else if name == t.double_sided {
+            Some(field(&self.0, MeshField::DoubleSided))
+        } else {
+            None
+        }
+    }
+}
+
+impl ContainerDataSource for TopologyContainer {
+    fn names(&self) -> Names {
+        let t = tokens();
+        [
+            t.face_vertex_counts,
+            t.face_vertex_indices,
+            t.hole_indices,
+            t.orientation,
+        ]
+        .into_iter()
+        .collect()
+    }
+
+    fn get(&self, name: Token) -> Option<DataSource> {
+        let t = tokens();
+        let which = match name {
+            _ if name == t.face_vertex_counts => MeshField::FaceVertexCounts,
+            _ if name == t.face_vertex_indices => MeshField::FaceVertexIndices,
+            _ if name == t.hole_indices => MeshField::HoleIndices,
+            _ if name == t.orientation => MeshField::Orientation,
+            _ => return None,
+        };
+        Some(field(&self.0, which))
+    }
+}
+
+impl SampledDataSource for MeshValue {
+    fn value(&self, _shutter_offset: f32) -> Value {
+        let mesh = &self.0;
+        match self.1 {
+            MeshField::FaceVertexCounts => {
+                Value::IntArray(mesh.topology().face_vertex_counts.clone())
+            }
+            MeshField::FaceVertexIndices => {
+                Value::IntArray(mesh.topology().face_vertex_indices.clone())
+            }
+            MeshField::HoleIndices => Value::IntArray(mesh.topology().hole_indices.clone()),
+            MeshField::Orientation => {
+                let orientation = mesh.topology().orientation;
+                Value::Token(if orientation.is_empty() {
+                    tokens().right_handed
+                } else {
+                    orientation
+                })
+            }
+            MeshField::SubdivisionScheme => {
+                let scheme = mesh.topology().scheme;
+                Value::Token(if scheme.is_empty() {
+                    tokens().none
+                } else {
+                    scheme
+                })
+            }
+            MeshField::DoubleSided => Value::Bool(mesh.delegate.double_sided(&mesh.id)),
+        }
+    }
+
+    fn value_kind(&self) -> Option<ValueKind> {
+        Some(match self.1 {
+            MeshField::FaceVertexCounts | MeshField::FaceVertexIndices | MeshField::HoleIndices => {
+                ValueKind::IntArray
+            }
+            MeshField::Orientation | MeshField::SubdivisionScheme => ValueKind::Token,
+            MeshField::DoubleSided => ValueKind::Bool,
+        })
+    }
+
+    fn sample_times(&self, _start: f32, _end: f32) -> Option<SampleTimes> {
+        None
+    }
+}
