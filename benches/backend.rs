@@ -12,7 +12,7 @@
 //! first sync, emulated minus direct). Run: `cargo bench --bench backend` (`-- --quick` for
 //! 10k/100k instead of 100k/1M, `-- --edits-only` for phase (d) alone, `-- --sync-only` to
 //! repeat the emulated first sync of 100k cubes under a profiler, `-- --calls` for the cost of
-//! each adapter `SceneDelegate` call).
+//! each adapter `SceneDelegate` call, `-- --memory` for the bytes per prim of each stage).
 
 // The counting allocator below is the one place this package needs `unsafe`: `GlobalAlloc` is
 // an unsafe trait.
@@ -229,6 +229,36 @@ fn emulated(paths: &[Path], delegate: &Arc<Cubes>) -> (Phases, FrontIndex, BackI
     )
 }
 
+/// Live bytes per prim after each stage of building the emulated pipeline.
+fn memory_report() {
+    let ids = paths(100_000);
+    let delegate = Arc::new(Cubes::new(&ids));
+    let per = |bytes: isize| bytes / ids.len() as isize;
+    let start = live();
+    let translator = Arc::new(DirtyBitsTranslator::new());
+    let front = FrontIndex::new(translator.clone());
+    let legacy: Arc<dyn SceneDelegate> = delegate.clone();
+    front.begin_batch();
+    for path in &ids {
+        front
+            .insert_rprim(tokens().mesh, legacy.clone(), path.clone())
+            .expect("new id");
+    }
+    front.end_batch();
+    let after_front = live();
+    let render = ReferenceRenderDelegate::new();
+    let back = BackIndex::new(front.scene_index(), Arc::new(render), translator);
+    let after_back = live();
+    back.sync_all();
+    let after_sync = live();
+    println!(
+        "live bytes per prim: frontend {} B, backend table and prims {} B, first sync (caches and delegate state) {} B",
+        per(after_front - start),
+        per(after_back - after_front),
+        per(after_sync - after_back)
+    );
+}
+
 /// Nanoseconds per `SceneDelegate` call of the backend adapter over the emulated scene, per
 /// method: where the emulated first sync spends its time.
 fn calls_report() {
@@ -284,6 +314,10 @@ fn one_edit(front: &FrontIndex, back: &BackIndex, id: &Path, edits: usize) -> f6
 fn main() {
     let quick = std::env::args().any(|a| a == "--quick");
     let edits_only = std::env::args().any(|a| a == "--edits-only");
+    if std::env::args().any(|a| a == "--memory") {
+        memory_report();
+        return;
+    }
     if std::env::args().any(|a| a == "--calls") {
         calls_report();
         return;

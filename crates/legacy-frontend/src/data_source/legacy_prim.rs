@@ -23,7 +23,7 @@
 //! | `visibility` / `purpose` | `visible` / `render_tag` on each read | no |
 //! | `extent`, `materialBindings`, `instancedBy` | `extent` / `material_id` / `instancer_id` once per container handed out | per handle |
 //! | `mesh`, `basisCurves` | `mesh_topology` / `basis_curves_topology` **once per container handed out**, shared by all its children; `double_sided` on read | per handle |
-//! | `primvars` | `primvar_descriptors` for each interpolation when first read, then `get` / `sample_primvar` / `indexed_primvar` on each value read | **descriptors cached** until a `primvars` locator is dirtied ([`LegacyPrimDataSource::invalidate`]) |
+//! | `primvars` | `primvar_descriptors` for each interpolation when first read, then `get` / `sample_primvar` / `indexed_primvar` on each value read | **descriptors cached** (only the descriptors, not built data sources, to keep the per-prim cost small) until a `primvars` locator is dirtied ([`LegacyPrimDataSource::invalidate`]) |
 //! | `camera` / `light` | `camera_param` / `light_param` per field on each read | no |
 //! | `material` | `material_resource` once per container handed out | per handle |
 //! | `instancerTopology` | `instancer_prototypes` and `instance_indices` once per container handed out | per handle |
@@ -41,7 +41,7 @@ use hydra_core::path::Path;
 use hydra_core::schema::{
     ExtentSchema, InstancedBySchema, InstancerTopologySchema, MaterialBindingSchema,
     MaterialBindingsSchema, MaterialConnectionSchema, MaterialNetworkSchema, MaterialNodeSchema,
-    MaterialSchema, PrimvarSchema, PrimvarsSchema,
+    MaterialSchema, PrimvarSchema,
 };
 use hydra_core::sync::{Arc, OnceLock, RwLock, read, write};
 use hydra_core::token::Token;
@@ -57,7 +57,7 @@ pub struct LegacyPrimDataSource {
     ty: Token,
     class: PrimClass,
     delegate: Arc<dyn SceneDelegate>,
-    primvars: RwLock<Option<ContainerHandle>>,
+    primvars: RwLock<Option<Arc<[scene_delegate::PrimvarDescriptor]>>>,
 }
 
 impl LegacyPrimDataSource {
@@ -177,20 +177,48 @@ impl LegacyPrimDataSource {
     }
 
     fn primvars(&self) -> ContainerHandle {
-        if let Some(cached) = read(&self.primvars).clone() {
-            return cached;
-        }
-        let mut builder = PrimvarsSchema::builder();
-        for interpolation in scene_delegate::interpolations() {
-            for descriptor in self.delegate.primvar_descriptors(&self.id, interpolation) {
-                builder = builder.primvar(
-                    descriptor.name,
-                    primvar(&self.id, &self.delegate, &descriptor),
-                );
+        let cached = read(&self.primvars).clone();
+        let descriptors = match cached {
+            Some(descriptors) => descriptors,
+            None => {
+                let gathered: Arc<[scene_delegate::PrimvarDescriptor]> =
+                    scene_delegate::interpolations()
+                        .into_iter()
+                        .flat_map(|interpolation| {
+                            self.delegate.primvar_descriptors(&self.id, interpolation)
+                        })
+                        .collect();
+                write(&self.primvars).get_or_insert(gathered).clone()
             }
-        }
-        let built = builder.build();
-        write(&self.primvars).get_or_insert(built).clone()
+        };
+        Arc::new(Primvars {
+            id: self.id.clone(),
+            delegate: self.delegate.clone(),
+            descriptors,
+        })
+    }
+}
+
+/// `primvars` of a legacy prim: the cached descriptors, and a primvar container built when one
+/// is asked for (so a prim keeps only its descriptors between syncs).
+struct Primvars {
+    id: Path,
+    delegate: Arc<dyn SceneDelegate>,
+    descriptors: Arc<[scene_delegate::PrimvarDescriptor]>,
+}
+
+impl ContainerDataSource for Primvars {
+    fn names(&self) -> Names {
+        self.descriptors.iter().map(|d| d.name).collect()
+    }
+
+    fn get(&self, name: Token) -> Option<DataSource> {
+        let descriptor = self.descriptors.iter().find(|d| d.name == name)?;
+        Some(DataSource::Container(primvar(
+            &self.id,
+            &self.delegate,
+            descriptor,
+        )))
     }
 }
 
