@@ -1,5 +1,5 @@
 //! One-allocation data sources for the small legacy containers: `xform`, `visibility`,
-//! `purpose` and `mesh`.
+//! `purpose`, `mesh` and non-indexed primvars.
 //!
 //! Each is a container that is also the sampled data source of its value fields (it hands out
 //! itself), so reading a field allocates nothing beyond the container. Values are read from the
@@ -8,9 +8,9 @@
 
 use hydra_core::data_source::retained::RetainedSampled;
 use hydra_core::data_source::{
-    ContainerDataSource, DataSource, Names, SampleTimes, SampledDataSource,
+    ContainerDataSource, ContainerHandle, DataSource, Names, SampleTimes, SampledDataSource,
 };
-use hydra_core::legacy::{MeshTopology, SceneDelegate};
+use hydra_core::legacy::{MeshTopology, PrimvarDescriptor, SceneDelegate};
 use hydra_core::path::Path;
 use hydra_core::sync::{Arc, LazyLock, OnceLock, Weak};
 use hydra_core::token::Token;
@@ -274,5 +274,124 @@ impl SampledDataSource for MeshValue {
 
     fn sample_times(&self, _start: f32, _end: f32) -> Option<SampleTimes> {
         None
+    }
+}
+
+/// A non-indexed primvar: a container (`primvarValue`, `interpolation`, `role`) that is also the
+/// sampled data source of its value (`get` at offset 0, else the nearest `sample_primvar`).
+pub(crate) struct Primvar {
+    id: Path,
+    delegate: Arc<dyn SceneDelegate>,
+    descriptor: PrimvarDescriptor,
+    me: Weak<Primvar>,
+}
+
+impl Primvar {
+    pub(crate) fn handle(
+        id: Path,
+        delegate: Arc<dyn SceneDelegate>,
+        descriptor: PrimvarDescriptor,
+    ) -> ContainerHandle {
+        Arc::new_cyclic(|me| Primvar {
+            id,
+            delegate,
+            descriptor,
+            me: me.clone(),
+        })
+    }
+}
+
+impl ContainerDataSource for Primvar {
+    fn names(&self) -> Names {
+        let t = tokens();
+        [t.primvar_value, t.interpolation, t.role]
+            .into_iter()
+            .collect()
+    }
+
+    fn get(&self, name: Token) -> Option<DataSource> {
+        let t = tokens();
+        if name == t.primvar_value {
+            let me: Arc<Primvar> = self.me.upgrade()?;
+            Some(DataSource::Sampled(me))
+        } else if name == t.interpolation {
+            Some(RetainedSampled::data_source(self.descriptor.interpolation))
+        } else if name == t.role {
+            Some(RetainedSampled::data_source(self.descriptor.role))
+        } else {
+            None
+        }
+    }
+}
+
+impl SampledDataSource for Primvar {
+    fn value(&self, shutter_offset: f32) -> Value {
+        let name = self.descriptor.name;
+        if shutter_offset == 0.0 {
+            let value = self.delegate.get(&self.id, name);
+            if !value.is_empty() {
+                return value;
+            }
+        }
+        nearest(
+            &self.delegate.sample_primvar(&self.id, name),
+            shutter_offset,
+        )
+        .unwrap_or_default()
+    }
+
+    fn value_kind(&self) -> Option<ValueKind> {
+        None
+    }
+
+    fn sample_times(&self, start: f32, end: f32) -> Option<SampleTimes> {
+        let times: Vec<f32> = self
+            .delegate
+            .sample_primvar(&self.id, self.descriptor.name)
+            .into_iter()
+            .map(|(t, _)| t)
+            .collect();
+        if times.len() < 2 {
+            return None;
+        }
+        let first = times.partition_point(|&t| t <= start).saturating_sub(1);
+        let last = times.partition_point(|&t| t < end).min(times.len() - 1);
+        Some(times[first..=last.max(first)].iter().copied().collect())
+    }
+}
+
+/// `materialBindings` of a legacy prim: `material_id` asked when the container is read; the
+/// all-purpose binding (`""`) when there is a material, nothing otherwise.
+pub(crate) struct Bindings {
+    id: Path,
+    delegate: Arc<dyn SceneDelegate>,
+}
+
+impl Bindings {
+    pub(crate) fn data_source(id: Path, delegate: Arc<dyn SceneDelegate>) -> DataSource {
+        DataSource::Container(Arc::new(Bindings { id, delegate }))
+    }
+}
+
+impl ContainerDataSource for Bindings {
+    fn names(&self) -> Names {
+        let mut names = Names::new();
+        if self.delegate.material_id(&self.id).is_some() {
+            names.push(tokens().empty);
+        }
+        names
+    }
+
+    fn get(&self, name: Token) -> Option<DataSource> {
+        if name != tokens().empty {
+            return None;
+        }
+        let material = self.delegate.material_id(&self.id)?;
+        Some(
+            hydra_core::data_source::retained::RetainedContainer::data_source([(
+                tokens().path,
+                RetainedSampled::data_source(material),
+            )]),
+        )
     }
 }

@@ -21,7 +21,8 @@
 //! |---|---|---|
 //! | `xform` | `transform` at offset 0, `sample_transform` for other offsets and sample times; `resetXformStack` is true (delegate transforms are world transforms) | no |
 //! | `visibility` / `purpose` | `visible` / `render_tag` on each read | no |
-//! | `extent`, `materialBindings`, `instancedBy` | `extent` / `material_id` / `instancer_id` once per container handed out | per handle |
+//! | `extent`, `instancedBy` | `extent` / `instancer_id` once per container handed out | per handle |
+//! | `materialBindings` | `material_id` when its names or binding are read | no |
 //! | `mesh`, `basisCurves` | `mesh_topology` / `basis_curves_topology` **once per container handed out**, shared by all its children; `double_sided` on read | per handle |
 //! | `primvars` | `primvar_descriptors` for each interpolation when first read, then `get` / `sample_primvar` / `indexed_primvar` on each value read | **descriptors cached** (only the descriptors, not built data sources, to keep the per-prim cost small) until a `primvars` locator is dirtied ([`LegacyPrimDataSource::invalidate`]) |
 //! | `camera` / `light` | `camera_param` / `light_param` per field on each read | no |
@@ -39,17 +40,16 @@ use hydra_core::locator::Locator;
 use hydra_core::locator_set::LocatorSet;
 use hydra_core::path::Path;
 use hydra_core::schema::{
-    ExtentSchema, InstancedBySchema, InstancerTopologySchema, MaterialBindingSchema,
-    MaterialBindingsSchema, MaterialConnectionSchema, MaterialNetworkSchema, MaterialNodeSchema,
-    MaterialSchema, PrimvarSchema,
+    ExtentSchema, InstancedBySchema, InstancerTopologySchema, MaterialConnectionSchema,
+    MaterialNetworkSchema, MaterialNodeSchema, MaterialSchema, PrimvarSchema,
 };
 use hydra_core::sync::{Arc, OnceLock, RwLock, read, write};
 use hydra_core::token::Token;
 use hydra_core::tokens::tokens;
 use hydra_core::value::{Value, ValueKind};
 
-use super::leaf::{Leaf, LeafKind, Mesh};
-use super::sampled::{DelegateValue, nearest};
+use super::leaf::{Bindings, Leaf, LeafKind, Mesh, Primvar};
+use super::sampled::DelegateValue;
 
 /// The data of one prim inserted through the legacy render index; see the module docs.
 pub struct LegacyPrimDataSource {
@@ -147,15 +147,7 @@ impl LegacyPrimDataSource {
                 Some((min, max)) => ExtentSchema::builder().min(min).max(max).build(),
                 None => RetainedContainer::empty(),
             }),
-            Name::MaterialBindings => lazy(move || match delegate.material_id(&id) {
-                Some(material) => MaterialBindingsSchema::builder()
-                    .binding(
-                        tokens().empty,
-                        MaterialBindingSchema::builder().path(material).build(),
-                    )
-                    .build(),
-                None => RetainedContainer::empty(),
-            }),
+            Name::MaterialBindings => Bindings::data_source(id, delegate),
             Name::InstancedBy => lazy(move || match delegate.instancer_id(&id) {
                 Some(instancer) => InstancedBySchema::builder()
                     .paths(Arc::<[Path]>::from(vec![instancer]))
@@ -337,30 +329,7 @@ fn primvar(
             ))
             .build();
     }
-    let (value_id, value_delegate) = (id.clone(), delegate.clone());
-    let (times_id, times_delegate) = (id.clone(), delegate.clone());
-    let value = DelegateValue::data_source(
-        None,
-        move |offset| {
-            let at_zero = if offset == 0.0 {
-                value_delegate.get(&value_id, name)
-            } else {
-                Value::Empty
-            };
-            if !at_zero.is_empty() {
-                return at_zero;
-            }
-            nearest(&value_delegate.sample_primvar(&value_id, name), offset).unwrap_or_default()
-        },
-        Some(Box::new(move || {
-            times_delegate
-                .sample_primvar(&times_id, name)
-                .into_iter()
-                .map(|(t, _)| t)
-                .collect()
-        })),
-    );
-    builder.primvar_value(value).build()
+    Primvar::handle(id.clone(), delegate.clone(), descriptor.clone())
 }
 
 type ParamGetter = fn(&dyn SceneDelegate, &Path, Token) -> Value;
