@@ -133,6 +133,11 @@ struct Compiled {
     all_dirty: u32,
     /// `(bits, locator, bits of earlier entries whose locator covers this one)`, sorted.
     emit: Vec<(u32, Locator, u32)>,
+    /// For each bit, the emission entries (by position, as a bit mask) it turns on; only used
+    /// when there are at most 64 entries, which every built-in table has.
+    bit_entries: Option<[u64; 32]>,
+    /// For each emission entry, the entries whose locator covers it.
+    covering_entries: Vec<u64>,
     rules: Vec<Rule>,
     by_token: FxHashMap<Token, usize>,
 }
@@ -187,6 +192,24 @@ impl Compiled {
                 (*mask, locator.clone(), covering)
             })
             .collect();
+        let emit: Vec<(u32, Locator, u32)> = emit;
+        let covering_entries = emit
+            .iter()
+            .map(|(_, locator, _)| {
+                emit.iter()
+                    .enumerate()
+                    .filter(|(_, (_, other, _))| other != locator && locator.has_prefix(other))
+                    .fold(0u64, |acc, (i, _)| acc | (1u64 << (i % 64)))
+            })
+            .collect();
+        let bit_entries = (emit.len() <= 64).then(|| {
+            std::array::from_fn(|n| {
+                emit.iter()
+                    .enumerate()
+                    .filter(|(_, (mask, _, _))| mask & (1 << n) != 0)
+                    .fold(0u64, |acc, (i, _)| acc | (1 << i))
+            })
+        });
         let by_token = rules
             .iter()
             .enumerate()
@@ -195,6 +218,8 @@ impl Compiled {
         Compiled {
             all_dirty,
             emit,
+            bit_entries,
+            covering_entries,
             rules,
             by_token,
         }
@@ -204,12 +229,31 @@ impl Compiled {
         if bits & self.all_dirty == self.all_dirty {
             return LocatorSet::universal();
         }
-        let generators = self
-            .emit
-            .iter()
-            .filter(|(mask, _, covering)| bits & mask != 0 && bits & covering == 0)
-            .map(|(_, locator, _)| locator.clone())
-            .collect();
+        let Some(bit_entries) = &self.bit_entries else {
+            let generators = self
+                .emit
+                .iter()
+                .filter(|(mask, _, covering)| bits & mask != 0 && bits & covering == 0)
+                .map(|(_, locator, _)| locator.clone())
+                .collect();
+            return LocatorSet::from_sorted_minimal(generators);
+        };
+        // Visit only the set bits, then the entries they turn on, in entry (= locator) order.
+        let mut on = 0u64;
+        let mut rest = bits;
+        while rest != 0 {
+            on |= bit_entries[rest.trailing_zeros() as usize];
+            rest &= rest - 1;
+        }
+        let mut generators = smallvec::SmallVec::new();
+        let mut entries = on;
+        while entries != 0 {
+            let i = entries.trailing_zeros() as usize;
+            if on & self.covering_entries[i] == 0 {
+                generators.push(self.emit[i].1.clone());
+            }
+            entries &= entries - 1;
+        }
         LocatorSet::from_sorted_minimal(generators)
     }
 
