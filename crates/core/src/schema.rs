@@ -138,8 +138,10 @@ macro_rules! schema_common {
                 /// The schema on the prim container `prim`, if a container is at the default
                 /// locator.
                 pub fn from_prim(prim: &$crate::data_source::ContainerHandle) -> Option<Self> {
-                    let found = $crate::data_source::locate(prim, &Self::default_locator())?;
-                    found.as_container().cloned().map(Self::new)
+                    // Walks the locator's tokens directly: this runs on every schema read.
+                    let mut container = prim.clone();
+                    $( container = container.get($crate::tokens::tokens().$loc)?.as_container()?.clone(); )+
+                    Some(Self::new(container))
                 }
             )?
         }

@@ -303,10 +303,10 @@ fn primvar(
     descriptor: &scene_delegate::PrimvarDescriptor,
 ) -> ContainerHandle {
     let name = descriptor.name;
-    let builder = PrimvarSchema::builder()
-        .interpolation(descriptor.interpolation)
-        .role(descriptor.role);
     if descriptor.indexed {
+        let builder = PrimvarSchema::builder()
+            .interpolation(descriptor.interpolation)
+            .role(descriptor.role);
         let (values_id, values_delegate) = (id.clone(), delegate.clone());
         let (indices_id, indices_delegate) = (id.clone(), delegate.clone());
         return builder
