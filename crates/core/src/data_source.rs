@@ -254,6 +254,18 @@ impl<T: ValueType> TypedSampled<T> {
     }
 }
 
+/// The samples of sorted `times` that contribute to `[start, end]`: those inside it plus the
+/// nearest one beyond each end; `None` (uniform) with fewer than two samples. What every
+/// multi-sampled data source reports from [`SampledDataSource::sample_times`].
+pub fn contributing_sample_times(times: &[f32], start: f32, end: f32) -> Option<SampleTimes> {
+    if times.len() < 2 {
+        return None;
+    }
+    let first = times.partition_point(|&t| t <= start).saturating_sub(1);
+    let last = times.partition_point(|&t| t < end).min(times.len() - 1);
+    Some(times[first..=last.max(first)].iter().copied().collect())
+}
+
 /// The sorted union of the sample times of `sources` over `[start, end]`; `None` when every
 /// source is uniform there (as Hydra's `HdGetMergedContributingSampleTimesForInterval`).
 pub fn merged_sample_times<'a>(

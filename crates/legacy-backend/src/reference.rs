@@ -9,7 +9,7 @@
 use std::collections::BTreeMap;
 
 use glam::DMat4;
-use hydra_core::legacy::translator::light_types;
+use hydra_core::legacy::translator::{light_types, rprim_types};
 use hydra_core::legacy::{
     CameraDirtyBits, LightDirtyBits, MaterialDirtyBits, RprimDirtyBits, SceneDelegate,
 };
@@ -226,18 +226,7 @@ impl Bprim for Buffer {
 
 impl RenderDelegate for ReferenceRenderDelegate {
     fn supported_rprim_types(&self) -> Vec<Token> {
-        let t = tokens();
-        vec![
-            t.mesh,
-            t.basis_curves,
-            t.points,
-            t.volume,
-            t.cube,
-            t.sphere,
-            t.cylinder,
-            t.cone,
-            t.capsule,
-        ]
+        rprim_types().to_vec()
     }
 
     fn supported_sprim_types(&self) -> Vec<Token> {

@@ -223,23 +223,7 @@ impl SampledDataSource for RetainedMultiSampled {
     }
 
     fn sample_times(&self, start: f32, end: f32) -> Option<SampleTimes> {
-        if self.times.len() < 2 {
-            return None;
-        }
-        let first = self
-            .times
-            .partition_point(|&t| t <= start)
-            .saturating_sub(1);
-        let last = self
-            .times
-            .partition_point(|&t| t < end)
-            .min(self.times.len() - 1);
-        Some(
-            self.times[first..=last.max(first)]
-                .iter()
-                .copied()
-                .collect(),
-        )
+        super::contributing_sample_times(&self.times, start, end)
     }
 }
 

@@ -625,17 +625,7 @@ struct BuiltIn {
 static BUILT_IN: LazyLock<BuiltIn> = LazyLock::new(|| {
     let t = tokens();
     let mut rules_by_type = FxHashMap::default();
-    for ty in [
-        t.mesh,
-        t.basis_curves,
-        t.points,
-        t.volume,
-        t.cube,
-        t.sphere,
-        t.cylinder,
-        t.cone,
-        t.capsule,
-    ] {
+    for ty in rprim_types() {
         if let Some(kind) = rprim_kind(ty) {
             rules_by_type.insert(
                 ty,
@@ -665,6 +655,22 @@ static BUILT_IN: LazyLock<BuiltIn> = LazyLock::new(|| {
         tables,
     }
 });
+
+/// The rprim types with built-in rules.
+pub fn rprim_types() -> [Token; 9] {
+    let t = tokens();
+    [
+        t.mesh,
+        t.basis_curves,
+        t.points,
+        t.volume,
+        t.cube,
+        t.sphere,
+        t.cylinder,
+        t.cone,
+        t.capsule,
+    ]
+}
 
 /// The sprim types translated as lights.
 pub fn light_types() -> [Token; 11] {

@@ -448,8 +448,11 @@ impl Inner {
         let epoch = self.epoch.load(Ordering::Acquire);
         let mut chain: Vec<(Path, LocalXform)> = Vec::new();
         let mut base: Option<DMat4> = None;
-        for ancestor in path.ancestors() {
-            if let Some(world) = self.cached(&ancestor, |e| e.xform.as_ref().map(|x| x.world)) {
+        // The first ancestor is `path` itself, just found uncached: look the cache up from its parent.
+        for (depth, ancestor) in path.ancestors().enumerate() {
+            if depth > 0
+                && let Some(world) = self.cached(&ancestor, |e| e.xform.as_ref().map(|x| x.world))
+            {
                 base = world;
                 break;
             }
@@ -493,8 +496,12 @@ impl Inner {
         let epoch = self.epoch.load(Ordering::Acquire);
         let mut chain: Vec<(Path, Option<bool>)> = Vec::new();
         let mut base = true;
-        for ancestor in path.ancestors() {
-            if let Some(visible) = self.cached(&ancestor, |e| e.visibility.as_ref().map(|v| v.0)) {
+        // The first ancestor is `path` itself, just found uncached: look the cache up from its parent.
+        for (depth, ancestor) in path.ancestors().enumerate() {
+            if depth > 0
+                && let Some(visible) =
+                    self.cached(&ancestor, |e| e.visibility.as_ref().map(|v| v.0))
+            {
                 base = visible;
                 break;
             }
@@ -534,8 +541,11 @@ impl Inner {
         let epoch = self.epoch.load(Ordering::Acquire);
         let mut chain: Vec<(Path, Option<Token>)> = Vec::new();
         let mut base = tokens().geometry;
-        for ancestor in path.ancestors() {
-            if let Some(purpose) = self.cached(&ancestor, |e| e.purpose.as_ref().map(|v| v.0)) {
+        // The first ancestor is `path` itself, just found uncached: look the cache up from its parent.
+        for (depth, ancestor) in path.ancestors().enumerate() {
+            if depth > 0
+                && let Some(purpose) = self.cached(&ancestor, |e| e.purpose.as_ref().map(|v| v.0))
+            {
                 base = purpose;
                 break;
             }
@@ -578,9 +588,11 @@ impl Inner {
         let epoch = self.epoch.load(Ordering::Acquire);
         let mut chain: Vec<(Path, Option<PrimvarsSchema>)> = Vec::new();
         let mut base: InheritedPrimvars = Arc::from(Vec::new());
-        for ancestor in path.ancestors() {
-            if let Some(inherited) =
-                self.cached(&ancestor, |e| e.primvars.as_ref().map(|v| v.0.clone()))
+        // The first ancestor is `path` itself, just found uncached: look the cache up from its parent.
+        for (depth, ancestor) in path.ancestors().enumerate() {
+            if depth > 0
+                && let Some(inherited) =
+                    self.cached(&ancestor, |e| e.primvars.as_ref().map(|v| v.0.clone()))
             {
                 base = inherited;
                 break;
@@ -630,9 +642,11 @@ impl Inner {
         let epoch = self.epoch.load(Ordering::Acquire);
         let mut chain: Vec<(Path, SmallVec<[Binding; 2]>)> = Vec::new();
         let mut base: Arc<[Binding]> = Arc::from(Vec::new());
-        for ancestor in path.ancestors() {
-            if let Some(resolved) =
-                self.cached(&ancestor, |e| e.bindings.as_ref().map(|v| v.0.clone()))
+        // The first ancestor is `path` itself, just found uncached: look the cache up from its parent.
+        for (depth, ancestor) in path.ancestors().enumerate() {
+            if depth > 0
+                && let Some(resolved) =
+                    self.cached(&ancestor, |e| e.bindings.as_ref().map(|v| v.0.clone()))
             {
                 base = resolved;
                 break;

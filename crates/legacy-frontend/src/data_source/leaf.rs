@@ -9,6 +9,7 @@
 use hydra_core::data_source::retained::RetainedSampled;
 use hydra_core::data_source::{
     ContainerDataSource, ContainerHandle, DataSource, Names, SampleTimes, SampledDataSource,
+    contributing_sample_times,
 };
 use hydra_core::legacy::{MeshTopology, PrimvarDescriptor, SceneDelegate};
 use hydra_core::path::Path;
@@ -126,12 +127,7 @@ impl SampledDataSource for Leaf {
             .into_iter()
             .map(|(t, _)| t)
             .collect();
-        if times.len() < 2 {
-            return None;
-        }
-        let first = times.partition_point(|&t| t <= start).saturating_sub(1);
-        let last = times.partition_point(|&t| t < end).min(times.len() - 1);
-        Some(times[first..=last.max(first)].iter().copied().collect())
+        contributing_sample_times(&times, start, end)
     }
 }
 
@@ -351,12 +347,7 @@ impl SampledDataSource for Primvar {
             .into_iter()
             .map(|(t, _)| t)
             .collect();
-        if times.len() < 2 {
-            return None;
-        }
-        let first = times.partition_point(|&t| t <= start).saturating_sub(1);
-        let last = times.partition_point(|&t| t < end).min(times.len() - 1);
-        Some(times[first..=last.max(first)].iter().copied().collect())
+        contributing_sample_times(&times, start, end)
     }
 }
 

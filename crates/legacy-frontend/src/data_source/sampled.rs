@@ -1,6 +1,8 @@
 //! Sampled data sources that call the delegate when read.
 
-use hydra_core::data_source::{DataSource, SampleTimes, SampledDataSource};
+use hydra_core::data_source::{
+    DataSource, SampleTimes, SampledDataSource, contributing_sample_times,
+};
 use hydra_core::sync::Arc;
 use hydra_core::value::{Value, ValueKind};
 
@@ -55,12 +57,6 @@ impl SampledDataSource for DelegateValue {
     }
 
     fn sample_times(&self, start: f32, end: f32) -> Option<SampleTimes> {
-        let times = (self.times.as_ref()?)();
-        if times.len() < 2 {
-            return None;
-        }
-        let first = times.partition_point(|&t| t <= start).saturating_sub(1);
-        let last = times.partition_point(|&t| t < end).min(times.len() - 1);
-        Some(times[first..=last.max(first)].iter().copied().collect())
+        contributing_sample_times(&(self.times.as_ref()?)(), start, end)
     }
 }
