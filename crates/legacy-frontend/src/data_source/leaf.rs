@@ -11,13 +11,14 @@ use hydra_core::data_source::{
     ContainerDataSource, ContainerHandle, DataSource, Names, SampleTimes, SampledDataSource,
     contributing_sample_times,
 };
-use hydra_core::legacy::{MeshTopology, PrimvarDescriptor, SceneDelegate};
+use hydra_core::legacy::{MeshTopology, PrimvarDescriptor};
 use hydra_core::path::Path;
 use hydra_core::sync::{Arc, LazyLock, OnceLock, Weak};
 use hydra_core::token::Token;
 use hydra_core::tokens::tokens;
 use hydra_core::value::{Value, ValueKind};
 
+use super::legacy_prim::PrimHandle;
 use super::sampled::nearest;
 
 static TRUE: LazyLock<DataSource> = LazyLock::new(|| RetainedSampled::data_source(true));
@@ -36,21 +37,15 @@ pub(crate) enum LeafKind {
 /// A legacy container with one value field; see the module docs.
 pub(crate) struct Leaf {
     kind: LeafKind,
-    id: Path,
-    delegate: Arc<dyn SceneDelegate>,
+    prim: PrimHandle,
     me: Weak<Leaf>,
 }
 
 impl Leaf {
-    pub(crate) fn data_source(
-        kind: LeafKind,
-        id: Path,
-        delegate: Arc<dyn SceneDelegate>,
-    ) -> DataSource {
+    pub(crate) fn data_source(kind: LeafKind, prim: PrimHandle) -> DataSource {
         let leaf: Arc<Leaf> = Arc::new_cyclic(|me| Leaf {
             kind,
-            id,
-            delegate,
+            prim,
             me: me.clone(),
         });
         DataSource::Container(leaf)
@@ -93,19 +88,17 @@ impl ContainerDataSource for Leaf {
 
 impl SampledDataSource for Leaf {
     fn value(&self, shutter_offset: f32) -> Value {
+        let (delegate, id) = (self.prim.delegate(), self.prim.id());
         match self.kind {
-            LeafKind::Xform if shutter_offset == 0.0 => {
-                Value::Matrix4d(self.delegate.transform(&self.id))
-            }
+            LeafKind::Xform if shutter_offset == 0.0 => Value::Matrix4d(delegate.transform(id)),
             LeafKind::Xform => {
-                let samples = self.delegate.sample_transform(&self.id);
+                let samples = delegate.sample_transform(id);
                 Value::Matrix4d(
-                    nearest(&samples, shutter_offset)
-                        .unwrap_or_else(|| self.delegate.transform(&self.id)),
+                    nearest(&samples, shutter_offset).unwrap_or_else(|| delegate.transform(id)),
                 )
             }
-            LeafKind::Visibility => Value::Bool(self.delegate.visible(&self.id)),
-            LeafKind::Purpose => Value::Token(self.delegate.render_tag(&self.id)),
+            LeafKind::Visibility => Value::Bool(delegate.visible(id)),
+            LeafKind::Purpose => Value::Token(delegate.render_tag(id)),
         }
     }
 
@@ -122,8 +115,9 @@ impl SampledDataSource for Leaf {
             return None;
         }
         let times: Vec<f32> = self
-            .delegate
-            .sample_transform(&self.id)
+            .prim
+            .delegate()
+            .sample_transform(self.prim.id())
             .into_iter()
             .map(|(t, _)| t)
             .collect();
@@ -142,30 +136,28 @@ enum MeshField {
     DoubleSided,
 }
 
-/// The shared state of one `mesh` container: the topology is fetched once, on first read.
+/// The `mesh` container (`topology`, `subdivisionScheme`, `doubleSided`), and the state its
+/// fields share: the topology is fetched once, on first read.
 pub(crate) struct Mesh {
-    id: Path,
-    delegate: Arc<dyn SceneDelegate>,
+    prim: PrimHandle,
     topology: OnceLock<MeshTopology>,
+    me: Weak<Mesh>,
 }
 
 impl Mesh {
-    pub(crate) fn data_source(id: Path, delegate: Arc<dyn SceneDelegate>) -> DataSource {
-        DataSource::Container(Arc::new(MeshContainer(Arc::new(Mesh {
-            id,
-            delegate,
+    pub(crate) fn data_source(prim: PrimHandle) -> DataSource {
+        DataSource::Container(Arc::new_cyclic(|me| Mesh {
+            prim,
             topology: OnceLock::new(),
-        }))))
+            me: me.clone(),
+        }))
     }
 
     fn topology(&self) -> &MeshTopology {
         self.topology
-            .get_or_init(|| self.delegate.mesh_topology(&self.id))
+            .get_or_init(|| self.prim.delegate().mesh_topology(self.prim.id()))
     }
 }
-
-/// `mesh`: `topology`, `subdivisionScheme`, `doubleSided`.
-struct MeshContainer(Arc<Mesh>);
 
 /// `mesh/topology`.
 struct TopologyContainer(Arc<Mesh>);
@@ -177,7 +169,7 @@ fn field(mesh: &Arc<Mesh>, field: MeshField) -> DataSource {
     DataSource::Sampled(Arc::new(MeshValue(mesh.clone(), field)))
 }
 
-impl ContainerDataSource for MeshContainer {
+impl ContainerDataSource for Mesh {
     fn names(&self) -> Names {
         let t = tokens();
         [t.topology, t.subdivision_scheme, t.double_sided]
@@ -187,14 +179,13 @@ impl ContainerDataSource for MeshContainer {
 
     fn get(&self, name: Token) -> Option<DataSource> {
         let t = tokens();
+        let me = self.me.upgrade()?;
         if name == t.topology {
-            Some(DataSource::Container(Arc::new(TopologyContainer(
-                self.0.clone(),
-            ))))
+            Some(DataSource::Container(Arc::new(TopologyContainer(me))))
         } else if name == t.subdivision_scheme {
-            Some(field(&self.0, MeshField::SubdivisionScheme))
+            Some(field(&me, MeshField::SubdivisionScheme))
         } else if name == t.double_sided {
-            Some(field(&self.0, MeshField::DoubleSided))
+            Some(field(&me, MeshField::DoubleSided))
         } else {
             None
         }
@@ -254,7 +245,9 @@ impl SampledDataSource for MeshValue {
                     scheme
                 })
             }
-            MeshField::DoubleSided => Value::Bool(mesh.delegate.double_sided(&mesh.id)),
+            MeshField::DoubleSided => {
+                Value::Bool(mesh.prim.delegate().double_sided(mesh.prim.id()))
+            }
         }
     }
 
@@ -276,21 +269,15 @@ impl SampledDataSource for MeshValue {
 /// A non-indexed primvar: a container (`primvarValue`, `interpolation`, `role`) that is also the
 /// sampled data source of its value (`get` at offset 0, else the nearest `sample_primvar`).
 pub(crate) struct Primvar {
-    id: Path,
-    delegate: Arc<dyn SceneDelegate>,
+    prim: PrimHandle,
     descriptor: PrimvarDescriptor,
     me: Weak<Primvar>,
 }
 
 impl Primvar {
-    pub(crate) fn handle(
-        id: Path,
-        delegate: Arc<dyn SceneDelegate>,
-        descriptor: PrimvarDescriptor,
-    ) -> ContainerHandle {
+    pub(crate) fn handle(prim: PrimHandle, descriptor: PrimvarDescriptor) -> ContainerHandle {
         Arc::new_cyclic(|me| Primvar {
-            id,
-            delegate,
+            prim,
             descriptor,
             me: me.clone(),
         })
@@ -322,18 +309,14 @@ impl ContainerDataSource for Primvar {
 
 impl SampledDataSource for Primvar {
     fn value(&self, shutter_offset: f32) -> Value {
-        let name = self.descriptor.name;
+        let (name, delegate, id) = (self.descriptor.name, self.prim.delegate(), self.prim.id());
         if shutter_offset == 0.0 {
-            let value = self.delegate.get(&self.id, name);
+            let value = delegate.get(id, name);
             if !value.is_empty() {
                 return value;
             }
         }
-        nearest(
-            &self.delegate.sample_primvar(&self.id, name),
-            shutter_offset,
-        )
-        .unwrap_or_default()
+        nearest(&delegate.sample_primvar(id, name), shutter_offset).unwrap_or_default()
     }
 
     fn value_kind(&self) -> Option<ValueKind> {
@@ -342,8 +325,9 @@ impl SampledDataSource for Primvar {
 
     fn sample_times(&self, start: f32, end: f32) -> Option<SampleTimes> {
         let times: Vec<f32> = self
-            .delegate
-            .sample_primvar(&self.id, self.descriptor.name)
+            .prim
+            .delegate()
+            .sample_primvar(self.prim.id(), self.descriptor.name)
             .into_iter()
             .map(|(t, _)| t)
             .collect();
@@ -354,20 +338,23 @@ impl SampledDataSource for Primvar {
 /// `materialBindings` of a legacy prim: `material_id` asked when the container is read; the
 /// all-purpose binding (`""`) when there is a material, nothing otherwise.
 pub(crate) struct Bindings {
-    id: Path,
-    delegate: Arc<dyn SceneDelegate>,
+    prim: PrimHandle,
 }
 
 impl Bindings {
-    pub(crate) fn data_source(id: Path, delegate: Arc<dyn SceneDelegate>) -> DataSource {
-        DataSource::Container(Arc::new(Bindings { id, delegate }))
+    pub(crate) fn data_source(prim: PrimHandle) -> DataSource {
+        DataSource::Container(Arc::new(Bindings { prim }))
+    }
+
+    fn material(&self) -> Option<Path> {
+        self.prim.delegate().material_id(self.prim.id())
     }
 }
 
 impl ContainerDataSource for Bindings {
     fn names(&self) -> Names {
         let mut names = Names::new();
-        if self.delegate.material_id(&self.id).is_some() {
+        if self.material().is_some() {
             names.push(tokens().empty);
         }
         names
@@ -377,7 +364,7 @@ impl ContainerDataSource for Bindings {
         if name != tokens().empty {
             return None;
         }
-        let material = self.delegate.material_id(&self.id)?;
+        let material = self.material()?;
         Some(
             hydra_core::data_source::retained::RetainedContainer::data_source([(
                 tokens().path,

@@ -43,7 +43,7 @@ use hydra_core::schema::{
     ExtentSchema, InstancedBySchema, InstancerTopologySchema, MaterialConnectionSchema,
     MaterialNetworkSchema, MaterialNodeSchema, MaterialSchema, PrimvarSchema,
 };
-use hydra_core::sync::{Arc, OnceLock, RwLock, read, write};
+use hydra_core::sync::{Arc, OnceLock, RwLock, Weak, read, write};
 use hydra_core::token::Token;
 use hydra_core::tokens::tokens;
 use hydra_core::value::{Value, ValueKind};
@@ -58,7 +58,14 @@ pub struct LegacyPrimDataSource {
     class: PrimClass,
     delegate: Arc<dyn SceneDelegate>,
     primvars: RwLock<Option<Arc<[scene_delegate::PrimvarDescriptor]>>>,
+    /// The data sources handed out hold the prim rather than clones of its id and delegate: the
+    /// delegate is shared by every prim, so counting references to it from parallel syncs
+    /// would make every thread write one cache line.
+    me: Weak<LegacyPrimDataSource>,
 }
+
+/// How the data sources of a legacy prim reach its id and delegate.
+pub(crate) type PrimHandle = Arc<LegacyPrimDataSource>;
 
 impl LegacyPrimDataSource {
     /// The data source of prim `id` of type `ty`, served by `delegate`.
@@ -68,13 +75,19 @@ impl LegacyPrimDataSource {
         class: PrimClass,
         delegate: Arc<dyn SceneDelegate>,
     ) -> Arc<LegacyPrimDataSource> {
-        Arc::new(LegacyPrimDataSource {
+        Arc::new_cyclic(|me| LegacyPrimDataSource {
             id,
             ty,
             class,
             delegate,
             primvars: RwLock::new(None),
+            me: me.clone(),
         })
+    }
+
+    /// The prim's id.
+    pub(crate) fn id(&self) -> &Path {
+        &self.id
     }
 
     /// The delegate serving this prim.
@@ -137,38 +150,36 @@ impl LegacyPrimDataSource {
         }
     }
 
-    fn build(&self, name: Name) -> DataSource {
-        let (id, delegate) = (self.id.clone(), self.delegate.clone());
-        match name {
-            Name::Xform => Leaf::data_source(LeafKind::Xform, id, delegate),
-            Name::Visibility => Leaf::data_source(LeafKind::Visibility, id, delegate),
-            Name::Purpose => Leaf::data_source(LeafKind::Purpose, id, delegate),
-            Name::Extent => lazy(move || match delegate.extent(&id) {
+    fn build(&self, name: Name) -> Option<DataSource> {
+        let prim = self.me.upgrade()?;
+        Some(match name {
+            Name::Xform => Leaf::data_source(LeafKind::Xform, prim),
+            Name::Visibility => Leaf::data_source(LeafKind::Visibility, prim),
+            Name::Purpose => Leaf::data_source(LeafKind::Purpose, prim),
+            Name::Extent => lazy(move || match prim.delegate.extent(&prim.id) {
                 Some((min, max)) => ExtentSchema::builder().min(min).max(max).build(),
                 None => RetainedContainer::empty(),
             }),
-            Name::MaterialBindings => Bindings::data_source(id, delegate),
-            Name::InstancedBy => lazy(move || match delegate.instancer_id(&id) {
+            Name::MaterialBindings => Bindings::data_source(prim),
+            Name::InstancedBy => lazy(move || match prim.delegate.instancer_id(&prim.id) {
                 Some(instancer) => InstancedBySchema::builder()
                     .paths(Arc::<[Path]>::from(vec![instancer]))
                     .build(),
                 None => RetainedContainer::empty(),
             }),
-            Name::Primvars => DataSource::Container(self.primvars()),
-            Name::Mesh => Mesh::data_source(id, delegate),
-            Name::BasisCurves => basis_curves(id, delegate),
-            Name::Camera => params(id, delegate, camera_fields(), |d, id, name| {
-                d.camera_param(id, name)
-            }),
-            Name::Light => params(id, delegate, light_fields(), |d, id, name| {
-                d.light_param(id, name)
-            }),
-            Name::Material => lazy(move || material(delegate.material_resource(&id))),
-            Name::InstancerTopology => lazy(move || instancer_topology(&id, delegate.as_ref())),
-        }
+            Name::Primvars => DataSource::Container(self.primvars(prim)),
+            Name::Mesh => Mesh::data_source(prim),
+            Name::BasisCurves => basis_curves(prim),
+            Name::Camera => params(prim, camera_fields(), |d, id, name| d.camera_param(id, name)),
+            Name::Light => params(prim, light_fields(), |d, id, name| d.light_param(id, name)),
+            Name::Material => lazy(move || material(prim.delegate.material_resource(&prim.id))),
+            Name::InstancerTopology => {
+                lazy(move || instancer_topology(&prim.id, prim.delegate.as_ref()))
+            }
+        })
     }
 
-    fn primvars(&self) -> ContainerHandle {
+    fn primvars(&self, prim: PrimHandle) -> ContainerHandle {
         let cached = read(&self.primvars).clone();
         let descriptors = match cached {
             Some(descriptors) => descriptors,
@@ -183,19 +194,14 @@ impl LegacyPrimDataSource {
                 write(&self.primvars).get_or_insert(gathered).clone()
             }
         };
-        Arc::new(Primvars {
-            id: self.id.clone(),
-            delegate: self.delegate.clone(),
-            descriptors,
-        })
+        Arc::new(Primvars { prim, descriptors })
     }
 }
 
 /// `primvars` of a legacy prim: the cached descriptors, and a primvar container built when one
 /// is asked for (so a prim keeps only its descriptors between syncs).
 struct Primvars {
-    id: Path,
-    delegate: Arc<dyn SceneDelegate>,
+    prim: PrimHandle,
     descriptors: Arc<[scene_delegate::PrimvarDescriptor]>,
 }
 
@@ -206,11 +212,7 @@ impl ContainerDataSource for Primvars {
 
     fn get(&self, name: Token) -> Option<DataSource> {
         let descriptor = self.descriptors.iter().find(|d| d.name == name)?;
-        Some(DataSource::Container(primvar(
-            &self.id,
-            &self.delegate,
-            descriptor,
-        )))
+        Some(DataSource::Container(primvar(&self.prim, descriptor)))
     }
 }
 
@@ -259,7 +261,7 @@ impl ContainerDataSource for LegacyPrimDataSource {
 
     fn get(&self, name: Token) -> Option<DataSource> {
         let found = self.listed().iter().find(|listed| listed.token() == name)?;
-        Some(self.build(*found))
+        self.build(*found)
     }
 }
 
@@ -267,14 +269,14 @@ fn lazy(build: impl FnOnce() -> ContainerHandle + Send + 'static) -> DataSource 
     DataSource::Container(LazyContainer::handle(build))
 }
 
-fn basis_curves(id: Path, delegate: Arc<dyn SceneDelegate>) -> DataSource {
+fn basis_curves(prim: PrimHandle) -> DataSource {
     use hydra_core::legacy::BasisCurvesTopology;
     use hydra_core::schema::{BasisCurvesSchema, BasisCurvesTopologySchema};
     let topology: Arc<OnceLock<BasisCurvesTopology>> = Arc::new(OnceLock::new());
     let field = |pick: fn(&BasisCurvesTopology) -> Value, kind: ValueKind| {
-        let (topology, delegate, id) = (topology.clone(), delegate.clone(), id.clone());
+        let (topology, prim) = (topology.clone(), prim.clone());
         DelegateValue::uniform(Some(kind), move || {
-            pick(topology.get_or_init(|| delegate.basis_curves_topology(&id)))
+            pick(topology.get_or_init(|| prim.delegate.basis_curves_topology(&prim.id)))
         })
     };
     let topology_container = BasisCurvesTopologySchema::builder()
@@ -297,22 +299,18 @@ fn basis_curves(id: Path, delegate: Arc<dyn SceneDelegate>) -> DataSource {
     )
 }
 
-fn primvar(
-    id: &Path,
-    delegate: &Arc<dyn SceneDelegate>,
-    descriptor: &scene_delegate::PrimvarDescriptor,
-) -> ContainerHandle {
+fn primvar(prim: &PrimHandle, descriptor: &scene_delegate::PrimvarDescriptor) -> ContainerHandle {
     let name = descriptor.name;
     if descriptor.indexed {
         let builder = PrimvarSchema::builder()
             .interpolation(descriptor.interpolation)
             .role(descriptor.role);
-        let (values_id, values_delegate) = (id.clone(), delegate.clone());
-        let (indices_id, indices_delegate) = (id.clone(), delegate.clone());
+        let (values, indices) = (prim.clone(), prim.clone());
         return builder
             .indexed_primvar_value(DelegateValue::uniform(None, move || {
-                values_delegate
-                    .indexed_primvar(&values_id, name)
+                values
+                    .delegate
+                    .indexed_primvar(&values.id, name)
                     .map(|(v, _)| v)
                     .unwrap_or_default()
             }))
@@ -320,8 +318,9 @@ fn primvar(
                 Some(ValueKind::IntArray),
                 move || {
                     Value::IntArray(
-                        indices_delegate
-                            .indexed_primvar(&indices_id, name)
+                        indices
+                            .delegate
+                            .indexed_primvar(&indices.id, name)
                             .map(|(_, i)| i)
                             .unwrap_or_else(|| Arc::from(Vec::new())),
                     )
@@ -329,7 +328,7 @@ fn primvar(
             ))
             .build();
     }
-    Primvar::handle(id.clone(), delegate.clone(), descriptor.clone())
+    Primvar::handle(prim.clone(), descriptor.clone())
 }
 
 type ParamGetter = fn(&dyn SceneDelegate, &Path, Token) -> Value;
@@ -337,43 +336,38 @@ type ParamGetter = fn(&dyn SceneDelegate, &Path, Token) -> Value;
 /// Named parameters served by one delegate call each, on read. Lists only the parameters the
 /// delegate has a value for, so `names` and `get` agree.
 struct Params {
-    id: Path,
-    delegate: Arc<dyn SceneDelegate>,
+    prim: PrimHandle,
     fields: Vec<Token>,
     getter: ParamGetter,
 }
 
 impl ContainerDataSource for Params {
     fn names(&self) -> Names {
+        let prim = &self.prim;
         self.fields
             .iter()
             .copied()
-            .filter(|&f| !(self.getter)(self.delegate.as_ref(), &self.id, f).is_empty())
+            .filter(|&f| !(self.getter)(prim.delegate.as_ref(), &prim.id, f).is_empty())
             .collect()
     }
 
     fn get(&self, name: Token) -> Option<DataSource> {
+        let prim = &self.prim;
         if !self.fields.contains(&name)
-            || (self.getter)(self.delegate.as_ref(), &self.id, name).is_empty()
+            || (self.getter)(prim.delegate.as_ref(), &prim.id, name).is_empty()
         {
             return None;
         }
-        let (id, delegate, getter) = (self.id.clone(), self.delegate.clone(), self.getter);
+        let (prim, getter) = (prim.clone(), self.getter);
         Some(DelegateValue::uniform(None, move || {
-            getter(delegate.as_ref(), &id, name)
+            getter(prim.delegate.as_ref(), &prim.id, name)
         }))
     }
 }
 
-fn params(
-    id: Path,
-    delegate: Arc<dyn SceneDelegate>,
-    fields: Vec<Token>,
-    getter: ParamGetter,
-) -> DataSource {
+fn params(prim: PrimHandle, fields: Vec<Token>, getter: ParamGetter) -> DataSource {
     DataSource::Container(Arc::new(Params {
-        id,
-        delegate,
+        prim,
         fields,
         getter,
     }))
