@@ -265,7 +265,8 @@ fn calls_report() {
     let ids = paths(100_000);
     let delegate = Arc::new(Cubes::new(&ids));
     let (_, _front, back) = emulated(&ids, &delegate);
-    let adapter: &dyn SceneDelegate = back.scene_delegate();
+    let adapter = back.scene_delegate();
+    let adapter: &dyn SceneDelegate = &adapter;
     let time = |name: &str, f: &dyn Fn(&Path)| {
         let start = Instant::now();
         for id in &ids {

@@ -15,7 +15,7 @@ use hydra_core::legacy::{
 };
 use hydra_core::locator::Locator;
 use hydra_core::path::Path;
-use hydra_core::scene_index::SceneIndexHandle;
+use hydra_core::scene_index::{Prim, SceneIndex};
 use hydra_core::schema::{
     BasisCurvesTopologySchema, ExtentSchema, InstancedBySchema, InstancerTopologySchema,
     MaterialBindingsSchema, MaterialSchema, MeshSchema, PrimvarsSchema, PurposeSchema,
@@ -27,23 +27,47 @@ use hydra_core::tokens::tokens;
 use hydra_core::value::Value;
 
 /// Serves the `SceneDelegate` API from a scene index; see the module docs.
-pub struct SceneIndexAdapterSceneDelegate {
-    scene: SceneIndexHandle,
+///
+/// It borrows the scene index. [`SceneIndexAdapterSceneDelegate::for_prim`] makes the one a
+/// prim's sync uses: that prim is looked up once and its data container answers every call
+/// about it (a sync asks a dozen questions of its own prim); calls about other prims (a bound
+/// material, an instancer) look those up.
+pub struct SceneIndexAdapterSceneDelegate<'a> {
+    scene: &'a dyn SceneIndex,
+    current: Option<(&'a Path, Prim)>,
 }
 
-impl SceneIndexAdapterSceneDelegate {
-    /// Reads from `scene`.
-    pub fn new(scene: SceneIndexHandle) -> SceneIndexAdapterSceneDelegate {
-        SceneIndexAdapterSceneDelegate { scene }
+impl<'a> SceneIndexAdapterSceneDelegate<'a> {
+    /// Reads from `scene`, looking each prim up on each call.
+    pub fn new(scene: &'a dyn SceneIndex) -> SceneIndexAdapterSceneDelegate<'a> {
+        SceneIndexAdapterSceneDelegate {
+            scene,
+            current: None,
+        }
+    }
+
+    /// Reads from `scene` for the sync of prim `id`, whose prim is looked up now, once.
+    pub fn for_prim(scene: &'a dyn SceneIndex, id: &'a Path) -> SceneIndexAdapterSceneDelegate<'a> {
+        SceneIndexAdapterSceneDelegate {
+            scene,
+            current: Some((id, scene.prim(id))),
+        }
     }
 
     /// The scene index read.
-    pub fn scene(&self) -> &SceneIndexHandle {
-        &self.scene
+    pub fn scene(&self) -> &'a dyn SceneIndex {
+        self.scene
+    }
+
+    fn prim(&self, id: &Path) -> Prim {
+        match &self.current {
+            Some((current, prim)) if *current == id => prim.clone(),
+            _ => self.scene.prim(id),
+        }
     }
 
     fn data(&self, id: &Path) -> Option<ContainerHandle> {
-        self.scene.prim(id).data
+        self.prim(id).data
     }
 
     fn value_at(&self, id: &Path, locator: &[Token]) -> Value {
@@ -60,7 +84,7 @@ fn ints(value: Option<Result<Arc<[i32]>, hydra_core::data_source::DataSourceErro
         .unwrap_or_else(|| Arc::from(Vec::new()))
 }
 
-impl SceneDelegate for SceneIndexAdapterSceneDelegate {
+impl SceneDelegate for SceneIndexAdapterSceneDelegate<'_> {
     fn transform(&self, id: &Path) -> DMat4 {
         self.data(id)
             .and_then(|data| XformSchema::from_prim(&data))
@@ -149,10 +173,11 @@ impl SceneDelegate for SceneIndexAdapterSceneDelegate {
     }
 
     fn double_sided(&self, id: &Path) -> bool {
-        if self.scene.prim(id).ty == tokens().basis_curves {
+        let prim = self.prim(id);
+        if prim.ty == tokens().basis_curves {
             return true;
         }
-        self.data(id)
+        prim.data
             .and_then(|data| MeshSchema::from_prim(&data))
             .and_then(|m| m.double_sided())
             .and_then(|d| d.value(0.0).ok())

@@ -42,7 +42,7 @@ mod tests;
 const _: () = {
     const fn send_sync<T: Send + Sync + ?Sized>() {}
     send_sync::<RenderIndex>();
-    send_sync::<SceneIndexAdapterSceneDelegate>();
+    send_sync::<SceneIndexAdapterSceneDelegate<'static>>();
     send_sync::<ReferenceRenderDelegate>();
     send_sync::<dyn RenderDelegate>();
 };

@@ -57,7 +57,7 @@ struct Table {
 }
 
 struct Inner {
-    adapter: SceneIndexAdapterSceneDelegate,
+    scene: SceneIndexHandle,
     delegate: Arc<dyn RenderDelegate>,
     translator: Arc<DirtyBitsTranslator>,
     classes: FxHashMap<Token, PrimClass>,
@@ -230,7 +230,7 @@ impl RenderIndex {
             classes.insert(ty, PrimClass::Bprim);
         }
         let inner = Arc::new(Inner {
-            adapter: SceneIndexAdapterSceneDelegate::new(scene.clone()),
+            scene: scene.clone(),
             delegate,
             translator,
             classes,
@@ -251,9 +251,10 @@ impl RenderIndex {
         RenderIndex { inner, observer }
     }
 
-    /// The scene delegate prims sync from.
-    pub fn scene_delegate(&self) -> &SceneIndexAdapterSceneDelegate {
-        &self.inner.adapter
+    /// A scene delegate over the observed scene index, as prims sync from (they get one made
+    /// for their own prim: [`SceneIndexAdapterSceneDelegate::for_prim`]).
+    pub fn scene_delegate(&self) -> SceneIndexAdapterSceneDelegate<'_> {
+        SceneIndexAdapterSceneDelegate::new(self.inner.scene.as_ref())
     }
 
     /// The observer registered on the scene index (kept alive by the index).
@@ -285,7 +286,7 @@ impl RenderIndex {
 
     /// Syncs every dirty prim in parallel (sprims, then bprims, then rprims) and clears the bits.
     pub fn sync_all(&self) -> SyncStats {
-        let delegate: &dyn SceneDelegate = &self.inner.adapter;
+        let scene = self.inner.scene.as_ref();
         let mut table = lock(&self.inner.table);
         let pending = std::mem::take(&mut table.dirty);
         let mut dirty: Vec<(Path, Entry)> = pending
@@ -309,6 +310,8 @@ impl RenderIndex {
                 _ => stats.rprims = batch.len(),
             }
             batch.into_par_iter().for_each(|(id, entry)| {
+                let scoped = SceneIndexAdapterSceneDelegate::for_prim(scene, id);
+                let delegate: &dyn SceneDelegate = &scoped;
                 let mut bits = entry.dirty;
                 match &mut entry.prim {
                     Some((_, BackPrim::Rprim(prim))) => {

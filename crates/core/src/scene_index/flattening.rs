@@ -252,11 +252,11 @@ struct LocalXform {
 }
 
 fn local_xform(input: &dyn SceneIndex, path: &Path) -> LocalXform {
-    let schema = input
-        .prim(path)
-        .data
-        .as_ref()
-        .and_then(XformSchema::from_prim);
+    local_xform_of(input.prim(path).data.as_ref())
+}
+
+fn local_xform_of(data: Option<&ContainerHandle>) -> LocalXform {
+    let schema = data.and_then(XformSchema::from_prim);
     let matrix = schema.as_ref().and_then(XformSchema::matrix);
     let reset = schema
         .as_ref()
@@ -362,24 +362,19 @@ impl SampledDataSource for FlattenedXform {
     }
 }
 
-fn own_visibility(input: &dyn SceneIndex, path: &Path) -> Option<bool> {
-    let schema = VisibilitySchema::from_prim(input.prim(path).data.as_ref()?)?;
+fn own_visibility(data: Option<&ContainerHandle>) -> Option<bool> {
+    let schema = VisibilitySchema::from_prim(data?)?;
     schema.visibility()?.value(0.0).ok()
 }
 
-fn own_purpose(input: &dyn SceneIndex, path: &Path) -> Option<Token> {
-    let schema = PurposeSchema::from_prim(input.prim(path).data.as_ref()?)?;
+fn own_purpose(data: Option<&ContainerHandle>) -> Option<Token> {
+    let schema = PurposeSchema::from_prim(data?)?;
     schema.purpose()?.value(0.0).ok()
 }
 
-fn own_bindings(input: &dyn SceneIndex, path: &Path) -> SmallVec<[Binding; 2]> {
+fn own_bindings(data: Option<&ContainerHandle>) -> SmallVec<[Binding; 2]> {
     let mut own = SmallVec::new();
-    let Some(schema) = input
-        .prim(path)
-        .data
-        .as_ref()
-        .and_then(MaterialBindingsSchema::from_prim)
-    else {
+    let Some(schema) = data.and_then(MaterialBindingsSchema::from_prim) else {
         return own;
     };
     for purpose in schema.names() {
@@ -408,8 +403,8 @@ fn bindings_data_source(resolved: &[Binding]) -> Option<DataSource> {
     Some(RetainedContainer::data_source(entries))
 }
 
-fn own_primvars(input: &dyn SceneIndex, path: &Path) -> Option<PrimvarsSchema> {
-    PrimvarsSchema::from_prim(input.prim(path).data.as_ref()?)
+fn own_primvars(data: Option<&ContainerHandle>) -> Option<PrimvarsSchema> {
+    PrimvarsSchema::from_prim(data?)
 }
 
 fn constant_primvars(own: &PrimvarsSchema) -> SmallVec<[(Token, DataSource); 4]> {
@@ -425,6 +420,22 @@ fn constant_primvars(own: &PrimvarsSchema) -> SmallVec<[(Token, DataSource); 4]>
 }
 
 impl Inner {
+    /// Calls `read` with the input data of `ancestor`, the prim itself at depth 0 (whose data
+    /// the caller already holds: `own`).
+    fn read_input<R>(
+        &self,
+        depth: usize,
+        ancestor: &Path,
+        own: Option<&ContainerHandle>,
+        read: impl FnOnce(Option<&ContainerHandle>) -> R,
+    ) -> R {
+        if depth == 0 {
+            read(own)
+        } else {
+            read(self.input.prim(ancestor).data.as_ref())
+        }
+    }
+
     fn cached<T>(&self, path: &Path, pick: impl Fn(&Entry) -> Option<T>) -> Option<T> {
         read(&self.cache).entries.get(path).and_then(pick)
     }
@@ -441,7 +452,7 @@ impl Inner {
         }
     }
 
-    fn xform(&self, path: &Path) -> DataSource {
+    fn xform(&self, path: &Path, own: Option<&ContainerHandle>) -> DataSource {
         if let Some(xform) = self.cached(path, |e| e.xform.clone()) {
             return DataSource::Container(xform);
         }
@@ -456,7 +467,7 @@ impl Inner {
                 base = world;
                 break;
             }
-            let local = local_xform(self.input.as_ref(), &ancestor);
+            let local = self.read_input(depth, &ancestor, own, local_xform_of);
             let reset = local.reset;
             chain.push((ancestor, local));
             if reset {
@@ -489,7 +500,7 @@ impl Inner {
         })
     }
 
-    fn visibility(&self, path: &Path) -> DataSource {
+    fn visibility(&self, path: &Path, own: Option<&ContainerHandle>) -> DataSource {
         if let Some(data) = self.cached(path, |e| e.visibility.as_ref().map(|v| v.1.clone())) {
             return data;
         }
@@ -505,9 +516,9 @@ impl Inner {
                 base = visible;
                 break;
             }
-            let own = own_visibility(self.input.as_ref(), &ancestor);
-            chain.push((ancestor, own));
-            if own == Some(false) {
+            let opinion = self.read_input(depth, &ancestor, own, own_visibility);
+            chain.push((ancestor, opinion));
+            if opinion == Some(false) {
                 break;
             }
         }
@@ -534,7 +545,7 @@ impl Inner {
         result
     }
 
-    fn purpose(&self, path: &Path) -> DataSource {
+    fn purpose(&self, path: &Path, own: Option<&ContainerHandle>) -> DataSource {
         if let Some(data) = self.cached(path, |e| e.purpose.as_ref().map(|v| v.1.clone())) {
             return data;
         }
@@ -549,9 +560,9 @@ impl Inner {
                 base = purpose;
                 break;
             }
-            let own = own_purpose(self.input.as_ref(), &ancestor);
-            let stop = own.is_some();
-            chain.push((ancestor, own));
+            let opinion = self.read_input(depth, &ancestor, own, own_purpose);
+            let stop = opinion.is_some();
+            chain.push((ancestor, opinion));
             if stop {
                 break;
             }
@@ -581,7 +592,7 @@ impl Inner {
         result
     }
 
-    fn primvars(&self, path: &Path) -> Option<DataSource> {
+    fn primvars(&self, path: &Path, own: Option<&ContainerHandle>) -> Option<DataSource> {
         if let Some(data) = self.cached(path, |e| e.primvars.as_ref().map(|v| v.1.clone())) {
             return data;
         }
@@ -597,26 +608,26 @@ impl Inner {
                 base = inherited;
                 break;
             }
-            let own = own_primvars(self.input.as_ref(), &ancestor);
-            chain.push((ancestor, own));
+            let opinion = self.read_input(depth, &ancestor, own, own_primvars);
+            chain.push((ancestor, opinion));
         }
         let mut inherited = base;
         let mut computed = Vec::with_capacity(chain.len());
-        for (ancestor, own) in chain.into_iter().rev() {
+        for (ancestor, opinion) in chain.into_iter().rev() {
             let from_above = inherited.clone();
-            let data = match &own {
-                Some(own) if from_above.is_empty() => {
-                    Some(DataSource::Container(own.container().clone()))
+            let data = match &opinion {
+                Some(authored) if from_above.is_empty() => {
+                    Some(DataSource::Container(authored.container().clone()))
                 }
-                Some(own) => Some(DataSource::Container(OverlayContainer::handle([
-                    own.container().clone(),
+                Some(authored) => Some(DataSource::Container(OverlayContainer::handle([
+                    authored.container().clone(),
                     RetainedContainer::handle(from_above.iter().cloned()),
                 ]))),
                 None if from_above.is_empty() => None,
                 None => Some(RetainedContainer::data_source(from_above.iter().cloned())),
             };
-            if let Some(own) = &own {
-                let constants = constant_primvars(own);
+            if let Some(authored) = &opinion {
+                let constants = constant_primvars(authored);
                 if !constants.is_empty() {
                     let mut merged: Vec<(Token, DataSource)> = constants.to_vec();
                     merged.extend(
@@ -635,7 +646,7 @@ impl Inner {
         result
     }
 
-    fn material_bindings(&self, path: &Path) -> Option<DataSource> {
+    fn material_bindings(&self, path: &Path, own: Option<&ContainerHandle>) -> Option<DataSource> {
         if let Some(data) = self.cached(path, |e| e.bindings.as_ref().map(|v| v.1.clone())) {
             return data;
         }
@@ -651,15 +662,15 @@ impl Inner {
                 base = resolved;
                 break;
             }
-            let own = own_bindings(self.input.as_ref(), &ancestor);
-            chain.push((ancestor, own));
+            let opinion = self.read_input(depth, &ancestor, own, own_bindings);
+            chain.push((ancestor, opinion));
         }
         let mut resolved = base;
         let mut computed = Vec::with_capacity(chain.len());
-        for (ancestor, own) in chain.into_iter().rev() {
-            if !own.is_empty() {
+        for (ancestor, opinion) in chain.into_iter().rev() {
+            if !opinion.is_empty() {
                 let mut next: Vec<Binding> = resolved.to_vec();
-                for (purpose, target, strong) in own {
+                for (purpose, target, strong) in opinion {
                     match next.iter_mut().find(|(p, _, _)| *p == purpose) {
                         // The topmost strongerThanDescendants binding wins over everything below.
                         Some(existing) if existing.2 => {}
@@ -679,13 +690,19 @@ impl Inner {
         result
     }
 
-    fn flattened(&self, path: &Path, name: Name) -> Option<DataSource> {
+    /// The flattened `name` of `path`, whose input data is `own`.
+    fn flattened(
+        &self,
+        path: &Path,
+        own: Option<&ContainerHandle>,
+        name: Name,
+    ) -> Option<DataSource> {
         match name {
-            Name::Xform => Some(self.xform(path)),
-            Name::Visibility => Some(self.visibility(path)),
-            Name::Purpose => Some(self.purpose(path)),
-            Name::Primvars => self.primvars(path),
-            Name::MaterialBindings => self.material_bindings(path),
+            Name::Xform => Some(self.xform(path, own)),
+            Name::Visibility => Some(self.visibility(path, own)),
+            Name::Purpose => Some(self.purpose(path, own)),
+            Name::Primvars => self.primvars(path, own),
+            Name::MaterialBindings => self.material_bindings(path, own),
         }
     }
 }
@@ -702,7 +719,11 @@ impl ContainerDataSource for FlattenedPrim {
         let mut names: Names = self.input.as_ref().map(|c| c.names()).unwrap_or_default();
         names.retain(|name| Name::from_token(*name).is_none());
         for name in NAMES {
-            if self.inner.flattened(&self.path, name).is_some() {
+            if self
+                .inner
+                .flattened(&self.path, self.input.as_ref(), name)
+                .is_some()
+            {
                 names.push(name.token());
             }
         }
@@ -711,7 +732,9 @@ impl ContainerDataSource for FlattenedPrim {
 
     fn get(&self, name: Token) -> Option<DataSource> {
         match Name::from_token(name) {
-            Some(flattened) => self.inner.flattened(&self.path, flattened),
+            Some(flattened) => self
+                .inner
+                .flattened(&self.path, self.input.as_ref(), flattened),
             None => self.input.as_ref()?.get(name),
         }
     }

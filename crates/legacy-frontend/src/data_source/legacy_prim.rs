@@ -47,6 +47,7 @@ use hydra_core::sync::{Arc, OnceLock, RwLock, Weak, read, write};
 use hydra_core::token::Token;
 use hydra_core::tokens::tokens;
 use hydra_core::value::{Value, ValueKind};
+use smallvec::SmallVec;
 
 use super::leaf::{Bindings, Leaf, LeafKind, Mesh, Primvar};
 use super::sampled::DelegateValue;
@@ -170,7 +171,9 @@ impl LegacyPrimDataSource {
             Name::Primvars => DataSource::Container(self.primvars(prim)),
             Name::Mesh => Mesh::data_source(prim),
             Name::BasisCurves => basis_curves(prim),
-            Name::Camera => params(prim, camera_fields(), |d, id, name| d.camera_param(id, name)),
+            Name::Camera => params(prim, camera_fields(), |d, id, name| {
+                d.camera_param(id, name)
+            }),
             Name::Light => params(prim, light_fields(), |d, id, name| d.light_param(id, name)),
             Name::Material => lazy(move || material(prim.delegate.material_resource(&prim.id))),
             Name::InstancerTopology => {
@@ -184,13 +187,13 @@ impl LegacyPrimDataSource {
         let descriptors = match cached {
             Some(descriptors) => descriptors,
             None => {
-                let gathered: Arc<[scene_delegate::PrimvarDescriptor]> =
-                    scene_delegate::interpolations()
-                        .into_iter()
-                        .flat_map(|interpolation| {
-                            self.delegate.primvar_descriptors(&self.id, interpolation)
-                        })
-                        .collect();
+                // Gathered on the stack so that the cached slice is the one allocation.
+                let mut gathered: SmallVec<[scene_delegate::PrimvarDescriptor; 8]> =
+                    SmallVec::new();
+                for interpolation in scene_delegate::interpolations() {
+                    gathered.extend(self.delegate.primvar_descriptors(&self.id, interpolation));
+                }
+                let gathered: Arc<[scene_delegate::PrimvarDescriptor]> = Arc::from(&gathered[..]);
                 write(&self.primvars).get_or_insert(gathered).clone()
             }
         };
