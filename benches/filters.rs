@@ -126,6 +126,17 @@ fn warm_reads(input: &Arc<RetainedSceneIndex>, paths: &[Path], repeats: usize) -
     time.as_nanos() as f64 / paths.len() as f64
 }
 
+/// Per-prim nanoseconds to read every prim's *local* matrix from the input (lookup, schema,
+/// value; no flattening): what any flattening scene index over this input pays at least.
+fn local_reads(input: &Arc<RetainedSceneIndex>, paths: &[Path], repeats: usize) -> f64 {
+    let time = best_of(repeats, || {
+        for path in paths {
+            black_box(read_world(input.as_ref(), path));
+        }
+    });
+    time.as_nanos() as f64 / paths.len() as f64
+}
+
 /// Per-prim nanoseconds of the input lookup alone (the retained scene index's `prim`).
 fn input_reads(input: &Arc<RetainedSceneIndex>, paths: &[Path], repeats: usize) -> f64 {
     let time = best_of(repeats, || {
@@ -369,8 +380,14 @@ fn flatten_report(repeats: usize, floor_ns: f64) {
     );
     let warm = warm_reads(&wide, &wide_paths, repeats);
     let lookup = input_reads(&wide, &wide_paths, repeats);
+    let local = local_reads(&wide, &wide_paths, repeats);
     println!(
         "  wide, cached re-read: {warm:.1} ns per prim; the input's own prim() lookup: {lookup:.1} ns per prim"
+    );
+    println!(
+        "  reading each local matrix from the input, no flattening: {local:.1} ns per prim ({:.1}x the floor); cold flatten = {:.1}x that",
+        local / floor_ns,
+        wide_f64 / local
     );
     println!(
         "  over the {floor_ns} ns/prim floor: wide {:.1}x, deep {:.1}x   (bar: within 10x)",

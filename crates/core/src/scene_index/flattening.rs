@@ -110,6 +110,10 @@ impl Name {
     }
 }
 
+/// The prims of one walk up the hierarchy, nearest first (or, computed, farthest first): a
+/// handful in the common case, so they stay on the stack.
+type Walk<T> = SmallVec<[(Path, T); 4]>;
+
 /// One resolved binding: purpose key, material path, strongerThanDescendants.
 type Binding = (Token, Path, bool);
 
@@ -121,37 +125,57 @@ struct Entry {
     /// World matrix at offset 0 (`None`: no matrix anywhere up the chain) and the handed-out
     /// `xform` container.
     xform: Option<Arc<FlattenedXform>>,
-    visibility: Option<(bool, DataSource)>,
-    purpose: Option<(Token, DataSource)>,
-    /// Constant primvars this prim passes to its children, and the handed-out container.
-    primvars: Option<(InheritedPrimvars, Option<DataSource>)>,
-    bindings: Option<(Arc<[Binding]>, Option<DataSource>)>,
+    /// The other names, boxed: the cache is one entry per read prim (and its ancestors), and a
+    /// small entry keeps the table compact for the common transform-only reader.
+    others: Option<Box<Others>>,
     /// Registered children: every cached path's ancestors are registered, so a cached subtree
     /// can be walked without asking the input.
     children: Vec<Path>,
 }
 
+#[derive(Default)]
+struct Others {
+    visibility: Option<(bool, DataSource)>,
+    purpose: Option<(Token, DataSource)>,
+    /// Constant primvars this prim passes to its children, and the handed-out container.
+    primvars: Option<(InheritedPrimvars, Option<DataSource>)>,
+    bindings: Option<(Arc<[Binding]>, Option<DataSource>)>,
+}
+
 impl Entry {
     fn has(&self, name: Name) -> bool {
+        let others = self.others.as_deref();
         match name {
             Name::Xform => self.xform.is_some(),
-            Name::Visibility => self.visibility.is_some(),
-            Name::Purpose => self.purpose.is_some(),
-            Name::Primvars => self.primvars.is_some(),
-            Name::MaterialBindings => self.bindings.is_some(),
+            Name::Visibility => others.is_some_and(|o| o.visibility.is_some()),
+            Name::Purpose => others.is_some_and(|o| o.purpose.is_some()),
+            Name::Primvars => others.is_some_and(|o| o.primvars.is_some()),
+            Name::MaterialBindings => others.is_some_and(|o| o.bindings.is_some()),
         }
     }
 
     fn clear(&mut self, name: Name) -> bool {
         let had = self.has(name);
-        match name {
-            Name::Xform => self.xform = None,
-            Name::Visibility => self.visibility = None,
-            Name::Purpose => self.purpose = None,
-            Name::Primvars => self.primvars = None,
-            Name::MaterialBindings => self.bindings = None,
+        if name == Name::Xform {
+            self.xform = None;
+        } else if let Some(others) = self.others.as_deref_mut() {
+            match name {
+                Name::Xform => {}
+                Name::Visibility => others.visibility = None,
+                Name::Purpose => others.purpose = None,
+                Name::Primvars => others.primvars = None,
+                Name::MaterialBindings => others.bindings = None,
+            }
         }
         had
+    }
+
+    fn others(&self) -> Option<&Others> {
+        self.others.as_deref()
+    }
+
+    fn others_mut(&mut self) -> &mut Others {
+        self.others.get_or_insert_with(Box::default)
     }
 }
 
@@ -165,21 +189,24 @@ impl Cache {
     fn entry_mut(&mut self, path: &Path) -> &mut Entry {
         if !self.entries.contains_key(path) {
             let mut child = path.clone();
-            self.entries.insert(path.clone(), Entry::default());
             while let Some(parent) = child.parent() {
-                let existed = self.entries.contains_key(&parent);
-                self.entries
-                    .entry(parent.clone())
-                    .or_default()
-                    .children
-                    .push(child.clone());
-                if existed {
-                    break;
+                match self.entries.entry(parent) {
+                    std::collections::hash_map::Entry::Occupied(known) => {
+                        known.into_mut().children.push(child);
+                        break;
+                    }
+                    std::collections::hash_map::Entry::Vacant(missing) => {
+                        let parent = missing.key().clone();
+                        missing.insert(Entry {
+                            children: vec![child],
+                            ..Entry::default()
+                        });
+                        child = parent;
+                    }
                 }
-                child = parent;
             }
         }
-        self.entries.get_mut(path).expect("just inserted")
+        self.entries.entry(path.clone()).or_default()
     }
 
     /// Removes the cached subtree at `path` (the root clears everything).
@@ -442,7 +469,7 @@ impl Inner {
 
     /// Caches values computed from a walk started at `epoch`, unless a notice invalidated
     /// something since (the values may be stale then).
-    fn store<T>(&self, epoch: u64, computed: Vec<(Path, T)>, put: impl Fn(&mut Entry, T)) {
+    fn store<T>(&self, epoch: u64, computed: Walk<T>, put: impl Fn(&mut Entry, T)) {
         let mut cache = write(&self.cache);
         if self.epoch.load(Ordering::Acquire) != epoch {
             return;
@@ -457,7 +484,7 @@ impl Inner {
             return DataSource::Container(xform);
         }
         let epoch = self.epoch.load(Ordering::Acquire);
-        let mut chain: Vec<(Path, LocalXform)> = Vec::new();
+        let mut chain: Walk<LocalXform> = Walk::new();
         let mut base: Option<DMat4> = None;
         // The first ancestor is `path` itself, just found uncached: look the cache up from its parent.
         for (depth, ancestor) in path.ancestors().enumerate() {
@@ -475,7 +502,7 @@ impl Inner {
             }
         }
         let mut world = base;
-        let mut computed = Vec::with_capacity(chain.len());
+        let mut computed = Walk::new();
         for (ancestor, local) in chain.into_iter().rev() {
             let matrix = local.matrix.as_ref().and_then(|m| m.value(0.0).ok());
             world = compose(self.precision, world, matrix, local.reset);
@@ -501,17 +528,19 @@ impl Inner {
     }
 
     fn visibility(&self, path: &Path, own: Option<&ContainerHandle>) -> DataSource {
-        if let Some(data) = self.cached(path, |e| e.visibility.as_ref().map(|v| v.1.clone())) {
+        if let Some(data) = self.cached(path, |e| {
+            e.others()?.visibility.as_ref().map(|v| v.1.clone())
+        }) {
             return data;
         }
         let epoch = self.epoch.load(Ordering::Acquire);
-        let mut chain: Vec<(Path, Option<bool>)> = Vec::new();
+        let mut chain: Walk<Option<bool>> = Walk::new();
         let mut base = true;
         // The first ancestor is `path` itself, just found uncached: look the cache up from its parent.
         for (depth, ancestor) in path.ancestors().enumerate() {
             if depth > 0
                 && let Some(visible) =
-                    self.cached(&ancestor, |e| e.visibility.as_ref().map(|v| v.0))
+                    self.cached(&ancestor, |e| e.others()?.visibility.as_ref().map(|v| v.0))
             {
                 base = visible;
                 break;
@@ -523,7 +552,7 @@ impl Inner {
             }
         }
         let mut visible = base;
-        let computed: Vec<(Path, (bool, DataSource))> = chain
+        let computed: Walk<(bool, DataSource)> = chain
             .into_iter()
             .rev()
             .map(|(ancestor, own)| {
@@ -540,22 +569,24 @@ impl Inner {
                 DataSource::Container(VisibilitySchema::builder().visibility(base).build())
             });
         self.store(epoch, computed, |entry, value| {
-            entry.visibility = Some(value)
+            entry.others_mut().visibility = Some(value)
         });
         result
     }
 
     fn purpose(&self, path: &Path, own: Option<&ContainerHandle>) -> DataSource {
-        if let Some(data) = self.cached(path, |e| e.purpose.as_ref().map(|v| v.1.clone())) {
+        if let Some(data) = self.cached(path, |e| e.others()?.purpose.as_ref().map(|v| v.1.clone()))
+        {
             return data;
         }
         let epoch = self.epoch.load(Ordering::Acquire);
-        let mut chain: Vec<(Path, Option<Token>)> = Vec::new();
+        let mut chain: Walk<Option<Token>> = Walk::new();
         let mut base = tokens().geometry;
         // The first ancestor is `path` itself, just found uncached: look the cache up from its parent.
         for (depth, ancestor) in path.ancestors().enumerate() {
             if depth > 0
-                && let Some(purpose) = self.cached(&ancestor, |e| e.purpose.as_ref().map(|v| v.0))
+                && let Some(purpose) =
+                    self.cached(&ancestor, |e| e.others()?.purpose.as_ref().map(|v| v.0))
             {
                 base = purpose;
                 break;
@@ -568,7 +599,7 @@ impl Inner {
             }
         }
         let mut purpose = base;
-        let computed: Vec<(Path, (Token, DataSource))> = chain
+        let computed: Walk<(Token, DataSource)> = chain
             .into_iter()
             .rev()
             .map(|(ancestor, own)| {
@@ -588,22 +619,27 @@ impl Inner {
             .unwrap_or_else(|| {
                 DataSource::Container(PurposeSchema::builder().purpose(base).build())
             });
-        self.store(epoch, computed, |entry, value| entry.purpose = Some(value));
+        self.store(epoch, computed, |entry, value| {
+            entry.others_mut().purpose = Some(value)
+        });
         result
     }
 
     fn primvars(&self, path: &Path, own: Option<&ContainerHandle>) -> Option<DataSource> {
-        if let Some(data) = self.cached(path, |e| e.primvars.as_ref().map(|v| v.1.clone())) {
+        if let Some(data) =
+            self.cached(path, |e| e.others()?.primvars.as_ref().map(|v| v.1.clone()))
+        {
             return data;
         }
         let epoch = self.epoch.load(Ordering::Acquire);
-        let mut chain: Vec<(Path, Option<PrimvarsSchema>)> = Vec::new();
+        let mut chain: Walk<Option<PrimvarsSchema>> = Walk::new();
         let mut base: InheritedPrimvars = Arc::from(Vec::new());
         // The first ancestor is `path` itself, just found uncached: look the cache up from its parent.
         for (depth, ancestor) in path.ancestors().enumerate() {
             if depth > 0
-                && let Some(inherited) =
-                    self.cached(&ancestor, |e| e.primvars.as_ref().map(|v| v.0.clone()))
+                && let Some(inherited) = self.cached(&ancestor, |e| {
+                    e.others()?.primvars.as_ref().map(|v| v.0.clone())
+                })
             {
                 base = inherited;
                 break;
@@ -612,7 +648,7 @@ impl Inner {
             chain.push((ancestor, opinion));
         }
         let mut inherited = base;
-        let mut computed = Vec::with_capacity(chain.len());
+        let mut computed = Walk::new();
         for (ancestor, opinion) in chain.into_iter().rev() {
             let from_above = inherited.clone();
             let data = match &opinion {
@@ -642,22 +678,27 @@ impl Inner {
             computed.push((ancestor, (inherited.clone(), data)));
         }
         let result = computed.last().and_then(|(_, (_, data))| data.clone());
-        self.store(epoch, computed, |entry, value| entry.primvars = Some(value));
+        self.store(epoch, computed, |entry, value| {
+            entry.others_mut().primvars = Some(value)
+        });
         result
     }
 
     fn material_bindings(&self, path: &Path, own: Option<&ContainerHandle>) -> Option<DataSource> {
-        if let Some(data) = self.cached(path, |e| e.bindings.as_ref().map(|v| v.1.clone())) {
+        if let Some(data) =
+            self.cached(path, |e| e.others()?.bindings.as_ref().map(|v| v.1.clone()))
+        {
             return data;
         }
         let epoch = self.epoch.load(Ordering::Acquire);
-        let mut chain: Vec<(Path, SmallVec<[Binding; 2]>)> = Vec::new();
+        let mut chain: Walk<SmallVec<[Binding; 2]>> = Walk::new();
         let mut base: Arc<[Binding]> = Arc::from(Vec::new());
         // The first ancestor is `path` itself, just found uncached: look the cache up from its parent.
         for (depth, ancestor) in path.ancestors().enumerate() {
             if depth > 0
-                && let Some(resolved) =
-                    self.cached(&ancestor, |e| e.bindings.as_ref().map(|v| v.0.clone()))
+                && let Some(resolved) = self.cached(&ancestor, |e| {
+                    e.others()?.bindings.as_ref().map(|v| v.0.clone())
+                })
             {
                 base = resolved;
                 break;
@@ -666,7 +707,7 @@ impl Inner {
             chain.push((ancestor, opinion));
         }
         let mut resolved = base;
-        let mut computed = Vec::with_capacity(chain.len());
+        let mut computed = Walk::new();
         for (ancestor, opinion) in chain.into_iter().rev() {
             if !opinion.is_empty() {
                 let mut next: Vec<Binding> = resolved.to_vec();
@@ -686,7 +727,9 @@ impl Inner {
             ));
         }
         let result = computed.last().and_then(|(_, (_, data))| data.clone());
-        self.store(epoch, computed, |entry, value| entry.bindings = Some(value));
+        self.store(epoch, computed, |entry, value| {
+            entry.others_mut().bindings = Some(value)
+        });
         result
     }
 
