@@ -4,8 +4,9 @@
 //! (hydra-facts section 3): identity transform, `none` scheme and `rightHanded` orientation,
 //! visible, `geometry` render tag, no material, single-sided meshes (basis curves are always
 //! double-sided). Transforms are read as given: the input must be flattened (the backend
-//! pipelines put a flattening scene index in front). Nothing is cached; the scene index's data
-//! sources decide what is cheap.
+//! pipelines put a flattening scene index in front). Nothing is cached beyond one prim: the
+//! adapter a prim's sync uses holds that prim (looked up once, not once per call); the scene
+//! index's data sources decide what else is cheap.
 
 use glam::{DMat4, DVec3};
 use hydra_core::data_source::{ContainerHandle, locate};
