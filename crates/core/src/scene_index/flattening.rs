@@ -144,7 +144,7 @@ struct Others {
 
 impl Entry {
     fn has(&self, name: Name) -> bool {
-        let others = self.others.as_deref();
+        let others = self.others();
         match name {
             Name::Xform => self.xform.is_some(),
             Name::Visibility => others.is_some_and(|o| o.visibility.is_some()),
@@ -156,16 +156,13 @@ impl Entry {
 
     fn clear(&mut self, name: Name) -> bool {
         let had = self.has(name);
-        if name == Name::Xform {
-            self.xform = None;
-        } else if let Some(others) = self.others.as_deref_mut() {
-            match name {
-                Name::Xform => {}
-                Name::Visibility => others.visibility = None,
-                Name::Purpose => others.purpose = None,
-                Name::Primvars => others.primvars = None,
-                Name::MaterialBindings => others.bindings = None,
-            }
+        match (name, self.others.as_deref_mut()) {
+            (Name::Xform, _) => self.xform = None,
+            (Name::Visibility, Some(others)) => others.visibility = None,
+            (Name::Purpose, Some(others)) => others.purpose = None,
+            (Name::Primvars, Some(others)) => others.primvars = None,
+            (Name::MaterialBindings, Some(others)) => others.bindings = None,
+            (_, None) => {}
         }
         had
     }
@@ -555,8 +552,8 @@ impl Inner {
         let computed: Walk<(bool, DataSource)> = chain
             .into_iter()
             .rev()
-            .map(|(ancestor, own)| {
-                visible = visible && own != Some(false);
+            .map(|(ancestor, opinion)| {
+                visible = visible && opinion != Some(false);
                 let data =
                     DataSource::Container(VisibilitySchema::builder().visibility(visible).build());
                 (ancestor, (visible, data))
@@ -602,8 +599,8 @@ impl Inner {
         let computed: Walk<(Token, DataSource)> = chain
             .into_iter()
             .rev()
-            .map(|(ancestor, own)| {
-                purpose = own.unwrap_or(purpose);
+            .map(|(ancestor, opinion)| {
+                purpose = opinion.unwrap_or(purpose);
                 (
                     ancestor,
                     (
