@@ -14,8 +14,10 @@
 //!
 //! [`RenderIndex::sync_all`] syncs every dirty prim on the rayon pool it is called from: sprims
 //! (cameras, lights, materials, instancers) first, then bprims, then rprims, as Hydra does, each
-//! through the [`SceneIndexAdapterSceneDelegate`]; bits are cleared after sync.
-//! The index keeps the set of dirty paths, so a sync costs what is dirty, not the scene's size.
+//! through a [`SceneIndexAdapterSceneDelegate`] made for that prim; bits are cleared after sync.
+//! The index keeps a queue of dirty paths per pass, so a sync costs what is dirty, not the
+//! scene's size; each worker syncs its prims where they live in the table (each prim's state has
+//! its own lock, taken by the one worker that syncs it), so nothing per prim runs serially.
 
 use std::collections::BTreeSet;
 
@@ -39,11 +41,28 @@ enum BackPrim {
     Bprim(Box<dyn Bprim>),
 }
 
+impl BackPrim {
+    /// The sync pass of the prim: sprims (and instancers), then bprims, then rprims.
+    fn pass(&self) -> usize {
+        match self {
+            BackPrim::Sprim(_) => 0,
+            BackPrim::Bprim(_) => 1,
+            BackPrim::Rprim(_) => 2,
+        }
+    }
+}
+
+/// A prim and its pending bits. Behind a lock of its own so that a sync reaches each dirty prim
+/// where it lives, from the worker thread that syncs it (never contended: one worker per prim).
+struct Synced {
+    prim: BackPrim,
+    dirty: u32,
+}
+
 struct Entry {
     ty: Token,
-    /// The prim and its class, if the render delegate supports the type.
-    prim: Option<(PrimClass, BackPrim)>,
-    dirty: u32,
+    /// The prim, its class and its bits, if the render delegate supports the type.
+    prim: Option<(PrimClass, Mutex<Synced>)>,
 }
 
 #[derive(Default)]
@@ -51,9 +70,10 @@ struct Table {
     entries: FxHashMap<Path, Entry>,
     /// Every known path, sorted: a subtree is a contiguous range.
     paths: BTreeSet<Path>,
-    /// Paths whose bits went from clean to dirty since the last sync (a path may repeat after a
-    /// type change; a removed one is skipped): a sync costs what is dirty, not the scene's size.
-    dirty: Vec<Path>,
+    /// Per sync pass, the paths whose bits went from clean to dirty since the last sync (a path
+    /// may repeat after a type change; a removed or already synced one is skipped): a sync
+    /// costs what is dirty, not the scene's size.
+    dirty: [Vec<Path>; 3],
 }
 
 struct Inner {
@@ -91,7 +111,8 @@ impl Inner {
             .locators_to_bits(class, ty, &LocatorSet::universal())
     }
 
-    fn create(&self, ty: Token, id: &Path) -> Option<(PrimClass, BackPrim)> {
+    /// A new prim of type `ty` at `id`, all dirty, if the render delegate supports the type.
+    fn create(&self, ty: Token, id: &Path) -> Option<(PrimClass, Synced)> {
         let class = *self.classes.get(&ty)?;
         let prim = match class {
             PrimClass::Rprim => BackPrim::Rprim(self.delegate.create_rprim(ty, id)),
@@ -100,7 +121,8 @@ impl Inner {
             }
             PrimClass::Bprim => BackPrim::Bprim(self.delegate.create_bprim(ty, id)),
         };
-        Some((class, prim))
+        let dirty = self.all_dirty(class, ty);
+        Some((class, Synced { prim, dirty }))
     }
 
     fn added(&self, entries: &[AddedEntry]) {
@@ -109,36 +131,26 @@ impl Inner {
             let resync = table
                 .entries
                 .get(&entry.path)
-                .is_some_and(|known| known.ty == entry.ty);
-            if resync {
-                let all = table.entries[&entry.path]
-                    .prim
-                    .as_ref()
-                    .map(|(class, _)| self.all_dirty(*class, entry.ty));
-                if let (Some(all), Some(known)) = (all, table.entries.get_mut(&entry.path)) {
-                    let was_clean = known.dirty == 0;
-                    known.dirty |= all;
-                    if was_clean && all != 0 {
-                        table.dirty.push(entry.path.clone());
-                    }
+                .and_then(|known| (known.ty == entry.ty).then_some(known.prim.as_ref()));
+            match resync {
+                Some(Some((class, _))) => {
+                    let all = self.all_dirty(*class, entry.ty);
+                    table.mark(&entry.path, all);
                 }
-                continue;
-            }
-            let prim = self.create(entry.ty, &entry.path);
-            let dirty = prim
-                .as_ref()
-                .map_or(0, |(class, _)| self.all_dirty(*class, entry.ty));
-            table.entries.insert(
-                entry.path.clone(),
-                Entry {
-                    ty: entry.ty,
-                    prim,
-                    dirty,
-                },
-            );
-            table.paths.insert(entry.path.clone());
-            if dirty != 0 {
-                table.dirty.push(entry.path.clone());
+                Some(None) => {}
+                None => {
+                    let prim = self.create(entry.ty, &entry.path);
+                    if let Some((_, synced)) = &prim
+                        && synced.dirty != 0
+                    {
+                        table.dirty[synced.prim.pass()].push(entry.path.clone());
+                    }
+                    let prim = prim.map(|(class, synced)| (class, Mutex::new(synced)));
+                    table
+                        .entries
+                        .insert(entry.path.clone(), Entry { ty: entry.ty, prim });
+                    table.paths.insert(entry.path.clone());
+                }
             }
         }
     }
@@ -166,22 +178,38 @@ impl Inner {
     fn dirtied(&self, entries: &[DirtiedEntry]) {
         let mut table = lock(&self.table);
         for entry in entries {
-            let Some(known) = table.entries.get_mut(&entry.path) else {
-                continue;
-            };
-            let Some((class, _)) = &known.prim else {
+            let Some(Entry {
+                ty,
+                prim: Some((class, _)),
+            }) = table.entries.get(&entry.path)
+            else {
                 continue;
             };
             let bits = self
                 .translator
-                .locators_to_bits(*class, known.ty, &entry.locators);
-            if bits != 0 {
-                let was_clean = known.dirty == 0;
-                known.dirty |= bits;
-                if was_clean {
-                    table.dirty.push(entry.path.clone());
-                }
-            }
+                .locators_to_bits(*class, *ty, &entry.locators);
+            table.mark(&entry.path, bits);
+        }
+    }
+}
+
+impl Table {
+    /// Adds `bits` to the prim at `path`, queueing it for the next sync if it was clean.
+    fn mark(&mut self, path: &Path, bits: u32) {
+        if bits == 0 {
+            return;
+        }
+        let Some((_, state)) = self.entries.get_mut(path).and_then(|e| e.prim.as_mut()) else {
+            return;
+        };
+        let state = state
+            .get_mut()
+            .unwrap_or_else(|poisoned| poisoned.into_inner());
+        let was_clean = state.dirty == 0;
+        state.dirty |= bits;
+        if was_clean {
+            let pass = state.prim.pass();
+            self.dirty[pass].push(path.clone());
         }
     }
 }
@@ -281,53 +309,59 @@ impl RenderIndex {
 
     /// The pending dirty bits of `id`.
     pub fn dirty_bits(&self, id: &Path) -> Option<u32> {
-        lock(&self.inner.table).entries.get(id).map(|e| e.dirty)
+        lock(&self.inner.table)
+            .entries
+            .get(id)
+            .map(|e| e.prim.as_ref().map_or(0, |(_, state)| lock(state).dirty))
     }
 
     /// Syncs every dirty prim in parallel (sprims, then bprims, then rprims) and clears the bits.
+    ///
+    /// Each worker finds its prim in the table itself: no pass over the table, no moving prims
+    /// in and out of it, so the only serial work is taking the queues.
     pub fn sync_all(&self) -> SyncStats {
         let scene = self.inner.scene.as_ref();
         let mut table = lock(&self.inner.table);
         let pending = std::mem::take(&mut table.dirty);
-        let mut dirty: Vec<(Path, Entry)> = pending
-            .into_iter()
-            .filter_map(|path| table.entries.remove(&path).map(|entry| (path, entry)))
-            .collect();
-        let mut stats = SyncStats::default();
-        for pass in 0..3 {
-            let batch: Vec<&mut (Path, Entry)> = dirty
-                .iter_mut()
-                .filter(|(_, e)| match &e.prim {
-                    Some((_, BackPrim::Sprim(_))) => pass == 0,
-                    Some((_, BackPrim::Bprim(_))) => pass == 1,
-                    Some((_, BackPrim::Rprim(_))) => pass == 2,
-                    None => false,
-                })
-                .collect();
-            match pass {
-                0 => stats.sprims = batch.len(),
-                1 => stats.bprims = batch.len(),
-                _ => stats.rprims = batch.len(),
-            }
-            batch.into_par_iter().for_each(|(id, entry)| {
-                let scoped = SceneIndexAdapterSceneDelegate::for_prim(scene, id);
-                let delegate: &dyn SceneDelegate = &scoped;
-                let mut bits = entry.dirty;
-                match &mut entry.prim {
-                    Some((_, BackPrim::Rprim(prim))) => {
-                        let mut rprim_bits = RprimDirtyBits::from_bits_retain(bits);
-                        prim.sync(delegate, id, &mut rprim_bits);
-                    }
-                    Some((_, BackPrim::Sprim(prim))) => prim.sync(delegate, id, &mut bits),
-                    Some((_, BackPrim::Bprim(prim))) => prim.sync(delegate, id, &mut bits),
-                    None => {}
-                }
-                entry.dirty = 0;
-            });
+        let table: &Table = &table;
+        let mut pass = 0;
+        let [sprims, bprims, rprims] = pending.map(|paths| {
+            let synced = paths
+                .par_iter()
+                .filter(|id| sync_one(scene, table, id, pass))
+                .count();
+            pass += 1;
+            synced
+        });
+        SyncStats {
+            rprims,
+            sprims,
+            bprims,
         }
-        for (path, entry) in dirty {
-            table.entries.insert(path, entry);
-        }
-        stats
     }
+}
+
+/// Syncs the prim at `id` in sync pass `pass` if it is still there, still dirty and of that
+/// pass (a queued path may have been removed, retyped, or queued twice); true if it synced.
+fn sync_one(scene: &dyn SceneIndex, table: &Table, id: &Path, pass: usize) -> bool {
+    let Some((_, state)) = table.entries.get(id).and_then(|e| e.prim.as_ref()) else {
+        return false;
+    };
+    let mut state = lock(state);
+    if state.dirty == 0 || state.prim.pass() != pass {
+        return false;
+    }
+    let scoped = SceneIndexAdapterSceneDelegate::for_prim(scene, id);
+    let delegate: &dyn SceneDelegate = &scoped;
+    let mut bits = state.dirty;
+    match &mut state.prim {
+        BackPrim::Rprim(prim) => {
+            let mut rprim_bits = RprimDirtyBits::from_bits_retain(bits);
+            prim.sync(delegate, id, &mut rprim_bits);
+        }
+        BackPrim::Sprim(prim) => prim.sync(delegate, id, &mut bits),
+        BackPrim::Bprim(prim) => prim.sync(delegate, id, &mut bits),
+    }
+    state.dirty = 0;
+    true
 }
