@@ -318,21 +318,22 @@ impl RenderIndex {
     /// Syncs every dirty prim in parallel (sprims, then bprims, then rprims) and clears the bits.
     ///
     /// Each worker finds its prim in the table itself: no pass over the table, no moving prims
-    /// in and out of it, so the only serial work is taking the queues.
+    /// in and out of it, so the only serial work is clearing the queues. A queue is cleared only
+    /// after its pass: if a render delegate panics during a sync, the prims it did not reach stay
+    /// queued with their bits for the next sync.
     pub fn sync_all(&self) -> SyncStats {
         let scene = self.inner.scene.as_ref();
         let mut table = lock(&self.inner.table);
-        let pending = std::mem::take(&mut table.dirty);
-        let table: &Table = &table;
-        let mut pass = 0;
-        let [sprims, bprims, rprims] = pending.map(|paths| {
-            let synced = paths
+        let mut synced = [0; 3];
+        for (pass, count) in synced.iter_mut().enumerate() {
+            let shared: &Table = &table;
+            *count = shared.dirty[pass]
                 .par_iter()
-                .filter(|id| sync_one(scene, table, id, pass))
+                .filter(|id| sync_one(scene, shared, id, pass))
                 .count();
-            pass += 1;
-            synced
-        });
+            table.dirty[pass] = Vec::new();
+        }
+        let [sprims, bprims, rprims] = synced;
         SyncStats {
             rprims,
             sprims,

@@ -315,3 +315,99 @@ fn every_bit_of_every_sprim_bprim_and_instancer_type_arrives_as_documented() {
         }
     }
 }
+
+/// Fails the sync of `/Bad` while `fail` is set, like a render delegate with a bug.
+struct Flaky {
+    inner: ReferenceRenderDelegate,
+    fail: Arc<std::sync::atomic::AtomicBool>,
+}
+
+struct FlakyRprim {
+    inner: Box<dyn crate::Rprim>,
+    fail: Option<Arc<std::sync::atomic::AtomicBool>>,
+}
+
+impl crate::Rprim for FlakyRprim {
+    fn sync(&mut self, delegate: &dyn SceneDelegate, id: &Path, bits: &mut RprimDirtyBits) {
+        if self
+            .fail
+            .as_ref()
+            .is_some_and(|f| f.load(std::sync::atomic::Ordering::SeqCst))
+        {
+            panic!("the render delegate failed to sync {id}");
+        }
+        self.inner.sync(delegate, id, bits);
+    }
+}
+
+impl crate::RenderDelegate for Flaky {
+    fn supported_rprim_types(&self) -> Vec<Token> {
+        self.inner.supported_rprim_types()
+    }
+    fn supported_sprim_types(&self) -> Vec<Token> {
+        self.inner.supported_sprim_types()
+    }
+    fn supported_bprim_types(&self) -> Vec<Token> {
+        self.inner.supported_bprim_types()
+    }
+    fn create_rprim(&self, ty: Token, id: &Path) -> Box<dyn crate::Rprim> {
+        let bad = *id == Path::parse("/Bad").unwrap();
+        Box::new(FlakyRprim {
+            inner: self.inner.create_rprim(ty, id),
+            fail: bad.then(|| self.fail.clone()),
+        })
+    }
+    fn create_sprim(&self, ty: Token, id: &Path) -> Box<dyn crate::Sprim> {
+        self.inner.create_sprim(ty, id)
+    }
+    fn create_bprim(&self, ty: Token, id: &Path) -> Box<dyn crate::Bprim> {
+        self.inner.create_bprim(ty, id)
+    }
+}
+
+#[test]
+fn a_panicking_render_delegate_loses_no_dirty_prim() {
+    let scene = RetainedSceneIndex::new();
+    let mut paths: Vec<Path> = (0..200)
+        .map(|i| Path::parse(&format!("/G/M{i}")).unwrap())
+        .collect();
+    paths.push(Path::parse("/Bad").unwrap());
+    scene.add_prims(
+        paths
+            .iter()
+            .map(|p| PrimEntry::new(p.clone(), tokens().mesh, None))
+            .collect(),
+    );
+    let reference = ReferenceRenderDelegate::new();
+    let fail = Arc::new(std::sync::atomic::AtomicBool::new(true));
+    let back = RenderIndex::new(
+        scene.clone(),
+        Arc::new(Flaky {
+            inner: reference.clone(),
+            fail: fail.clone(),
+        }),
+        Arc::new(DirtyBitsTranslator::new()),
+    );
+    let failed = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| back.sync_all()));
+    assert!(
+        failed.is_err(),
+        "the render delegate's panic reaches the caller"
+    );
+    let first = reference.take_log();
+    assert!(first.iter().all(|(id, _)| *id != paths[200]));
+    fail.store(false, std::sync::atomic::Ordering::SeqCst);
+    let second = back.sync_all();
+    let again = reference.take_log();
+    assert_eq!(
+        first.len() + again.len(),
+        paths.len(),
+        "every prim synced exactly once over the two syncs"
+    );
+    assert_eq!(second.rprims, again.len());
+    assert!(again.iter().any(|(id, _)| *id == paths[200]));
+    let all = RprimDirtyBits::ALL_DIRTY.bits();
+    assert!(first.iter().chain(&again).all(|(_, bits)| *bits == all));
+    for path in &paths {
+        assert_eq!(back.dirty_bits(path), Some(0), "{path} is clean");
+    }
+}
