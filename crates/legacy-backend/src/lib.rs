@@ -24,7 +24,7 @@
 //! | [`adapter`] | `SceneIndexAdapterSceneDelegate`: the `SceneDelegate` API over schemas |
 //! | [`render_index`] | the back `RenderIndex`: notices → prims and dirty bits; parallel `sync_all` |
 //! | [`render_delegate`] | the `RenderDelegate`, `Rprim`, `Sprim`, `Bprim` traits |
-//! | [`reference`] | a reference render delegate that keeps what it is given and logs syncs |
+//! | [`reference`](mod@reference) | a reference render delegate that keeps what it is given and logs syncs |
 
 pub mod adapter;
 pub mod reference;
