@@ -1,31 +1,38 @@
 //! The central property of the project: **no notice is ever lost**.
 //!
 //! Random sequences of edits on a legacy input (a `SceneDelegate` whose data changes, announced
-//! with dirty bits) and a native input (a retained scene index: add, resync with new data,
-//! spurious dirt, remove, rename), with and without notice batching, each followed by a sync of
-//! the mixed pipeline (`hydra::pipeline::MixedPipeline`). After every sync:
+//! with dirty bits: insert, remove, transform, points, topology, visibility, purpose, material)
+//! and a native input (a retained scene index: add, resync with new data, spurious dirt, remove,
+//! rename, re-parent to the other of two transformed groups, a group's transform, and an edit
+//! of a material that native meshes depend on through `__dependencies`), with and without
+//! notice batching, each followed by a sync of the mixed pipeline
+//! (`hydra::pipeline::MixedPipeline`). After every sync:
 //! - what the reference render delegate holds equals what a fresh pipeline, built from the same
 //!   final scene and fully synced, holds;
 //! - no prim was synced with empty bits;
-//! - no prim that the step did not touch was re-synced.
+//! - no prim that the step did not touch was re-synced;
+//! - every dependent of an edited material was re-synced (dependency forwarding reached it).
 
 use std::collections::{BTreeMap, BTreeSet};
 
 use glam::{DMat4, DVec3, Vec3};
 use hydra::core::data_source::retained::RetainedContainer;
-use hydra::core::data_source::{ContainerHandle, DataSource};
+use hydra::core::data_source::{
+    ContainerHandle, DataSource, SampleTimes, SampledDataSource, SampledHandle,
+};
 use hydra::core::legacy::{MeshTopology, PrimvarDescriptor, RprimDirtyBits, SceneDelegate};
 use hydra::core::locator::Locator;
 use hydra::core::path::Path;
 use hydra::core::scene_index::{DirtiedEntry, PrimEntry};
 use hydra::core::schema::{
-    MaterialBindingSchema, MaterialBindingsSchema, MeshSchema, MeshTopologySchema, PrimvarSchema,
-    PrimvarsSchema, VisibilitySchema, XformSchema,
+    DependenciesSchema, DependencySchema, MaterialBindingSchema, MaterialBindingsSchema,
+    MeshSchema, MeshTopologySchema, PrimvarSchema, PrimvarsSchema, PurposeSchema, VisibilitySchema,
+    XformSchema,
 };
 use hydra::core::sync::{Arc, Mutex, lock};
 use hydra::core::token::Token;
 use hydra::core::tokens::tokens;
-use hydra::core::value::Value;
+use hydra::core::value::{Value, ValueKind};
 use hydra::pipeline::MixedPipeline;
 use proptest::prelude::*;
 
@@ -36,6 +43,15 @@ struct Data {
     visible: bool,
     faces: i32,
     material: Option<u8>,
+    /// `None`: the default (`geometry`); otherwise an index into [`PURPOSES`].
+    purpose: Option<u8>,
+}
+
+const PURPOSES: [&str; 2] = ["render", "proxy"];
+
+fn purpose(data: &Data) -> Token {
+    data.purpose
+        .map_or(tokens().geometry, |p| Token::new(PURPOSES[p as usize]))
 }
 
 fn points(data: &Data) -> Value {
@@ -49,9 +65,12 @@ fn topology(data: &Data) -> (Arc<[i32]>, Arc<[i32]>) {
     )
 }
 
+fn material_path(m: u8) -> Path {
+    Path::parse(&format!("/Looks/M{m}")).unwrap()
+}
+
 fn material(data: &Data) -> Option<Path> {
-    data.material
-        .map(|m| Path::parse(&format!("/Looks/M{m}")).unwrap())
+    data.material.map(material_path)
 }
 
 /// A legacy delegate whose answers the test changes, then announces with dirty bits.
@@ -86,6 +105,9 @@ impl SceneDelegate for Scripted {
     }
     fn material_id(&self, id: &Path) -> Option<Path> {
         material(&self.data(id))
+    }
+    fn render_tag(&self, id: &Path) -> Token {
+        purpose(&self.data(id))
     }
     fn get(&self, id: &Path, key: Token) -> Value {
         if key == tokens().points {
@@ -152,19 +174,96 @@ fn native_data(data: &Data) -> ContainerHandle {
                 .into(),
         ),
     ];
+    if data.purpose.is_some() {
+        entries.push((
+            t.purpose,
+            PurposeSchema::builder()
+                .purpose(purpose(data))
+                .build()
+                .into(),
+        ));
+    }
     if let Some(material) = material(data) {
         entries.push((
             t.material_bindings,
             MaterialBindingsSchema::builder()
                 .binding(
                     t.empty,
-                    MaterialBindingSchema::builder().path(material).build(),
+                    MaterialBindingSchema::builder()
+                        .path(material.clone())
+                        .build(),
                 )
+                .build()
+                .into(),
+        ));
+        // The bound material's network feeds this prim's binding, as a renderer resolving
+        // materials would declare it.
+        let dependency = DependencySchema::builder()
+            .depended_on_prim_path(material)
+            .depended_on_data_source_locator(Locator::from_token(t.material))
+            .affected_data_source_locator(Locator::from_token(t.material_bindings))
+            .build();
+        entries.push((
+            t.dependencies,
+            DependenciesSchema::builder()
+                .dependency(Token::new("boundMaterial"), dependency)
                 .build()
                 .into(),
         ));
     }
     RetainedContainer::handle(entries)
+}
+
+/// A group's translation along x, read when asked: a group edit changes it in place and
+/// announces `xform` dirty, as a native scene index with live data does.
+struct GroupMatrix(Mutex<f64>);
+
+impl SampledDataSource for GroupMatrix {
+    fn value(&self, _shutter_offset: f32) -> Value {
+        Value::Matrix4d(DMat4::from_translation(DVec3::new(
+            *lock(&self.0),
+            0.0,
+            0.0,
+        )))
+    }
+    fn value_kind(&self) -> Option<ValueKind> {
+        Some(ValueKind::Matrix4d)
+    }
+    fn sample_times(&self, _start: f32, _end: f32) -> Option<SampleTimes> {
+        None
+    }
+}
+
+const GROUPS: [&str; 2] = ["A", "B"];
+
+fn group_path(g: usize) -> Path {
+    Path::parse(&format!("/N/{}", GROUPS[g])).unwrap()
+}
+
+/// Adds the two transformed native groups and the two materials, as every pipeline of the test
+/// starts (the groups' matrices are shared cells, returned for edits).
+fn add_fixtures(pipeline: &MixedPipeline, groups: [f64; 2]) -> [Arc<GroupMatrix>; 2] {
+    let t = tokens();
+    let cells = groups.map(|x| Arc::new(GroupMatrix(Mutex::new(x))));
+    let mut entries: Vec<PrimEntry> = cells
+        .iter()
+        .enumerate()
+        .map(|(g, cell)| {
+            let matrix: SampledHandle = cell.clone();
+            let xform = RetainedContainer::data_source([(t.matrix, DataSource::Sampled(matrix))]);
+            PrimEntry::new(
+                group_path(g),
+                t.xform,
+                Some(RetainedContainer::handle([(t.xform, xform)])),
+            )
+        })
+        .collect();
+    for m in 0..2 {
+        let data = RetainedContainer::handle([(t.material, RetainedContainer::data_source([]))]);
+        entries.push(PrimEntry::new(material_path(m), t.material, Some(data)));
+    }
+    pipeline.native.add_prims(entries);
+    cells
 }
 
 #[derive(Clone, Debug)]
@@ -174,6 +273,7 @@ enum Field {
     Visible(bool),
     Faces(i32),
     Material(Option<u8>),
+    Purpose(Option<u8>),
 }
 
 #[derive(Clone, Debug)]
@@ -185,6 +285,9 @@ enum Op {
     NativeRemove(u8),
     NativeSpuriousDirty(u8),
     NativeRename(u8),
+    NativeReparent(u8),
+    GroupXform(usize, f64),
+    MaterialEdit(u8),
 }
 
 fn data_strategy() -> impl Strategy<Value = Data> {
@@ -194,13 +297,15 @@ fn data_strategy() -> impl Strategy<Value = Data> {
         any::<bool>(),
         1i32..3,
         prop::option::of(0u8..2),
+        prop::option::of(0u8..2),
     )
-        .prop_map(|(x, p, visible, faces, material)| Data {
+        .prop_map(|(x, p, visible, faces, material, purpose)| Data {
             x: f64::from(x),
             points: p as f32,
             visible,
             faces,
             material,
+            purpose,
         })
 }
 
@@ -211,6 +316,7 @@ fn field_strategy() -> impl Strategy<Value = Field> {
         any::<bool>().prop_map(Field::Visible),
         (1i32..3).prop_map(Field::Faces),
         prop::option::of(0u8..2).prop_map(Field::Material),
+        prop::option::of(0u8..2).prop_map(Field::Purpose),
     ]
 }
 
@@ -223,7 +329,10 @@ fn op_strategy() -> impl Strategy<Value = Op> {
         (k.clone(), data_strategy()).prop_map(|(k, d)| Op::NativeAdd(k, d)),
         k.clone().prop_map(Op::NativeRemove),
         k.clone().prop_map(Op::NativeSpuriousDirty),
-        k.prop_map(Op::NativeRename),
+        k.clone().prop_map(Op::NativeRename),
+        k.prop_map(Op::NativeReparent),
+        (0usize..2, -3i32..3).prop_map(|(g, x)| Op::GroupXform(g, f64::from(x) * 10.0)),
+        (0u8..2).prop_map(Op::MaterialEdit),
     ]
 }
 
@@ -231,30 +340,63 @@ fn legacy_path(k: u8) -> Path {
     Path::parse(&format!("/L/P{k}")).unwrap()
 }
 
-/// Native prim `k` lives at `/N/P{k}` or, once renamed, `/N/R{k}` (and back).
-fn native_paths(k: u8) -> (Path, Path) {
-    (
-        Path::parse(&format!("/N/P{k}")).unwrap(),
-        Path::parse(&format!("/N/R{k}")).unwrap(),
-    )
+/// Native prim `k` lives in group `/N/A` or `/N/B`, as `P{k}` or, once renamed, `R{k}`.
+fn native_path(group: usize, renamed: bool, k: u8) -> Path {
+    let name = if renamed { "R" } else { "P" };
+    group_path(group)
+        .append_child(Token::new(&format!("{name}{k}")))
+        .unwrap()
+}
+
+/// Where native prim `k` is now: group, renamed, path.
+fn find_native(model: &Model, k: u8) -> Option<(usize, bool, Path)> {
+    (0..2)
+        .flat_map(|g| [false, true].map(|renamed| (g, renamed)))
+        .map(|(g, renamed)| (g, renamed, native_path(g, renamed, k)))
+        .find(|(_, _, path)| model.native.contains_key(path))
+}
+
+/// The scene the pipeline should show: legacy prims, native prims by path, the groups'
+/// translations.
+#[derive(Clone, Default)]
+struct Model {
+    legacy: BTreeMap<Path, Data>,
+    native: BTreeMap<Path, Data>,
+    groups: [f64; 2],
+}
+
+impl Model {
+    fn native_under(&self, group: &Path) -> impl Iterator<Item = &Path> {
+        self.native.keys().filter(move |p| p.has_prefix(group))
+    }
+
+    /// Native prims bound to material `m`: the dependents of its `material`.
+    fn dependents(&self, m: u8) -> impl Iterator<Item = &Path> {
+        self.native
+            .iter()
+            .filter(move |(_, d)| d.material == Some(m))
+            .map(|(p, _)| p)
+    }
+}
+
+/// The pipeline under test, its legacy delegate and the groups' matrices.
+struct Subject {
+    pipeline: MixedPipeline,
+    delegate: Arc<Scripted>,
+    groups: [Arc<GroupMatrix>; 2],
 }
 
 /// Applies `op` to the pipeline and the model; returns the paths it touched.
-fn apply(
-    pipeline: &MixedPipeline,
-    delegate: &Arc<Scripted>,
-    legacy: &mut BTreeMap<Path, Data>,
-    native: &mut BTreeMap<Path, Data>,
-    op: &Op,
-) -> Vec<Path> {
+fn apply(subject: &Subject, model: &mut Model, op: &Op) -> Vec<Path> {
+    let (pipeline, delegate) = (&subject.pipeline, &subject.delegate);
     match op {
         Op::LegacyInsert(k, data) => {
             let id = legacy_path(*k);
-            if legacy.contains_key(&id) {
+            if model.legacy.contains_key(&id) {
                 return Vec::new();
             }
             lock(&delegate.prims).insert(id.clone(), data.clone());
-            legacy.insert(id.clone(), data.clone());
+            model.legacy.insert(id.clone(), data.clone());
             pipeline
                 .front
                 .insert_rprim(tokens().mesh, delegate.clone(), id.clone())
@@ -263,7 +405,7 @@ fn apply(
         }
         Op::LegacyRemove(k) => {
             let id = legacy_path(*k);
-            if legacy.remove(&id).is_none() {
+            if model.legacy.remove(&id).is_none() {
                 return Vec::new();
             }
             pipeline.front.remove_rprim(&id).unwrap();
@@ -272,7 +414,7 @@ fn apply(
         }
         Op::LegacyEdit(k, field) => {
             let id = legacy_path(*k);
-            let Some(data) = legacy.get_mut(&id) else {
+            let Some(data) = model.legacy.get_mut(&id) else {
                 return Vec::new();
             };
             let bits = match field {
@@ -296,15 +438,18 @@ fn apply(
                     data.material = *m;
                     RprimDirtyBits::MATERIAL_ID
                 }
+                Field::Purpose(p) => {
+                    data.purpose = *p;
+                    RprimDirtyBits::RENDER_TAG
+                }
             };
             lock(&delegate.prims).insert(id.clone(), data.clone());
             pipeline.front.mark_rprim_dirty(&id, bits).unwrap();
             vec![id]
         }
         Op::NativeAdd(k, data) => {
-            let (p, r) = native_paths(*k);
-            let id = if native.contains_key(&r) { r } else { p };
-            native.insert(id.clone(), data.clone());
+            let id = find_native(model, *k).map_or_else(|| native_path(0, false, *k), |f| f.2);
+            model.native.insert(id.clone(), data.clone());
             pipeline.native.add_prims(vec![PrimEntry::new(
                 id.clone(),
                 tokens().mesh,
@@ -313,17 +458,15 @@ fn apply(
             vec![id]
         }
         Op::NativeRemove(k) => {
-            let (p, r) = native_paths(*k);
-            let Some(id) = [p, r].into_iter().find(|id| native.contains_key(id)) else {
+            let Some((_, _, id)) = find_native(model, *k) else {
                 return Vec::new();
             };
-            native.remove(&id);
+            model.native.remove(&id);
             pipeline.native.remove_prims(vec![id.clone()]).unwrap();
             vec![id]
         }
         Op::NativeSpuriousDirty(k) => {
-            let (p, r) = native_paths(*k);
-            let Some(id) = [p, r].into_iter().find(|id| native.contains_key(id)) else {
+            let Some((_, _, id)) = find_native(model, *k) else {
                 return Vec::new();
             };
             let locators = [
@@ -341,27 +484,55 @@ fn apply(
                 .unwrap();
             vec![id]
         }
-        Op::NativeRename(k) => {
-            let (p, r) = native_paths(*k);
-            let (from, to) = if native.contains_key(&p) {
-                (p, r)
-            } else if native.contains_key(&r) {
-                (r, p)
-            } else {
+        Op::NativeRename(k) | Op::NativeReparent(k) => {
+            let Some((group, renamed, from)) = find_native(model, *k) else {
                 return Vec::new();
             };
-            let data = native.remove(&from).expect("present");
-            native.insert(to.clone(), data);
+            let to = match op {
+                Op::NativeRename(_) => native_path(group, !renamed, *k),
+                _ => native_path(1 - group, renamed, *k),
+            };
+            let data = model.native.remove(&from).expect("present");
+            model.native.insert(to.clone(), data);
             pipeline.native.rename_prim(&from, &to).unwrap();
             vec![from, to]
+        }
+        Op::GroupXform(g, x) => {
+            model.groups[*g] = *x;
+            *lock(&subject.groups[*g].0) = *x;
+            let group = group_path(*g);
+            pipeline
+                .native
+                .dirty_prims(vec![DirtiedEntry {
+                    path: group.clone(),
+                    locators: Locator::from_token(tokens().xform).into(),
+                }])
+                .unwrap();
+            let mut touched: Vec<Path> = model.native_under(&group).cloned().collect();
+            touched.push(group);
+            touched
+        }
+        Op::MaterialEdit(m) => {
+            let path = material_path(*m);
+            pipeline
+                .native
+                .dirty_prims(vec![DirtiedEntry {
+                    path: path.clone(),
+                    locators: Locator::from_token(tokens().material).into(),
+                }])
+                .unwrap();
+            let mut touched: Vec<Path> = model.dependents(*m).cloned().collect();
+            touched.push(path);
+            touched
         }
     }
 }
 
-fn fresh(legacy: &BTreeMap<Path, Data>, native: &BTreeMap<Path, Data>) -> MixedPipeline {
+fn build(model: &Model) -> Subject {
     let pipeline = MixedPipeline::new();
+    let groups = add_fixtures(&pipeline, model.groups);
     let delegate = Arc::new(Scripted::default());
-    for (id, data) in legacy {
+    for (id, data) in &model.legacy {
         lock(&delegate.prims).insert(id.clone(), data.clone());
         pipeline
             .front
@@ -369,43 +540,59 @@ fn fresh(legacy: &BTreeMap<Path, Data>, native: &BTreeMap<Path, Data>) -> MixedP
             .unwrap();
     }
     pipeline.native.add_prims(
-        native
+        model
+            .native
             .iter()
             .map(|(id, data)| PrimEntry::new(id.clone(), tokens().mesh, Some(native_data(data))))
             .collect(),
     );
-    pipeline.sync();
-    pipeline
+    Subject {
+        pipeline,
+        delegate,
+        groups,
+    }
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig { cases: 96, ..ProptestConfig::default() })]
+    #![proptest_config(ProptestConfig { cases: 256, ..ProptestConfig::default() })]
 
     #[test]
     fn no_notice_is_lost(steps in prop::collection::vec((prop::collection::vec(op_strategy(), 1..4), any::<bool>()), 1..12)) {
-        let pipeline = MixedPipeline::new();
-        let delegate = Arc::new(Scripted::default());
-        let mut legacy = BTreeMap::new();
-        let mut native = BTreeMap::new();
+        let mut model = Model::default();
+        let subject = build(&model);
+        subject.pipeline.sync();
+        subject.pipeline.delegate.take_log();
         for (ops, batched) in &steps {
             if *batched {
-                pipeline.front.begin_batch();
+                subject.pipeline.front.begin_batch();
             }
             let mut touched: BTreeSet<Path> = BTreeSet::new();
+            let mut edited_materials = BTreeSet::new();
             for op in ops {
-                touched.extend(apply(&pipeline, &delegate, &mut legacy, &mut native, op));
+                touched.extend(apply(&subject, &mut model, op));
+                if let Op::MaterialEdit(m) = op {
+                    edited_materials.insert(*m);
+                }
             }
             if *batched {
-                pipeline.front.end_batch();
+                subject.pipeline.front.end_batch();
             }
-            pipeline.sync();
-            let log = pipeline.delegate.take_log();
+            subject.pipeline.sync();
+            let log = subject.pipeline.delegate.take_log();
             for (id, bits) in &log {
                 prop_assert!(*bits != 0, "{id} synced with empty bits");
                 prop_assert!(touched.contains(id), "{id} re-synced though nothing touched it (touched: {touched:?})");
             }
-            let expected = fresh(&legacy, &native).delegate.snapshot().geometry;
-            let held = pipeline.delegate.snapshot().geometry;
+            let synced: BTreeSet<&Path> = log.iter().map(|(id, _)| id).collect();
+            for m in &edited_materials {
+                for dependent in model.dependents(*m) {
+                    prop_assert!(synced.contains(dependent), "{dependent} depends on material {m}, edited, but was not re-synced");
+                }
+            }
+            let fresh = build(&model);
+            fresh.pipeline.sync();
+            let expected = fresh.pipeline.delegate.snapshot().geometry;
+            let held = subject.pipeline.delegate.snapshot().geometry;
             prop_assert_eq!(held, expected, "after {:?}", ops);
         }
     }
