@@ -118,6 +118,31 @@ impl DataSource {
         }
     }
 
+    /// The container, if this is one, taken out of the data source (no reference count touched:
+    /// the common case when a lookup's result is only passed on).
+    pub fn into_container(self) -> Option<ContainerHandle> {
+        match self {
+            DataSource::Container(c) => Some(c),
+            _ => None,
+        }
+    }
+
+    /// The vector, if this is one, taken out of the data source.
+    pub fn into_vector(self) -> Option<VectorHandle> {
+        match self {
+            DataSource::Vector(v) => Some(v),
+            _ => None,
+        }
+    }
+
+    /// The sampled data source, if this is one, taken out of the data source.
+    pub fn into_sampled(self) -> Option<SampledHandle> {
+        match self {
+            DataSource::Sampled(s) => Some(s),
+            _ => None,
+        }
+    }
+
     /// True for [`DataSource::Block`].
     pub fn is_block(&self) -> bool {
         matches!(self, DataSource::Block)
@@ -172,8 +197,11 @@ impl From<SampledHandle> for DataSource {
 /// Walks `locator` down from `container`: the empty locator gives the container itself; a
 /// missing child, or a non-container in the middle, gives `None`.
 pub fn locate(container: &ContainerHandle, locator: &Locator) -> Option<DataSource> {
-    let mut current = DataSource::Container(container.clone());
-    for &name in locator.elements() {
+    let Some((&first, rest)) = locator.elements().split_first() else {
+        return Some(DataSource::Container(container.clone()));
+    };
+    let mut current = container.get(first)?;
+    for &name in rest {
         current = current.as_container()?.get(name)?;
     }
     Some(current)
@@ -310,6 +338,24 @@ mod tests {
         assert_eq!(found.as_sampled().unwrap().value(0.0), Value::Double(1.5));
         assert!(locate(&root, &Locator::parse("inner/leaf/below").unwrap()).is_none());
         assert!(locate(&root, &Locator::parse("missing").unwrap()).is_none());
+    }
+
+    #[test]
+    fn into_handles_move_the_handle_out() {
+        let container = RetainedContainer::handle([]);
+        let sampled = RetainedSampled::handle(1.5_f64);
+        let vector = retained::RetainedVector::handle(Vec::new());
+        let moved = DataSource::Container(container.clone())
+            .into_container()
+            .unwrap();
+        assert!(Arc::ptr_eq(&moved, &container));
+        let moved = DataSource::Sampled(sampled.clone()).into_sampled().unwrap();
+        assert!(Arc::ptr_eq(&moved, &sampled));
+        let moved = DataSource::Vector(vector.clone()).into_vector().unwrap();
+        assert!(Arc::ptr_eq(&moved, &vector));
+        assert!(DataSource::Sampled(sampled).into_container().is_none());
+        assert!(DataSource::Container(container).into_vector().is_none());
+        assert!(DataSource::Block.into_sampled().is_none());
     }
 
     #[test]

@@ -138,9 +138,15 @@ macro_rules! schema_common {
                 /// The schema on the prim container `prim`, if a container is at the default
                 /// locator.
                 pub fn from_prim(prim: &$crate::data_source::ContainerHandle) -> Option<Self> {
-                    // Walks the locator's tokens directly: this runs on every schema read.
-                    let mut container = prim.clone();
-                    $( container = container.get($crate::tokens::tokens().$loc)?.as_container()?.clone(); )+
+                    // Walks the locator's tokens directly and moves each level's handle out of
+                    // its lookup: this runs on every schema read, and every handle cloned and
+                    // dropped is two atomic operations.
+                    let mut tokens = [$($crate::tokens::tokens().$loc),+].into_iter();
+                    let first = tokens.next()?;
+                    let mut container = prim.get(first)?.into_container()?;
+                    for token in tokens {
+                        container = container.get(token)?.into_container()?;
+                    }
                     Some(Self::new(container))
                 }
             )?
@@ -191,25 +197,25 @@ macro_rules! schema {
         $(#[$fdoc])*
         pub fn $field(&self) -> Option<$crate::data_source::TypedSampled<$ty>> {
             let child = self.container.get($crate::tokens::tokens().$token)?;
-            $crate::data_source::TypedSampled::from_data_source(&child)
+            $crate::data_source::TypedSampled::new(child.into_sampled()?)
         }
     };
     (@getter $(#[$fdoc:meta])* $field:ident untyped $token:ident) => {
         $(#[$fdoc])*
         pub fn $field(&self) -> Option<$crate::data_source::SampledHandle> {
-            self.container.get($crate::tokens::tokens().$token)?.as_sampled().cloned()
+            self.container.get($crate::tokens::tokens().$token)?.into_sampled()
         }
     };
     (@getter $(#[$fdoc:meta])* $field:ident container <$ty:ty> $token:ident) => {
         $(#[$fdoc])*
         pub fn $field(&self) -> Option<$ty> {
-            self.container.get($crate::tokens::tokens().$token)?.as_container().cloned().map(<$ty>::new)
+            self.container.get($crate::tokens::tokens().$token)?.into_container().map(<$ty>::new)
         }
     };
     (@getter $(#[$fdoc:meta])* $field:ident vector $token:ident) => {
         $(#[$fdoc])*
         pub fn $field(&self) -> Option<$crate::data_source::VectorHandle> {
-            self.container.get($crate::tokens::tokens().$token)?.as_vector().cloned()
+            self.container.get($crate::tokens::tokens().$token)?.into_vector()
         }
     };
     (@getter $(#[$fdoc:meta])* $field:ident any $token:ident) => {
@@ -237,7 +243,7 @@ macro_rules! map_schema {
 
             /// The element called `name`, if it is a container.
             pub fn $getter(&self, name: $crate::token::Token) -> Option<$element> {
-                self.container.get(name)?.as_container().cloned().map($element::new)
+                self.container.get(name)?.into_container().map($element::new)
             }
         }
 

@@ -8,6 +8,8 @@
 //! adapter a prim's sync uses holds that prim (looked up once, not once per call); the scene
 //! index's data sources decide what else is cheap.
 
+use std::borrow::Cow;
+
 use glam::{DMat4, DVec3};
 use hydra_core::data_source::{ContainerHandle, locate};
 use hydra_core::legacy::{
@@ -60,15 +62,22 @@ impl<'a> SceneIndexAdapterSceneDelegate<'a> {
         self.scene
     }
 
-    fn prim(&self, id: &Path) -> Prim {
+    /// The type and data of `id`: the prim being synced is borrowed (a handle cloned and
+    /// dropped per call is two atomic operations), others are looked up.
+    fn prim(&self, id: &Path) -> (Token, Option<Cow<'_, ContainerHandle>>) {
         match &self.current {
-            Some((current, prim)) if *current == id => prim.clone(),
-            _ => self.scene.prim(id),
+            Some((current, prim)) if *current == id => {
+                (prim.ty, prim.data.as_ref().map(Cow::Borrowed))
+            }
+            _ => {
+                let prim = self.scene.prim(id);
+                (prim.ty, prim.data.map(Cow::Owned))
+            }
         }
     }
 
-    fn data(&self, id: &Path) -> Option<ContainerHandle> {
-        self.prim(id).data
+    fn data(&self, id: &Path) -> Option<Cow<'_, ContainerHandle>> {
+        self.prim(id).1
     }
 
     fn value_at(&self, id: &Path, locator: &[Token]) -> Value {
@@ -158,7 +167,7 @@ impl SceneDelegate for SceneIndexAdapterSceneDelegate<'_> {
     }
 
     fn extent(&self, id: &Path) -> Option<(DVec3, DVec3)> {
-        let extent = ExtentSchema::from_prim(&self.data(id)?)?;
+        let extent = ExtentSchema::from_prim(&*self.data(id)?)?;
         Some((
             extent.min()?.value(0.0).ok()?,
             extent.max()?.value(0.0).ok()?,
@@ -174,12 +183,11 @@ impl SceneDelegate for SceneIndexAdapterSceneDelegate<'_> {
     }
 
     fn double_sided(&self, id: &Path) -> bool {
-        let prim = self.prim(id);
-        if prim.ty == tokens().basis_curves {
+        let (ty, data) = self.prim(id);
+        if ty == tokens().basis_curves {
             return true;
         }
-        prim.data
-            .and_then(|data| MeshSchema::from_prim(&data))
+        data.and_then(|data| MeshSchema::from_prim(&data))
             .and_then(|m| m.double_sided())
             .and_then(|d| d.value(0.0).ok())
             .unwrap_or(false)
@@ -194,12 +202,12 @@ impl SceneDelegate for SceneIndexAdapterSceneDelegate<'_> {
     }
 
     fn material_id(&self, id: &Path) -> Option<Path> {
-        let bindings = MaterialBindingsSchema::from_prim(&self.data(id)?)?;
+        let bindings = MaterialBindingsSchema::from_prim(&*self.data(id)?)?;
         bindings.binding(tokens().empty)?.path()?.value(0.0).ok()
     }
 
     fn instancer_id(&self, id: &Path) -> Option<Path> {
-        let paths = InstancedBySchema::from_prim(&self.data(id)?)?
+        let paths = InstancedBySchema::from_prim(&*self.data(id)?)?
             .paths()?
             .value(0.0)
             .ok()?;
@@ -260,7 +268,7 @@ impl SceneDelegate for SceneIndexAdapterSceneDelegate<'_> {
     }
 
     fn indexed_primvar(&self, id: &Path, key: Token) -> Option<(Value, Arc<[i32]>)> {
-        let primvar = PrimvarsSchema::from_prim(&self.data(id)?)?.primvar(key)?;
+        let primvar = PrimvarsSchema::from_prim(&*self.data(id)?)?.primvar(key)?;
         if !primvar.is_indexed() {
             return None;
         }
@@ -305,7 +313,7 @@ impl SceneDelegate for SceneIndexAdapterSceneDelegate<'_> {
     }
 
     fn material_resource(&self, id: &Path) -> Option<MaterialNetwork> {
-        let network = MaterialSchema::from_prim(&self.data(id)?)?.network_for(&[])?;
+        let network = MaterialSchema::from_prim(&*self.data(id)?)?.network_for(&[])?;
         let nodes_container = network.nodes()?.as_container()?.clone();
         let mut nodes = Vec::new();
         for name in nodes_container.names() {

@@ -46,11 +46,7 @@ fn child_container(
     container: Option<crate::data_source::DataSource>,
     name: Token,
 ) -> Option<ContainerHandle> {
-    container?
-        .as_container()?
-        .get(name)?
-        .as_container()
-        .cloned()
+    container?.as_container()?.get(name)?.into_container()
 }
 
 impl MaterialSchema {
@@ -80,8 +76,7 @@ impl MaterialNodeSchema {
     pub fn parameter_value(&self, name: Token) -> Option<SampledHandle> {
         child_container(self.parameters(), name)?
             .get(tokens().value)?
-            .as_sampled()
-            .cloned()
+            .into_sampled()
     }
 
     /// The connections of input `name`.
@@ -89,7 +84,6 @@ impl MaterialNodeSchema {
         self.input_connections()?
             .as_container()?
             .get(name)?
-            .as_vector()
-            .cloned()
+            .into_vector()
     }
 }

@@ -4,7 +4,7 @@
 //! Each is a container that is also the sampled data source of its value fields (it hands out
 //! itself), so reading a field allocates nothing beyond the container. Values are read from the
 //! delegate on every call (not cached), except the mesh topology, fetched once per `mesh`
-//! container and shared by all its fields.
+//! container and shared by all its fields (each topology field holds its value).
 
 use hydra_core::data_source::retained::RetainedSampled;
 use hydra_core::data_source::{
@@ -125,19 +125,11 @@ impl SampledDataSource for Leaf {
     }
 }
 
-/// A field of the `mesh` container.
-#[derive(Clone, Copy, PartialEq, Eq)]
-enum MeshField {
-    FaceVertexCounts,
-    FaceVertexIndices,
-    HoleIndices,
-    Orientation,
-    SubdivisionScheme,
-    DoubleSided,
-}
-
-/// The `mesh` container (`topology`, `subdivisionScheme`, `doubleSided`), and the state its
-/// fields share: the topology is fetched once, on first read.
+/// The `mesh` container (`topology`, `subdivisionScheme`, `doubleSided`), and the topology its
+/// fields share: fetched once, when the first topology field (or the scheme) is asked for.
+/// Topology fields are values taken from the fetched topology when asked for, as Hydra's legacy
+/// mesh does: a field data source then holds its value, not a reference to the mesh (fewer
+/// reference counts per read).
 pub(crate) struct Mesh {
     prim: PrimHandle,
     topology: OnceLock<MeshTopology>,
@@ -162,12 +154,8 @@ impl Mesh {
 /// `mesh/topology`.
 struct TopologyContainer(Arc<Mesh>);
 
-/// One field, read when asked.
-struct MeshValue(Arc<Mesh>, MeshField);
-
-fn field(mesh: &Arc<Mesh>, field: MeshField) -> DataSource {
-    DataSource::Sampled(Arc::new(MeshValue(mesh.clone(), field)))
-}
+/// `mesh/doubleSided`: `double_sided` on each read.
+struct DoubleSided(PrimHandle);
 
 impl ContainerDataSource for Mesh {
     fn names(&self) -> Names {
@@ -179,13 +167,18 @@ impl ContainerDataSource for Mesh {
 
     fn get(&self, name: Token) -> Option<DataSource> {
         let t = tokens();
-        let me = self.me.upgrade()?;
         if name == t.topology {
-            Some(DataSource::Container(Arc::new(TopologyContainer(me))))
+            Some(DataSource::Container(Arc::new(TopologyContainer(
+                self.me.upgrade()?,
+            ))))
         } else if name == t.subdivision_scheme {
-            Some(field(&me, MeshField::SubdivisionScheme))
+            let scheme = self.topology().scheme;
+            let scheme = if scheme.is_empty() { t.none } else { scheme };
+            Some(RetainedSampled::data_source(scheme))
         } else if name == t.double_sided {
-            Some(field(&me, MeshField::DoubleSided))
+            Some(DataSource::Sampled(Arc::new(DoubleSided(
+                self.prim.clone(),
+            ))))
         } else {
             None
         }
@@ -207,58 +200,36 @@ impl ContainerDataSource for TopologyContainer {
 
     fn get(&self, name: Token) -> Option<DataSource> {
         let t = tokens();
-        let which = match name {
-            _ if name == t.face_vertex_counts => MeshField::FaceVertexCounts,
-            _ if name == t.face_vertex_indices => MeshField::FaceVertexIndices,
-            _ if name == t.hole_indices => MeshField::HoleIndices,
-            _ if name == t.orientation => MeshField::Orientation,
-            _ => return None,
+        let ints = |pick: fn(&MeshTopology) -> &Arc<[i32]>| {
+            Some(RetainedSampled::data_source(Value::IntArray(
+                pick(self.0.topology()).clone(),
+            )))
         };
-        Some(field(&self.0, which))
+        match name {
+            _ if name == t.face_vertex_counts => ints(|m| &m.face_vertex_counts),
+            _ if name == t.face_vertex_indices => ints(|m| &m.face_vertex_indices),
+            _ if name == t.hole_indices => ints(|m| &m.hole_indices),
+            _ if name == t.orientation => {
+                let orientation = self.0.topology().orientation;
+                let orientation = if orientation.is_empty() {
+                    t.right_handed
+                } else {
+                    orientation
+                };
+                Some(RetainedSampled::data_source(orientation))
+            }
+            _ => None,
+        }
     }
 }
 
-impl SampledDataSource for MeshValue {
+impl SampledDataSource for DoubleSided {
     fn value(&self, _shutter_offset: f32) -> Value {
-        let mesh = &self.0;
-        match self.1 {
-            MeshField::FaceVertexCounts => {
-                Value::IntArray(mesh.topology().face_vertex_counts.clone())
-            }
-            MeshField::FaceVertexIndices => {
-                Value::IntArray(mesh.topology().face_vertex_indices.clone())
-            }
-            MeshField::HoleIndices => Value::IntArray(mesh.topology().hole_indices.clone()),
-            MeshField::Orientation => {
-                let orientation = mesh.topology().orientation;
-                Value::Token(if orientation.is_empty() {
-                    tokens().right_handed
-                } else {
-                    orientation
-                })
-            }
-            MeshField::SubdivisionScheme => {
-                let scheme = mesh.topology().scheme;
-                Value::Token(if scheme.is_empty() {
-                    tokens().none
-                } else {
-                    scheme
-                })
-            }
-            MeshField::DoubleSided => {
-                Value::Bool(mesh.prim.delegate().double_sided(mesh.prim.id()))
-            }
-        }
+        Value::Bool(self.0.delegate().double_sided(self.0.id()))
     }
 
     fn value_kind(&self) -> Option<ValueKind> {
-        Some(match self.1 {
-            MeshField::FaceVertexCounts | MeshField::FaceVertexIndices | MeshField::HoleIndices => {
-                ValueKind::IntArray
-            }
-            MeshField::Orientation | MeshField::SubdivisionScheme => ValueKind::Token,
-            MeshField::DoubleSided => ValueKind::Bool,
-        })
+        Some(ValueKind::Bool)
     }
 
     fn sample_times(&self, _start: f32, _end: f32) -> Option<SampleTimes> {
