@@ -6,7 +6,8 @@
 //! - flattening every prim of a wide 10k-prim scene and of a 1000-deep chain (cold cache):
 //!   per-prim cost, deep / wide ratio, f64 / f32 ratio, and the ratio to the 11.8 ns/prim floor
 //!   of `numerics-and-floors.md`;
-//! - an xform edit at the root of N fully cached prims, N = 10k and 20k: T(2N) / T(N);
+//! - an xform edit at the root of N fully cached prims, N from 12.6k to 404k: the cost per
+//!   entry, and T(2N) / T(N) (see `root_edit_report` for the sizes);
 //! - an xform edit on one leaf of a 10k and of a 1M prim scene: the cost ratio;
 //! - a 10k-entry Dirtied batch through 8 pass-through filters: entry-filter steps per second;
 //! - dependency forwarding: removing 5k and 10k dependents: T(10k) / T(5k).
@@ -396,21 +397,29 @@ fn flatten_report(repeats: usize, floor_ns: f64) {
     );
 }
 
+/// The root edit at sizes from 12.6k to 404k prims. The cost per entry steps up between about
+/// 25k and 200k prims (the cache and the notice vector outgrow the caches, and past glibc's
+/// 32 MB mmap threshold every notice vector is fresh, page-faulted memory) and is flat on
+/// either side; the linearity ratio is taken on the flat large side, 202k and 404k prims, so
+/// that it measures the algorithm, not that step.
 fn root_edit_report(repeats: usize) {
-    let (t_n, sent_n) = root_edit(500, 100, repeats);
-    let (t_2n, sent_2n) = root_edit(1000, 100, repeats);
-    println!("root xform edit, all cached:");
+    println!("root xform edit, all cached (ns per entry sent):");
+    let mut times = Vec::new();
+    for groups in [125, 250, 500, 1000, 2000, 4000] {
+        let (t, sent) = root_edit(groups, 100, repeats);
+        println!(
+            "  N = {sent:>7}: {:12.0} ns, {:6.1} ns per entry",
+            t,
+            t / sent as f64
+        );
+        times.push(t);
+    }
+    let (t_n, t_2n) = (times[4], times[5]);
     println!(
-        "  N = {:>7}: {:12.0} ns, {sent_n} entries sent",
-        500 * 101 + 1,
-        t_n
+        "  T(2N)/T(N) at N = 202001: {:.2}   (bar: 1.6 to 2.4); at N = 12626: {:.2}",
+        t_2n / t_n,
+        times[1] / times[0]
     );
-    println!(
-        "  N = {:>7}: {:12.0} ns, {sent_2n} entries sent",
-        1000 * 101 + 1,
-        t_2n
-    );
-    println!("  T(2N)/T(N) = {:.2}   (bar: 1.6 to 2.4)", t_2n / t_n);
 }
 
 fn leaf_edit_report(quick: bool) {
