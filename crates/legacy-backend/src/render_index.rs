@@ -133,11 +133,14 @@ impl Inner {
                 .get(&entry.path)
                 .and_then(|known| (known.ty == entry.ty).then_some(known.prim.as_ref()));
             match resync {
+                // Same type: a resync, all dirty.
                 Some(Some((class, _))) => {
                     let all = self.all_dirty(*class, entry.ty);
                     table.mark(&entry.path, all);
                 }
+                // Same unsupported type: still nothing to sync.
                 Some(None) => {}
+                // A new path, or another type: a new prim (replacing the old one, if any).
                 None => {
                     let prim = self.create(entry.ty, &entry.path);
                     if let Some((_, synced)) = &prim
