@@ -411,3 +411,35 @@ fn a_panicking_render_delegate_loses_no_dirty_prim() {
         assert_eq!(back.dirty_bits(path), Some(0), "{path} is clean");
     }
 }
+
+#[test]
+fn an_adapter_made_for_one_prim_answers_for_others_too() {
+    let scene = RetainedSceneIndex::new();
+    let p = |t: &str| Path::parse(t).unwrap();
+    let xform = |x: f64| {
+        hydra_core::data_source::retained::RetainedContainer::handle([(
+            tokens().xform,
+            hydra_core::schema::XformSchema::builder()
+                .matrix(DMat4::from_translation(DVec3::new(x, 0.0, 0.0)))
+                .build()
+                .into(),
+        )])
+    };
+    scene.add_prims(vec![
+        PrimEntry::new(p("/A"), tokens().mesh, Some(xform(1.0))),
+        PrimEntry::new(p("/B"), tokens().basis_curves, Some(xform(2.0))),
+    ]);
+    let a = p("/A");
+    let scoped = crate::SceneIndexAdapterSceneDelegate::for_prim(scene.as_ref(), &a);
+    let plain = crate::SceneIndexAdapterSceneDelegate::new(scene.as_ref());
+    for id in [p("/A"), p("/B"), p("/Missing")] {
+        assert_eq!(scoped.transform(&id), plain.transform(&id), "{id}");
+        assert_eq!(scoped.double_sided(&id), plain.double_sided(&id), "{id}");
+    }
+    assert_eq!(scoped.transform(&p("/B")).w_axis.x, 2.0);
+    assert!(
+        scoped.double_sided(&p("/B")),
+        "basis curves are double-sided"
+    );
+    assert_eq!(scoped.transform(&p("/Missing")), DMat4::IDENTITY);
+}
