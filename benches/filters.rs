@@ -398,27 +398,29 @@ fn flatten_report(repeats: usize, floor_ns: f64) {
 }
 
 /// The root edit at sizes from 12.6k to 404k prims. The cost per entry steps up between about
-/// 25k and 200k prims (the cache and the notice vector outgrow the caches, and past glibc's
-/// 32 MB mmap threshold every notice vector is fresh, page-faulted memory) and is flat on
-/// either side; the linearity ratio is taken on the flat large side, 202k and 404k prims, so
-/// that it measures the algorithm, not that step.
+/// 25k and 200k prims (the flattening cache and the notice vector outgrow the CPU caches, and
+/// past glibc's 32 MB mmap threshold every notice vector is fresh, page-faulted memory) and is
+/// flat on either side; the linearity ratio is taken on the flat large side (the last two
+/// sizes), so that it measures the algorithm, not that step.
 fn root_edit_report(repeats: usize) {
     println!("root xform edit, all cached (ns per entry sent):");
-    let mut times = Vec::new();
-    for groups in [125, 250, 500, 1000, 2000, 4000] {
-        let (t, sent) = root_edit(groups, 100, repeats);
+    let runs: Vec<(f64, u64)> = [125, 250, 500, 1000, 2000, 4000]
+        .into_iter()
+        .map(|groups| root_edit(groups, 100, repeats))
+        .collect();
+    for &(t, sent) in &runs {
         println!(
-            "  N = {sent:>7}: {:12.0} ns, {:6.1} ns per entry",
-            t,
+            "  N = {sent:>7}: {t:12.0} ns, {:6.1} ns per entry",
             t / sent as f64
         );
-        times.push(t);
     }
-    let (t_n, t_2n) = (times[4], times[5]);
+    let ratio = |small: usize| runs[small + 1].0 / runs[small].0;
     println!(
-        "  T(2N)/T(N) at N = 202001: {:.2}   (bar: 1.6 to 2.4); at N = 12626: {:.2}",
-        t_2n / t_n,
-        times[1] / times[0]
+        "  T(2N)/T(N) at N = {}: {:.2}   (bar: 1.6 to 2.4); at N = {}: {:.2}",
+        runs[4].1,
+        ratio(4),
+        runs[0].1,
+        ratio(0)
     );
 }
 
