@@ -9,9 +9,13 @@
 //!
 //! Phases: (a) populate, (b) first sync, (d) one transform edit and sync at 10k and at 1M prims.
 //! A counting global allocator gives the bytes the shims add per prim (live bytes after the
-//! first sync, emulated minus direct). Run: `cargo bench --bench backend` (`-- --quick` for
+//! first sync, emulated minus direct); it counts per thread, so it costs the sync threads no
+//! contention. The first sync is also timed on one thread: the work per prim without the
+//! contention two sync threads meet in shared state (the delegate's lock and shared arrays,
+//! the render delegate's log). Run: `cargo bench --bench backend` (`-- --quick` for
 //! 10k/100k instead of 100k/1M, `-- --edits-only` for phase (d) alone, `-- --sync-only` to
-//! repeat the emulated first sync of 100k cubes under a profiler, `-- --calls` for the cost of
+//! repeat the first sync of 100k cubes, both paths, with counting off (for profilers, and to
+//! check that counting does not change the timings), `-- --calls` for the cost of
 //! each adapter `SceneDelegate` call, `-- --memory` for the bytes per prim of each stage).
 
 // The counting allocator below is the one place this package needs `unsafe`: `GlobalAlloc` is
@@ -19,7 +23,8 @@
 #![allow(unsafe_code)]
 
 use std::alloc::{GlobalAlloc, Layout, System};
-use std::sync::atomic::{AtomicIsize, Ordering};
+use std::cell::Cell;
+use std::sync::atomic::{AtomicBool, AtomicIsize, AtomicUsize, Ordering};
 use std::time::{Duration, Instant};
 
 use glam::{DMat4, DVec3, Vec3};
@@ -36,20 +41,52 @@ use hydra::frontend::RenderIndex as FrontIndex;
 use rayon::prelude::*;
 use rustc_hash::FxHashMap;
 
+/// Counts live heap bytes on the side of `System`. Each thread counts in its own cache line
+/// (one stripe per thread, summed when read): a single shared counter would be a contended
+/// atomic operation on every allocation and free of every sync thread, a cost of the
+/// instrument, not of the code measured, and one that grows with the allocations the code makes.
 struct Counting;
 
-static LIVE: AtomicIsize = AtomicIsize::new(0);
+const STRIPES: usize = 64;
+
+#[repr(align(128))]
+struct Stripe(AtomicIsize);
+
+static LIVE: [Stripe; STRIPES] = [const { Stripe(AtomicIsize::new(0)) }; STRIPES];
+static NEXT_STRIPE: AtomicUsize = AtomicUsize::new(0);
+/// Off in `--sync-only`, to show that the timings do not depend on the counting.
+static COUNTING: AtomicBool = AtomicBool::new(true);
+
+thread_local! {
+    // Const-initialized and without a destructor: usable inside the allocator, at any point of
+    // a thread's life, without allocating.
+    static STRIPE: Cell<usize> = const { Cell::new(usize::MAX) };
+}
+
+fn stripe() -> &'static AtomicIsize {
+    let index = STRIPE.with(|s| {
+        if s.get() == usize::MAX {
+            s.set(NEXT_STRIPE.fetch_add(1, Ordering::Relaxed) % STRIPES);
+        }
+        s.get()
+    });
+    &LIVE[index].0
+}
 
 // SAFETY: forwards every call to `System` unchanged and only counts sizes on the side.
 unsafe impl GlobalAlloc for Counting {
     unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
-        LIVE.fetch_add(layout.size() as isize, Ordering::Relaxed);
+        if COUNTING.load(Ordering::Relaxed) {
+            stripe().fetch_add(layout.size() as isize, Ordering::Relaxed);
+        }
         // SAFETY: same contract as the caller's.
         unsafe { System.alloc(layout) }
     }
 
     unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
-        LIVE.fetch_sub(layout.size() as isize, Ordering::Relaxed);
+        if COUNTING.load(Ordering::Relaxed) {
+            stripe().fetch_sub(layout.size() as isize, Ordering::Relaxed);
+        }
         // SAFETY: `ptr` came from `alloc` above with this layout.
         unsafe { System.dealloc(ptr, layout) }
     }
@@ -58,8 +95,10 @@ unsafe impl GlobalAlloc for Counting {
 #[global_allocator]
 static ALLOCATOR: Counting = Counting;
 
+/// Live heap bytes: exact when no other thread is allocating (every use here is between
+/// phases, after the sync threads are done).
 fn live() -> isize {
-    LIVE.load(Ordering::Relaxed)
+    LIVE.iter().map(|s| s.0.load(Ordering::Relaxed)).sum()
 }
 
 /// The peer's cube: shared topology and points, a transform per prim.
@@ -324,13 +363,18 @@ fn main() {
         return;
     }
     if std::env::args().any(|a| a == "--sync-only") {
+        COUNTING.store(false, Ordering::Relaxed);
         let ids = paths(100_000);
         let delegate = Arc::new(Cubes::new(&ids));
+        let per = |t: Duration| t.as_nanos() as f64 / ids.len() as f64;
         for _ in 0..5 {
-            let (phases, _front, _back) = emulated(&ids, &delegate);
+            let d = direct(&ids, &delegate);
+            let (e, _front, _back) = emulated(&ids, &delegate);
             println!(
-                "emulated first sync {:.0} ns/prim",
-                phases.first_sync.as_nanos() as f64 / ids.len() as f64
+                "first sync: direct {:.0} ns/prim, emulated {:.0} ns/prim, ratio {:.2}",
+                per(d.first_sync),
+                per(e.first_sync),
+                e.first_sync.as_secs_f64() / d.first_sync.as_secs_f64()
             );
         }
         return;
@@ -346,14 +390,13 @@ fn main() {
     edit_report(quick, large);
 }
 
-fn sync_report(small: usize) {
-    let ids = paths(small);
-    let delegate = Arc::new(Cubes::new(&ids));
+/// The best of three first syncs of each path (kept with its populate time and bytes).
+fn best_of_three(ids: &[Path], delegate: &Arc<Cubes>) -> (Phases, Phases) {
     let mut best_direct: Option<Phases> = None;
     let mut best_emulated: Option<Phases> = None;
     for _ in 0..3 {
-        let d = direct(&ids, &delegate);
-        let (e, _front, _back) = emulated(&ids, &delegate);
+        let d = direct(ids, delegate);
+        let (e, _front, _back) = emulated(ids, delegate);
         if best_direct
             .as_ref()
             .is_none_or(|b| d.first_sync < b.first_sync)
@@ -367,9 +410,23 @@ fn sync_report(small: usize) {
             best_emulated = Some(e);
         }
     }
-    let (d, e) = (best_direct.expect("ran"), best_emulated.expect("ran"));
+    (best_direct.expect("ran"), best_emulated.expect("ran"))
+}
+
+fn sync_report(small: usize) {
+    let ids = paths(small);
+    let delegate = Arc::new(Cubes::new(&ids));
+    let (d, e) = best_of_three(&ids, &delegate);
+    let one_thread = rayon::ThreadPoolBuilder::new()
+        .num_threads(1)
+        .build()
+        .expect("a one-thread pool");
+    let (d1, e1) = one_thread.install(|| best_of_three(&ids, &delegate));
     let per = |t: Duration| t.as_nanos() as f64 / small as f64;
-    println!("{small} cubes, direct legacy path vs emulated (frontend + backend), best of 3:");
+    println!(
+        "{small} cubes, direct legacy path vs emulated (frontend + backend), best of 3, {} sync threads:",
+        rayon::current_num_threads()
+    );
     println!(
         "  (a) populate:   direct {:8.1} ms ({:6.0} ns/prim)   emulated {:8.1} ms ({:6.0} ns/prim)   ratio {:.2}",
         d.populate.as_secs_f64() * 1e3,
@@ -385,6 +442,14 @@ fn sync_report(small: usize) {
         e.first_sync.as_secs_f64() * 1e3,
         per(e.first_sync),
         e.first_sync.as_secs_f64() / d.first_sync.as_secs_f64()
+    );
+    println!(
+        "      one thread: direct {:8.1} ms ({:6.0} ns/prim)   emulated {:8.1} ms ({:6.0} ns/prim)   ratio {:.2}   (the work per prim, without contention)",
+        d1.first_sync.as_secs_f64() * 1e3,
+        per(d1.first_sync),
+        e1.first_sync.as_secs_f64() * 1e3,
+        per(e1.first_sync),
+        e1.first_sync.as_secs_f64() / d1.first_sync.as_secs_f64()
     );
     println!(
         "  live bytes after first sync: direct {} B/prim, emulated {} B/prim, the shims add {} B/prim   (bar: at most 512, aim 128)",
