@@ -24,9 +24,10 @@ impl Token {
         Token(Ustr::from(text))
     }
 
-    /// The empty token, `""`.
+    /// The empty token, `""`: a load from the well-known table, no interning (`Default` and
+    /// many prim states use it per prim, so it must not take the interner's lock).
     pub fn empty() -> Token {
-        Token::new("")
+        crate::tokens::tokens().empty
     }
 
     /// The interned text.

@@ -11,7 +11,7 @@ use hydra_core::legacy::{
 use hydra_core::path::Path;
 use hydra_core::scene_index::SceneIndexObserver;
 use hydra_core::scene_index::recording::RecordingObserver;
-use hydra_core::schema::{MeshTopologySchema, PrimvarsSchema, XformSchema};
+use hydra_core::schema::{MeshSchema, MeshTopologySchema, PrimvarsSchema, XformSchema};
 use hydra_core::sync::{Arc, Mutex, lock};
 use hydra_core::token::Token;
 use hydra_core::tokens::tokens;
@@ -143,6 +143,16 @@ fn inserting_10k_meshes_asks_the_delegate_nothing_and_reads_ask_only_what_they_r
     let counts = topology.face_vertex_counts().unwrap().value(0.0).unwrap();
     let indices = topology.face_vertex_indices().unwrap().value(0.0).unwrap();
     assert_eq!((counts.len(), indices.len()), (1, 4));
+    assert_eq!(delegate.take(), [("mesh_topology", 1)]);
+
+    // Getting the scheme and orientation is free; reading them gives Hydra's defaults for a
+    // delegate that names none, from one topology call per mesh container.
+    let mesh = MeshSchema::from_prim(&data).unwrap();
+    let scheme = mesh.subdivision_scheme().unwrap();
+    let orientation = mesh.topology().unwrap().orientation().unwrap();
+    assert!(delegate.take().is_empty(), "getting them is free");
+    assert_eq!(scheme.value(0.0).unwrap(), tokens().none);
+    assert_eq!(orientation.value(0.0).unwrap(), tokens().right_handed);
     assert_eq!(delegate.take(), [("mesh_topology", 1)]);
 
     // Primvar descriptors are cached until primvars are dirtied.

@@ -1,10 +1,12 @@
 //! One-allocation data sources for the small legacy containers: `xform`, `visibility`,
 //! `purpose`, `mesh` and non-indexed primvars.
 //!
-//! Each is a container that is also the sampled data source of its value fields (it hands out
-//! itself), so reading a field allocates nothing beyond the container. Values are read from the
-//! delegate on every call (not cached), except the mesh topology, fetched once per `mesh`
-//! container and shared by all its fields (each topology field holds its value).
+//! Each is a container that is also the sampled data source of one of its value fields (it
+//! hands out itself), so reading that field allocates nothing beyond the container: `matrix`,
+//! `visibility`, `purpose`, `primvarValue`, and for the mesh `subdivisionScheme` (the `mesh`
+//! container) and `orientation` (the `topology` container). Values are read from the delegate
+//! on every call (not cached), except the mesh topology, fetched once per `mesh` container and
+//! shared by all its fields.
 
 use hydra_core::data_source::retained::RetainedSampled;
 use hydra_core::data_source::{
@@ -127,9 +129,10 @@ impl SampledDataSource for Leaf {
 
 /// The `mesh` container (`topology`, `subdivisionScheme`, `doubleSided`), and the topology its
 /// fields share: fetched once, when the first topology field (or the scheme) is asked for.
-/// Topology fields are values taken from the fetched topology when asked for, as Hydra's legacy
-/// mesh does: a field data source then holds its value, not a reference to the mesh (fewer
-/// reference counts per read).
+/// A topology array field holds the mesh and clones its array only when its value is read:
+/// delegates commonly share one topology between many prims, so every clone or drop of an
+/// array handle is a reference count that parallel syncs of different prims all write (a
+/// field that held its own copy would count twice more per read).
 pub(crate) struct Mesh {
     prim: PrimHandle,
     topology: OnceLock<MeshTopology>,
@@ -151,8 +154,11 @@ impl Mesh {
     }
 }
 
-/// `mesh/topology`.
-struct TopologyContainer(Arc<Mesh>);
+/// `mesh/topology`, and the sampled data source of its `orientation`.
+struct TopologyContainer {
+    mesh: Arc<Mesh>,
+    me: Weak<TopologyContainer>,
+}
 
 /// `mesh/doubleSided`: `double_sided` on each read.
 struct DoubleSided(PrimHandle);
@@ -168,13 +174,16 @@ impl ContainerDataSource for Mesh {
     fn get(&self, name: Token) -> Option<DataSource> {
         let t = tokens();
         if name == t.topology {
-            Some(DataSource::Container(Arc::new(TopologyContainer(
-                self.me.upgrade()?,
-            ))))
+            let mesh = self.me.upgrade()?;
+            Some(DataSource::Container(Arc::new_cyclic(|me| {
+                TopologyContainer {
+                    mesh,
+                    me: me.clone(),
+                }
+            })))
         } else if name == t.subdivision_scheme {
-            let scheme = self.topology().scheme;
-            let scheme = if scheme.is_empty() { t.none } else { scheme };
-            Some(RetainedSampled::data_source(scheme))
+            let me: Arc<Mesh> = self.me.upgrade()?;
+            Some(DataSource::Sampled(me))
         } else if name == t.double_sided {
             Some(DataSource::Sampled(Arc::new(DoubleSided(
                 self.prim.clone(),
@@ -201,25 +210,81 @@ impl ContainerDataSource for TopologyContainer {
     fn get(&self, name: Token) -> Option<DataSource> {
         let t = tokens();
         let ints = |pick: fn(&MeshTopology) -> &Arc<[i32]>| {
-            Some(RetainedSampled::data_source(Value::IntArray(
-                pick(self.0.topology()).clone(),
-            )))
+            Some(DataSource::Sampled(Arc::new(TopologyArray {
+                mesh: self.mesh.clone(),
+                pick,
+            })))
         };
         match name {
             _ if name == t.face_vertex_counts => ints(|m| &m.face_vertex_counts),
             _ if name == t.face_vertex_indices => ints(|m| &m.face_vertex_indices),
             _ if name == t.hole_indices => ints(|m| &m.hole_indices),
             _ if name == t.orientation => {
-                let orientation = self.0.topology().orientation;
-                let orientation = if orientation.is_empty() {
-                    t.right_handed
-                } else {
-                    orientation
-                };
-                Some(RetainedSampled::data_source(orientation))
+                let me: Arc<TopologyContainer> = self.me.upgrade()?;
+                Some(DataSource::Sampled(me))
             }
             _ => None,
         }
+    }
+}
+
+/// `mesh/subdivisionScheme` (`none` when the delegate gives none).
+impl SampledDataSource for Mesh {
+    fn value(&self, _shutter_offset: f32) -> Value {
+        let scheme = self.topology().scheme;
+        Value::Token(if scheme.is_empty() {
+            tokens().none
+        } else {
+            scheme
+        })
+    }
+
+    fn value_kind(&self) -> Option<ValueKind> {
+        Some(ValueKind::Token)
+    }
+
+    fn sample_times(&self, _start: f32, _end: f32) -> Option<SampleTimes> {
+        None
+    }
+}
+
+/// `mesh/topology/orientation` (`rightHanded` when the delegate gives none).
+impl SampledDataSource for TopologyContainer {
+    fn value(&self, _shutter_offset: f32) -> Value {
+        let orientation = self.mesh.topology().orientation;
+        Value::Token(if orientation.is_empty() {
+            tokens().right_handed
+        } else {
+            orientation
+        })
+    }
+
+    fn value_kind(&self) -> Option<ValueKind> {
+        Some(ValueKind::Token)
+    }
+
+    fn sample_times(&self, _start: f32, _end: f32) -> Option<SampleTimes> {
+        None
+    }
+}
+
+/// An integer array of `mesh/topology`, cloned from the mesh's topology on each read.
+struct TopologyArray {
+    mesh: Arc<Mesh>,
+    pick: fn(&MeshTopology) -> &Arc<[i32]>,
+}
+
+impl SampledDataSource for TopologyArray {
+    fn value(&self, _shutter_offset: f32) -> Value {
+        Value::IntArray((self.pick)(self.mesh.topology()).clone())
+    }
+
+    fn value_kind(&self) -> Option<ValueKind> {
+        Some(ValueKind::IntArray)
+    }
+
+    fn sample_times(&self, _start: f32, _end: f32) -> Option<SampleTimes> {
+        None
     }
 }
 
