@@ -207,6 +207,32 @@ fn type_changes_resyncs_and_removals() {
 }
 
 #[test]
+fn a_path_removed_or_retyped_while_queued_syncs_only_what_is_there_once() {
+    let scene = RetainedSceneIndex::new();
+    let delegate = ReferenceRenderDelegate::new();
+    let back = RenderIndex::new(
+        scene.clone(),
+        Arc::new(delegate.clone()),
+        Arc::new(DirtyBitsTranslator::new()),
+    );
+    let p = |t: &str| Path::parse(t).unwrap();
+    // /A is queued dirty and removed before the sync; /B is added: one sync, of /B.
+    scene.add_prims(vec![PrimEntry::new(p("/A"), tokens().mesh, None)]);
+    scene.remove_prims(vec![p("/A")]).unwrap();
+    scene.add_prims(vec![PrimEntry::new(p("/B"), tokens().mesh, None)]);
+    // /C is queued as a mesh, then becomes a camera in place: one sync, in the sprim pass.
+    scene.add_prims(vec![PrimEntry::new(p("/C"), tokens().mesh, None)]);
+    scene.add_prims(vec![PrimEntry::new(p("/C"), tokens().camera, None)]);
+    let stats = back.sync_all();
+    assert_eq!((stats.sprims, stats.rprims), (1, 1));
+    let synced: Vec<Path> = delegate.take_log().into_iter().map(|(id, _)| id).collect();
+    assert_eq!(synced, [p("/C"), p("/B")]);
+    assert_eq!(back.prim_type(&p("/A")), None);
+    assert_eq!(back.prim_count(), 2);
+    assert_eq!(back.sync_all(), Default::default(), "nothing left dirty");
+}
+
+#[test]
 fn parallel_sync_of_many_prims_equals_a_sequential_sync() {
     let scene = RetainedSceneIndex::new();
     let entries: Vec<PrimEntry> = (0..2000)
