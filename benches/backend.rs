@@ -422,34 +422,33 @@ fn sync_report(small: usize) {
         .build()
         .expect("a one-thread pool");
     let (d1, e1) = one_thread.install(|| best_of_three(&ids, &delegate));
-    let per = |t: Duration| t.as_nanos() as f64 / small as f64;
     println!(
         "{small} cubes, direct legacy path vs emulated (frontend + backend), best of 3, {} sync threads:",
         rayon::current_num_threads()
     );
-    println!(
-        "  (a) populate:   direct {:8.1} ms ({:6.0} ns/prim)   emulated {:8.1} ms ({:6.0} ns/prim)   ratio {:.2}",
-        d.populate.as_secs_f64() * 1e3,
-        per(d.populate),
-        e.populate.as_secs_f64() * 1e3,
-        per(e.populate),
-        e.populate.as_secs_f64() / d.populate.as_secs_f64()
+    let line = |label: &str, direct: Duration, emulated: Duration, bar: &str| {
+        let per = |t: Duration| t.as_nanos() as f64 / small as f64;
+        println!(
+            "  {label:<15} direct {:8.1} ms ({:6.0} ns/prim)   emulated {:8.1} ms ({:6.0} ns/prim)   ratio {:.2}{bar}",
+            direct.as_secs_f64() * 1e3,
+            per(direct),
+            emulated.as_secs_f64() * 1e3,
+            per(emulated),
+            emulated.as_secs_f64() / direct.as_secs_f64()
+        );
+    };
+    line("(a) populate:", d.populate, e.populate, "");
+    line(
+        "(b) first sync:",
+        d.first_sync,
+        e.first_sync,
+        "   (bar: at most 3, aim 1.5)",
     );
-    println!(
-        "  (b) first sync: direct {:8.1} ms ({:6.0} ns/prim)   emulated {:8.1} ms ({:6.0} ns/prim)   ratio {:.2}   (bar: at most 3, aim 1.5)",
-        d.first_sync.as_secs_f64() * 1e3,
-        per(d.first_sync),
-        e.first_sync.as_secs_f64() * 1e3,
-        per(e.first_sync),
-        e.first_sync.as_secs_f64() / d.first_sync.as_secs_f64()
-    );
-    println!(
-        "      one thread: direct {:8.1} ms ({:6.0} ns/prim)   emulated {:8.1} ms ({:6.0} ns/prim)   ratio {:.2}   (the work per prim, without contention)",
-        d1.first_sync.as_secs_f64() * 1e3,
-        per(d1.first_sync),
-        e1.first_sync.as_secs_f64() * 1e3,
-        per(e1.first_sync),
-        e1.first_sync.as_secs_f64() / d1.first_sync.as_secs_f64()
+    line(
+        "    one thread:",
+        d1.first_sync,
+        e1.first_sync,
+        "   (the work per prim, without contention)",
     );
     println!(
         "  live bytes after first sync: direct {} B/prim, emulated {} B/prim, the shims add {} B/prim   (bar: at most 512, aim 128)",
