@@ -128,7 +128,7 @@ impl SampledDataSource for Leaf {
 }
 
 /// The `mesh` container (`topology`, `subdivisionScheme`, `doubleSided`), and the topology its
-/// fields share: fetched once, when the first topology field (or the scheme) is asked for.
+/// fields share: fetched once, when the first topology field (or the scheme) is read.
 /// A topology array field holds the mesh and clones its array only when its value is read:
 /// delegates commonly share one topology between many prims, so every clone or drop of an
 /// array handle is a reference count that parallel syncs of different prims all write (a
