@@ -156,8 +156,12 @@ fn the_reference_delegate_holds_the_legacy_scene() {
     assert_eq!(held.render_tag, tokens().geometry);
 }
 
-#[test]
-fn type_changes_resyncs_and_removals() {
+/// A retained scene index observed by a back render index with the reference delegate.
+fn retained_backend() -> (
+    Arc<RetainedSceneIndex>,
+    ReferenceRenderDelegate,
+    RenderIndex,
+) {
     let scene = RetainedSceneIndex::new();
     let delegate = ReferenceRenderDelegate::new();
     let back = RenderIndex::new(
@@ -165,6 +169,12 @@ fn type_changes_resyncs_and_removals() {
         Arc::new(delegate.clone()),
         Arc::new(DirtyBitsTranslator::new()),
     );
+    (scene, delegate, back)
+}
+
+#[test]
+fn type_changes_resyncs_and_removals() {
+    let (scene, delegate, back) = retained_backend();
     let p = |t: &str| Path::parse(t).unwrap();
     scene.add_prims(vec![
         PrimEntry::new(p("/A"), tokens().mesh, None),
@@ -208,13 +218,7 @@ fn type_changes_resyncs_and_removals() {
 
 #[test]
 fn a_path_removed_or_retyped_while_queued_syncs_only_what_is_there_once() {
-    let scene = RetainedSceneIndex::new();
-    let delegate = ReferenceRenderDelegate::new();
-    let back = RenderIndex::new(
-        scene.clone(),
-        Arc::new(delegate.clone()),
-        Arc::new(DirtyBitsTranslator::new()),
-    );
+    let (scene, delegate, back) = retained_backend();
     let p = |t: &str| Path::parse(t).unwrap();
     // /A is queued dirty and removed before the sync; /B is added: one sync, of /B.
     scene.add_prims(vec![PrimEntry::new(p("/A"), tokens().mesh, None)]);
