@@ -158,12 +158,24 @@ impl DataSource {
         }
     }
 
-    /// True if both handles point at the same data source (identity, not equality).
+    /// True if both handles point at the same data source (identity, not equality): the same
+    /// object under the same implementation. The address alone is not enough, because one
+    /// object may serve as several data sources (a `#[repr(transparent)]` view of it, or a
+    /// container that is also the sampled data source of one of its fields). Comparing the
+    /// implementation's vtable may give a false negative when the compiler duplicates a vtable,
+    /// and a false positive only between implementations whose vtables are identical (which the
+    /// compiler may merge), which then behave alike on the same object.
     pub fn ptr_eq(&self, other: &DataSource) -> bool {
         match (self, other) {
-            (DataSource::Container(a), DataSource::Container(b)) => Arc::ptr_eq(a, b),
-            (DataSource::Vector(a), DataSource::Vector(b)) => Arc::ptr_eq(a, b),
-            (DataSource::Sampled(a), DataSource::Sampled(b)) => Arc::ptr_eq(a, b),
+            (DataSource::Container(a), DataSource::Container(b)) => {
+                std::ptr::eq(Arc::as_ptr(a), Arc::as_ptr(b))
+            }
+            (DataSource::Vector(a), DataSource::Vector(b)) => {
+                std::ptr::eq(Arc::as_ptr(a), Arc::as_ptr(b))
+            }
+            (DataSource::Sampled(a), DataSource::Sampled(b)) => {
+                std::ptr::eq(Arc::as_ptr(a), Arc::as_ptr(b))
+            }
             (DataSource::Block, DataSource::Block) => true,
             _ => false,
         }

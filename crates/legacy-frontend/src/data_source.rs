@@ -1,7 +1,8 @@
 //! The data sources the frontend hands out for legacy prims.
 
-mod leaf;
 pub mod legacy_prim;
+mod mesh;
 mod sampled;
+mod view;
 
 pub use legacy_prim::LegacyPrimDataSource;

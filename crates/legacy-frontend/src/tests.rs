@@ -3,6 +3,7 @@
 use std::fmt::Write;
 
 use glam::{DMat4, DVec3, Vec3};
+use hydra_core::data_source::DataSource;
 use hydra_core::legacy::{
     CameraDirtyBits, CoordSysDirtyBits, DirtyBitsTranslator, InstancerDirtyBits, LightDirtyBits,
     MaterialDirtyBits, MeshTopology, PrimClass, PrimvarDescriptor, RenderBufferDirtyBits,
@@ -155,9 +156,12 @@ fn inserting_10k_meshes_asks_the_delegate_nothing_and_reads_ask_only_what_they_r
     assert_eq!(orientation.value(0.0).unwrap(), tokens().right_handed);
     assert_eq!(delegate.take(), [("mesh_topology", 1)]);
 
-    // Primvar descriptors are cached until primvars are dirtied.
+    // Getting `primvars` is free; its names fetch the descriptors, cached until primvars are
+    // dirtied.
     let primvars =
         || PrimvarsSchema::from_prim(&scene.prim(&p("/World/M7")).data.unwrap()).unwrap();
+    let _ = primvars();
+    assert!(delegate.take().is_empty(), "getting primvars is free");
     assert_eq!(primvars().names().as_slice(), &[tokens().points]);
     assert_eq!(delegate.take(), [("primvar_descriptors", 6)]);
     let value = primvars()
@@ -175,7 +179,7 @@ fn inserting_10k_meshes_asks_the_delegate_nothing_and_reads_ask_only_what_they_r
     index
         .mark_rprim_dirty(&p("/World/M7"), RprimDirtyBits::POINTS)
         .unwrap();
-    let _ = primvars();
+    let _ = primvars().names();
     assert_eq!(
         delegate.take(),
         [("primvar_descriptors", 6)],
@@ -184,8 +188,70 @@ fn inserting_10k_meshes_asks_the_delegate_nothing_and_reads_ask_only_what_they_r
     index
         .mark_rprim_dirty(&p("/World/M7"), RprimDirtyBits::TRANSFORM)
         .unwrap();
-    let _ = primvars();
+    let _ = primvars().names();
     assert!(delegate.take().is_empty(), "other locators keep it");
+}
+
+/// The small containers are views of the prim's (or the mesh's) own allocation: each is still
+/// its own data source, told apart by identity, and getting one twice gives the same one.
+#[test]
+fn views_of_one_prim_are_distinct_data_sources() {
+    let index = index();
+    let delegate = Arc::new(Counting::default());
+    index
+        .insert_rprim(tokens().mesh, delegate.clone(), p("/M"))
+        .unwrap();
+    let data = index.scene_index().prim(&p("/M")).data.unwrap();
+    let t = tokens();
+    let locate = |path: &str| {
+        hydra_core::data_source::locate(&data, &hydra_core::locator::Locator::parse(path).unwrap())
+            .unwrap()
+    };
+    let containers = [
+        DataSource::Container(data.clone()),
+        locate("xform"),
+        locate("visibility"),
+        locate("purpose"),
+        locate("materialBindings"),
+        locate("primvars"),
+    ];
+    let sampled = [
+        locate("xform/matrix"),
+        locate("visibility/visibility"),
+        locate("purpose/purpose"),
+    ];
+    let mesh = locate("mesh");
+    let topology = mesh.as_container().unwrap().get(t.topology).unwrap();
+    let of_topology = |name: Token| topology.as_container().unwrap().get(name).unwrap();
+    let mesh_sampled = [
+        mesh.as_container()
+            .unwrap()
+            .get(t.subdivision_scheme)
+            .unwrap(),
+        mesh.as_container().unwrap().get(t.double_sided).unwrap(),
+        of_topology(t.face_vertex_counts),
+        of_topology(t.face_vertex_indices),
+        of_topology(t.hole_indices),
+        of_topology(t.orientation),
+    ];
+    for group in [
+        &containers[..],
+        &sampled[..],
+        &[mesh.clone(), topology.clone()][..],
+        &mesh_sampled[..],
+    ] {
+        for (i, a) in group.iter().enumerate() {
+            for (j, b) in group.iter().enumerate() {
+                assert_eq!(a.ptr_eq(b), i == j, "data sources {i} and {j}");
+            }
+        }
+    }
+    assert!(
+        locate("xform").ptr_eq(&containers[1]),
+        "the same view again"
+    );
+    assert!(of_topology(t.hole_indices).ptr_eq(&mesh_sampled[4]));
+    assert!(delegate.take().is_empty(), "getting views is free");
 }
 
 #[test]

@@ -24,10 +24,14 @@
 //! | `extent`, `instancedBy` | `extent` / `instancer_id` once per container handed out | per handle |
 //! | `materialBindings` | `material_id` when its names or binding are read | no |
 //! | `mesh`, `basisCurves` | `mesh_topology` / `basis_curves_topology` **once per container handed out**, shared by all its children; `double_sided` on read | per handle |
-//! | `primvars` | `primvar_descriptors` for each interpolation when first read, then `get` / `sample_primvar` / `indexed_primvar` on each value read | **descriptors cached** (only the descriptors, not built data sources, to keep the per-prim cost small) until a `primvars` locator is dirtied ([`LegacyPrimDataSource::invalidate`]) |
+//! | `primvars` | `primvar_descriptors` for each interpolation when its names or a primvar are first read (getting the container is free), then `get` / `sample_primvar` / `indexed_primvar` on each value read | **descriptors cached** in the prim (only the descriptors, not built data sources, to keep the per-prim cost small) until a `primvars` locator is dirtied ([`LegacyPrimDataSource::invalidate`]) |
 //! | `camera` / `light` | `camera_param` / `light_param` per field on each read | no |
 //! | `material` | `material_resource` once per container handed out | per handle |
 //! | `instancerTopology` | `instancer_prototypes` and `instance_indices` once per container handed out | per handle |
+//!
+//! `xform`, `visibility`, `purpose`, `materialBindings` and `primvars` are views of the prim
+//! itself (the `view` module), and `mesh/topology` and the mesh fields views of the `mesh`
+//! container (the `mesh` module): handing them out allocates nothing.
 //!
 //! Everything is thread-safe; the one shared cache (primvars) sits behind a lock.
 
@@ -49,8 +53,9 @@ use hydra_core::tokens::tokens;
 use hydra_core::value::{Value, ValueKind};
 use smallvec::SmallVec;
 
-use super::leaf::{Bindings, Leaf, LeafKind, Mesh, Primvar};
+use super::mesh::Mesh;
 use super::sampled::DelegateValue;
+use super::view::{Bindings, Leaf, PURPOSE, Primvars, VISIBILITY, XFORM};
 
 /// The data of one prim inserted through the legacy render index; see the module docs.
 pub struct LegacyPrimDataSource {
@@ -154,9 +159,9 @@ impl LegacyPrimDataSource {
     fn build(&self, name: Name) -> Option<DataSource> {
         let prim = self.me.upgrade()?;
         Some(match name {
-            Name::Xform => Leaf::data_source(LeafKind::Xform, prim),
-            Name::Visibility => Leaf::data_source(LeafKind::Visibility, prim),
-            Name::Purpose => Leaf::data_source(LeafKind::Purpose, prim),
+            Name::Xform => Leaf::<XFORM>::data_source(prim),
+            Name::Visibility => Leaf::<VISIBILITY>::data_source(prim),
+            Name::Purpose => Leaf::<PURPOSE>::data_source(prim),
             Name::Extent => lazy(move || match prim.delegate.extent(&prim.id) {
                 Some((min, max)) => ExtentSchema::builder().min(min).max(max).build(),
                 None => RetainedContainer::empty(),
@@ -168,7 +173,7 @@ impl LegacyPrimDataSource {
                     .build(),
                 None => RetainedContainer::empty(),
             }),
-            Name::Primvars => DataSource::Container(self.primvars(prim)),
+            Name::Primvars => Primvars::data_source(prim),
             Name::Mesh => Mesh::data_source(prim),
             Name::BasisCurves => basis_curves(prim),
             Name::Camera => params(prim, camera_fields(), |d, id, name| {
@@ -182,40 +187,24 @@ impl LegacyPrimDataSource {
         })
     }
 
-    fn primvars(&self, prim: PrimHandle) -> ContainerHandle {
-        let cached = read(&self.primvars).clone();
-        let descriptors = match cached {
-            Some(descriptors) => descriptors,
-            None => {
-                // Gathered on the stack so that the cached slice is the one allocation.
-                let mut gathered: SmallVec<[scene_delegate::PrimvarDescriptor; 8]> =
-                    SmallVec::new();
-                for interpolation in scene_delegate::interpolations() {
-                    gathered.extend(self.delegate.primvar_descriptors(&self.id, interpolation));
-                }
-                let gathered: Arc<[scene_delegate::PrimvarDescriptor]> = Arc::from(&gathered[..]);
-                write(&self.primvars).get_or_insert(gathered).clone()
-            }
-        };
-        Arc::new(Primvars { prim, descriptors })
-    }
-}
-
-/// `primvars` of a legacy prim: the cached descriptors, and a primvar container built when one
-/// is asked for (so a prim keeps only its descriptors between syncs).
-struct Primvars {
-    prim: PrimHandle,
-    descriptors: Arc<[scene_delegate::PrimvarDescriptor]>,
-}
-
-impl ContainerDataSource for Primvars {
-    fn names(&self) -> Names {
-        self.descriptors.iter().map(|d| d.name).collect()
+    /// The primvar descriptors of every interpolation, fetched from the delegate on the first
+    /// call after construction or [`LegacyPrimDataSource::invalidate`], then cached.
+    pub(crate) fn primvar_descriptors(&self) -> Arc<[scene_delegate::PrimvarDescriptor]> {
+        if let Some(cached) = read(&self.primvars).as_ref() {
+            return cached.clone();
+        }
+        // Gathered on the stack so that the cached slice is the one allocation.
+        let mut gathered: SmallVec<[scene_delegate::PrimvarDescriptor; 8]> = SmallVec::new();
+        for interpolation in scene_delegate::interpolations() {
+            gathered.extend(self.delegate.primvar_descriptors(&self.id, interpolation));
+        }
+        let gathered: Arc<[scene_delegate::PrimvarDescriptor]> = Arc::from(&gathered[..]);
+        write(&self.primvars).get_or_insert(gathered).clone()
     }
 
-    fn get(&self, name: Token) -> Option<DataSource> {
-        let descriptor = self.descriptors.iter().find(|d| d.name == name)?;
-        Some(DataSource::Container(primvar(&self.prim, descriptor)))
+    /// This prim's handle; `None` only while the prim is being dropped.
+    pub(crate) fn handle(&self) -> Option<PrimHandle> {
+        self.me.upgrade()
     }
 }
 
@@ -302,36 +291,35 @@ fn basis_curves(prim: PrimHandle) -> DataSource {
     )
 }
 
-fn primvar(prim: &PrimHandle, descriptor: &scene_delegate::PrimvarDescriptor) -> ContainerHandle {
+/// An indexed primvar: `indexed_primvar` on each read of its values or its indices.
+pub(crate) fn indexed_primvar(
+    prim: PrimHandle,
+    descriptor: &scene_delegate::PrimvarDescriptor,
+) -> ContainerHandle {
     let name = descriptor.name;
-    if descriptor.indexed {
-        let builder = PrimvarSchema::builder()
-            .interpolation(descriptor.interpolation)
-            .role(descriptor.role);
-        let (values, indices) = (prim.clone(), prim.clone());
-        return builder
-            .indexed_primvar_value(DelegateValue::uniform(None, move || {
-                values
-                    .delegate
-                    .indexed_primvar(&values.id, name)
-                    .map(|(v, _)| v)
-                    .unwrap_or_default()
-            }))
-            .indices(DelegateValue::uniform(
-                Some(ValueKind::IntArray),
-                move || {
-                    Value::IntArray(
-                        indices
-                            .delegate
-                            .indexed_primvar(&indices.id, name)
-                            .map(|(_, i)| i)
-                            .unwrap_or_else(|| Arc::from(Vec::new())),
-                    )
-                },
-            ))
-            .build();
-    }
-    Primvar::handle(prim.clone(), descriptor.clone())
+    let indices = prim.clone();
+    PrimvarSchema::builder()
+        .interpolation(descriptor.interpolation)
+        .role(descriptor.role)
+        .indexed_primvar_value(DelegateValue::uniform(None, move || {
+            prim.delegate
+                .indexed_primvar(&prim.id, name)
+                .map(|(v, _)| v)
+                .unwrap_or_default()
+        }))
+        .indices(DelegateValue::uniform(
+            Some(ValueKind::IntArray),
+            move || {
+                Value::IntArray(
+                    indices
+                        .delegate
+                        .indexed_primvar(&indices.id, name)
+                        .map(|(_, i)| i)
+                        .unwrap_or_else(|| Arc::from(Vec::new())),
+                )
+            },
+        ))
+        .build()
 }
 
 type ParamGetter = fn(&dyn SceneDelegate, &Path, Token) -> Value;

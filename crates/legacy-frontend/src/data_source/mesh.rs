@@ -1,0 +1,198 @@
+//! `mesh` of a legacy prim: one allocation holding the topology its fields share, and views of
+//! it for `mesh/topology`, the topology arrays and `mesh/doubleSided`.
+//!
+//! The topology is fetched once per `mesh` container handed out, when the first field that
+//! needs it (an array, `orientation` or `subdivisionScheme`) is read; getting a field fetches
+//! nothing. The views are the mesh's allocation under another type (see the `view` module), so
+//! reading every field of a mesh allocates only the `mesh` container. An array field clones its
+//! array from the shared topology only when read: delegates commonly share one topology
+//! between many prims, so every clone or drop of an array handle is a reference count that
+//! parallel syncs of different prims all write.
+
+use bytemuck::{TransparentWrapper, TransparentWrapperAlloc};
+use hydra_core::data_source::{
+    ContainerDataSource, DataSource, Names, SampleTimes, SampledDataSource,
+};
+use hydra_core::legacy::MeshTopology;
+use hydra_core::sync::{Arc, OnceLock, Weak};
+use hydra_core::token::Token;
+use hydra_core::tokens::tokens;
+use hydra_core::value::{Value, ValueKind};
+
+use super::legacy_prim::PrimHandle;
+
+/// The `mesh` container (`topology`, `subdivisionScheme`, `doubleSided`), and the sampled data
+/// source of `subdivisionScheme` (`none` when the delegate gives none).
+pub(crate) struct Mesh {
+    prim: PrimHandle,
+    topology: OnceLock<MeshTopology>,
+    me: Weak<Mesh>,
+}
+
+impl Mesh {
+    pub(crate) fn data_source(prim: PrimHandle) -> DataSource {
+        DataSource::Container(Arc::new_cyclic(|me| Mesh {
+            prim,
+            topology: OnceLock::new(),
+            me: me.clone(),
+        }))
+    }
+
+    fn topology(&self) -> &MeshTopology {
+        self.topology
+            .get_or_init(|| self.prim.delegate().mesh_topology(self.prim.id()))
+    }
+
+    /// This mesh as the view `V`; `None` only while the mesh is being dropped.
+    fn view<V: TransparentWrapper<Mesh>>(&self) -> Option<Arc<V>> {
+        Some(V::wrap_arc(self.me.upgrade()?))
+    }
+}
+
+impl ContainerDataSource for Mesh {
+    fn names(&self) -> Names {
+        let t = tokens();
+        [t.topology, t.subdivision_scheme, t.double_sided]
+            .into_iter()
+            .collect()
+    }
+
+    fn get(&self, name: Token) -> Option<DataSource> {
+        let t = tokens();
+        if name == t.topology {
+            Some(DataSource::Container(self.view::<Topology>()?))
+        } else if name == t.subdivision_scheme {
+            Some(DataSource::Sampled(self.me.upgrade()?))
+        } else if name == t.double_sided {
+            Some(DataSource::Sampled(self.view::<DoubleSided>()?))
+        } else {
+            None
+        }
+    }
+}
+
+impl SampledDataSource for Mesh {
+    fn value(&self, _shutter_offset: f32) -> Value {
+        let scheme = self.topology().scheme;
+        Value::Token(if scheme.is_empty() {
+            tokens().none
+        } else {
+            scheme
+        })
+    }
+
+    fn value_kind(&self) -> Option<ValueKind> {
+        Some(ValueKind::Token)
+    }
+
+    fn sample_times(&self, _start: f32, _end: f32) -> Option<SampleTimes> {
+        None
+    }
+}
+
+/// `mesh/topology`, and the sampled data source of its `orientation` (`rightHanded` when the
+/// delegate gives none).
+#[derive(TransparentWrapper)]
+#[repr(transparent)]
+struct Topology(Mesh);
+
+impl ContainerDataSource for Topology {
+    fn names(&self) -> Names {
+        let t = tokens();
+        [
+            t.face_vertex_counts,
+            t.face_vertex_indices,
+            t.hole_indices,
+            t.orientation,
+        ]
+        .into_iter()
+        .collect()
+    }
+
+    fn get(&self, name: Token) -> Option<DataSource> {
+        let t = tokens();
+        let array: Arc<dyn SampledDataSource> = match name {
+            _ if name == t.face_vertex_counts => {
+                self.0.view::<TopologyArray<FACE_VERTEX_COUNTS>>()?
+            }
+            _ if name == t.face_vertex_indices => {
+                self.0.view::<TopologyArray<FACE_VERTEX_INDICES>>()?
+            }
+            _ if name == t.hole_indices => self.0.view::<TopologyArray<HOLE_INDICES>>()?,
+            _ if name == t.orientation => self.0.view::<Topology>()?,
+            _ => return None,
+        };
+        Some(DataSource::Sampled(array))
+    }
+}
+
+impl SampledDataSource for Topology {
+    fn value(&self, _shutter_offset: f32) -> Value {
+        let orientation = self.0.topology().orientation;
+        Value::Token(if orientation.is_empty() {
+            tokens().right_handed
+        } else {
+            orientation
+        })
+    }
+
+    fn value_kind(&self) -> Option<ValueKind> {
+        Some(ValueKind::Token)
+    }
+
+    fn sample_times(&self, _start: f32, _end: f32) -> Option<SampleTimes> {
+        None
+    }
+}
+
+const FACE_VERTEX_COUNTS: u8 = 0;
+const FACE_VERTEX_INDICES: u8 = 1;
+const HOLE_INDICES: u8 = 2;
+
+/// An integer array of `mesh/topology` (`FIELD` names which), cloned from the mesh's topology
+/// on each read.
+#[derive(TransparentWrapper)]
+#[repr(transparent)]
+struct TopologyArray<const FIELD: u8>(Mesh);
+
+impl<const FIELD: u8> SampledDataSource for TopologyArray<FIELD> {
+    fn value(&self, _shutter_offset: f32) -> Value {
+        let topology = self.0.topology();
+        Value::IntArray(
+            match FIELD {
+                FACE_VERTEX_COUNTS => &topology.face_vertex_counts,
+                FACE_VERTEX_INDICES => &topology.face_vertex_indices,
+                _ => &topology.hole_indices,
+            }
+            .clone(),
+        )
+    }
+
+    fn value_kind(&self) -> Option<ValueKind> {
+        Some(ValueKind::IntArray)
+    }
+
+    fn sample_times(&self, _start: f32, _end: f32) -> Option<SampleTimes> {
+        None
+    }
+}
+
+/// `mesh/doubleSided`: `double_sided` on each read.
+#[derive(TransparentWrapper)]
+#[repr(transparent)]
+struct DoubleSided(Mesh);
+
+impl SampledDataSource for DoubleSided {
+    fn value(&self, _shutter_offset: f32) -> Value {
+        let prim = &self.0.prim;
+        Value::Bool(prim.delegate().double_sided(prim.id()))
+    }
+
+    fn value_kind(&self) -> Option<ValueKind> {
+        Some(ValueKind::Bool)
+    }
+
+    fn sample_times(&self, _start: f32, _end: f32) -> Option<SampleTimes> {
+        None
+    }
+}

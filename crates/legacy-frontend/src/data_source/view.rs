@@ -1,0 +1,260 @@
+//! Views: the legacy prim seen as one of its small containers (`xform`, `visibility`,
+//! `purpose`, `materialBindings`, `primvars`), and the non-indexed primvar.
+//!
+//! A view is the prim's own allocation under another type (`#[repr(transparent)]`, converted
+//! with bytemuck's `TransparentWrapper`), so handing one out is one reference count on the prim
+//! and no allocation. Rust's `Arc` cannot point into an object, so without views every such
+//! container would be a separate allocation made and freed on each read; a sync reads half a
+//! dozen per prim.
+//!
+//! The single-value views are also the sampled data source of their value (`matrix`,
+//! `visibility`, `purpose`): getting the field hands out the same object again. Values are read
+//! from the delegate on every call; only the primvar descriptors are cached, in the prim.
+
+use bytemuck::{TransparentWrapper, TransparentWrapperAlloc};
+use hydra_core::data_source::retained::{RetainedContainer, RetainedSampled};
+use hydra_core::data_source::{
+    ContainerDataSource, ContainerHandle, DataSource, Names, SampleTimes, SampledDataSource,
+    contributing_sample_times,
+};
+use hydra_core::legacy::PrimvarDescriptor;
+use hydra_core::path::Path;
+use hydra_core::sync::{Arc, LazyLock, Weak};
+use hydra_core::token::Token;
+use hydra_core::tokens::tokens;
+use hydra_core::value::{Value, ValueKind};
+
+use super::legacy_prim::{LegacyPrimDataSource, PrimHandle};
+use super::sampled::nearest;
+
+static TRUE: LazyLock<DataSource> = LazyLock::new(|| RetainedSampled::data_source(true));
+
+/// [`Leaf`]'s `KIND` for `xform`: `matrix` from `transform` / `sample_transform`,
+/// `resetXformStack` true.
+pub(crate) const XFORM: u8 = 0;
+/// [`Leaf`]'s `KIND` for `visibility/visibility`, from `visible`.
+pub(crate) const VISIBILITY: u8 = 1;
+/// [`Leaf`]'s `KIND` for `purpose/purpose`, from `render_tag`.
+pub(crate) const PURPOSE: u8 = 2;
+
+/// A container with one value field, which it serves itself; `KIND` is one of [`XFORM`],
+/// [`VISIBILITY`] and [`PURPOSE`].
+#[derive(TransparentWrapper)]
+#[repr(transparent)]
+pub(crate) struct Leaf<const KIND: u8>(LegacyPrimDataSource);
+
+impl<const KIND: u8> Leaf<KIND> {
+    pub(crate) fn data_source(prim: PrimHandle) -> DataSource {
+        DataSource::Container(Leaf::<KIND>::wrap_arc(prim))
+    }
+
+    fn value_field() -> Token {
+        match KIND {
+            XFORM => tokens().matrix,
+            VISIBILITY => tokens().visibility,
+            _ => tokens().purpose,
+        }
+    }
+}
+
+impl<const KIND: u8> ContainerDataSource for Leaf<KIND> {
+    fn names(&self) -> Names {
+        let mut names = Names::new();
+        names.push(Self::value_field());
+        if KIND == XFORM {
+            names.push(tokens().reset_xform_stack);
+        }
+        names
+    }
+
+    fn get(&self, name: Token) -> Option<DataSource> {
+        if name == Self::value_field() {
+            let me: Arc<Leaf<KIND>> = Leaf::<KIND>::wrap_arc(self.0.handle()?);
+            Some(DataSource::Sampled(me))
+        } else if KIND == XFORM && name == tokens().reset_xform_stack {
+            Some(TRUE.clone())
+        } else {
+            None
+        }
+    }
+}
+
+impl<const KIND: u8> SampledDataSource for Leaf<KIND> {
+    fn value(&self, shutter_offset: f32) -> Value {
+        let (delegate, id) = (self.0.delegate(), self.0.id());
+        match KIND {
+            XFORM if shutter_offset == 0.0 => Value::Matrix4d(delegate.transform(id)),
+            XFORM => {
+                let samples = delegate.sample_transform(id);
+                Value::Matrix4d(
+                    nearest(&samples, shutter_offset).unwrap_or_else(|| delegate.transform(id)),
+                )
+            }
+            VISIBILITY => Value::Bool(delegate.visible(id)),
+            _ => Value::Token(delegate.render_tag(id)),
+        }
+    }
+
+    fn value_kind(&self) -> Option<ValueKind> {
+        Some(match KIND {
+            XFORM => ValueKind::Matrix4d,
+            VISIBILITY => ValueKind::Bool,
+            _ => ValueKind::Token,
+        })
+    }
+
+    fn sample_times(&self, start: f32, end: f32) -> Option<SampleTimes> {
+        if KIND != XFORM {
+            return None;
+        }
+        let times: Vec<f32> = self
+            .0
+            .delegate()
+            .sample_transform(self.0.id())
+            .into_iter()
+            .map(|(t, _)| t)
+            .collect();
+        contributing_sample_times(&times, start, end)
+    }
+}
+
+/// `materialBindings`: `material_id` asked when the container is read; the all-purpose
+/// binding (`""`) when there is a material, nothing otherwise.
+#[derive(TransparentWrapper)]
+#[repr(transparent)]
+pub(crate) struct Bindings(LegacyPrimDataSource);
+
+impl Bindings {
+    pub(crate) fn data_source(prim: PrimHandle) -> DataSource {
+        DataSource::Container(Bindings::wrap_arc(prim))
+    }
+
+    fn material(&self) -> Option<Path> {
+        self.0.delegate().material_id(self.0.id())
+    }
+}
+
+impl ContainerDataSource for Bindings {
+    fn names(&self) -> Names {
+        let mut names = Names::new();
+        if self.material().is_some() {
+            names.push(tokens().empty);
+        }
+        names
+    }
+
+    fn get(&self, name: Token) -> Option<DataSource> {
+        if name != tokens().empty {
+            return None;
+        }
+        let material = self.material()?;
+        Some(RetainedContainer::data_source([(
+            tokens().path,
+            RetainedSampled::data_source(material),
+        )]))
+    }
+}
+
+/// `primvars`: names from the prim's cached descriptors (fetched from the delegate by the first
+/// `names` or `get`, not when the container is handed out), and a primvar built when one is
+/// asked for, so a prim keeps only its descriptors between syncs.
+#[derive(TransparentWrapper)]
+#[repr(transparent)]
+pub(crate) struct Primvars(LegacyPrimDataSource);
+
+impl Primvars {
+    pub(crate) fn data_source(prim: PrimHandle) -> DataSource {
+        DataSource::Container(Primvars::wrap_arc(prim))
+    }
+}
+
+impl ContainerDataSource for Primvars {
+    fn names(&self) -> Names {
+        self.0
+            .primvar_descriptors()
+            .iter()
+            .map(|d| d.name)
+            .collect()
+    }
+
+    fn get(&self, name: Token) -> Option<DataSource> {
+        let descriptors = self.0.primvar_descriptors();
+        let descriptor = descriptors.iter().find(|d| d.name == name)?;
+        let prim = self.0.handle()?;
+        Some(DataSource::Container(if descriptor.indexed {
+            super::legacy_prim::indexed_primvar(prim, descriptor)
+        } else {
+            Primvar::handle(prim, descriptor.clone())
+        }))
+    }
+}
+
+/// A non-indexed primvar: a container (`primvarValue`, `interpolation`, `role`) that is also the
+/// sampled data source of its value (`get` at offset 0, else the nearest `sample_primvar`).
+/// An allocation of its own: it carries the descriptor.
+pub(crate) struct Primvar {
+    prim: PrimHandle,
+    descriptor: PrimvarDescriptor,
+    me: Weak<Primvar>,
+}
+
+impl Primvar {
+    fn handle(prim: PrimHandle, descriptor: PrimvarDescriptor) -> ContainerHandle {
+        Arc::new_cyclic(|me| Primvar {
+            prim,
+            descriptor,
+            me: me.clone(),
+        })
+    }
+}
+
+impl ContainerDataSource for Primvar {
+    fn names(&self) -> Names {
+        let t = tokens();
+        [t.primvar_value, t.interpolation, t.role]
+            .into_iter()
+            .collect()
+    }
+
+    fn get(&self, name: Token) -> Option<DataSource> {
+        let t = tokens();
+        if name == t.primvar_value {
+            let me: Arc<Primvar> = self.me.upgrade()?;
+            Some(DataSource::Sampled(me))
+        } else if name == t.interpolation {
+            Some(RetainedSampled::data_source(self.descriptor.interpolation))
+        } else if name == t.role {
+            Some(RetainedSampled::data_source(self.descriptor.role))
+        } else {
+            None
+        }
+    }
+}
+
+impl SampledDataSource for Primvar {
+    fn value(&self, shutter_offset: f32) -> Value {
+        let (name, delegate, id) = (self.descriptor.name, self.prim.delegate(), self.prim.id());
+        if shutter_offset == 0.0 {
+            let value = delegate.get(id, name);
+            if !value.is_empty() {
+                return value;
+            }
+        }
+        nearest(&delegate.sample_primvar(id, name), shutter_offset).unwrap_or_default()
+    }
+
+    fn value_kind(&self) -> Option<ValueKind> {
+        None
+    }
+
+    fn sample_times(&self, start: f32, end: f32) -> Option<SampleTimes> {
+        let times: Vec<f32> = self
+            .prim
+            .delegate()
+            .sample_primvar(self.prim.id(), self.descriptor.name)
+            .into_iter()
+            .map(|(t, _)| t)
+            .collect();
+        contributing_sample_times(&times, start, end)
+    }
+}
