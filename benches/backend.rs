@@ -9,13 +9,12 @@
 //!
 //! Phases: (a) populate, (b) first sync, (d) one transform edit and sync at 10k and at 1M prims.
 //! A counting global allocator gives the bytes the shims add per prim (live bytes after the
-//! first sync, emulated minus direct); it counts per thread, so it costs the sync threads no
-//! contention. The first sync is also timed on one thread: the work per prim without the
+//! first sync, emulated minus direct), from one run of each path; it counts per thread, so it
+//! costs the sync threads no contention, and it is off for the timed runs. The first sync is also timed on one thread: the work per prim without the
 //! contention two sync threads meet in shared state (the delegate's lock and shared arrays,
 //! the render delegate's log). Run: `cargo bench --bench backend` (`-- --quick` for
 //! 10k/100k instead of 100k/1M, `-- --edits-only` for phase (d) alone, `-- --sync-only` to
-//! repeat the first sync of 100k cubes, both paths, with counting off (for profilers, and to
-//! check that counting does not change the timings), `-- --calls` for the cost of
+//! repeat the first sync of 100k cubes, both paths, five times (for profilers), `-- --calls` for the cost of
 //! each adapter `SceneDelegate` call, `-- --memory` for the bytes per prim of each stage).
 
 // The counting allocator below is the one place this package needs `unsafe`: `GlobalAlloc` is
@@ -54,7 +53,7 @@ struct Stripe(AtomicIsize);
 
 static LIVE: [Stripe; STRIPES] = [const { Stripe(AtomicIsize::new(0)) }; STRIPES];
 static NEXT_STRIPE: AtomicUsize = AtomicUsize::new(0);
-/// Off in `--sync-only`, to show that the timings do not depend on the counting.
+/// Off while timing: the counting costs each allocation, and the paths allocate differently.
 static COUNTING: AtomicBool = AtomicBool::new(true);
 
 thread_local! {
@@ -390,7 +389,7 @@ fn main() {
     edit_report(quick, large);
 }
 
-/// The best of three first syncs of each path (kept with its populate time and bytes).
+/// The best of three first syncs of each path (kept with its populate time).
 fn best_of_three(ids: &[Path], delegate: &Arc<Cubes>) -> (Phases, Phases) {
     let mut best_direct: Option<Phases> = None;
     let mut best_emulated: Option<Phases> = None;
@@ -416,6 +415,12 @@ fn best_of_three(ids: &[Path], delegate: &Arc<Cubes>) -> (Phases, Phases) {
 fn sync_report(small: usize) {
     let ids = paths(small);
     let delegate = Arc::new(Cubes::new(&ids));
+    // Bytes from one run of each path with the allocator counting; then every timed run
+    // (these and the edits) with counting off, so that the instrument taxes neither path (it
+    // costs per allocation, and the emulated path allocates more).
+    let direct_bytes = direct(&ids, &delegate).bytes;
+    let emulated_bytes = emulated(&ids, &delegate).0.bytes;
+    COUNTING.store(false, Ordering::Relaxed);
     let (d, e) = best_of_three(&ids, &delegate);
     let one_thread = rayon::ThreadPoolBuilder::new()
         .num_threads(1)
@@ -452,13 +457,14 @@ fn sync_report(small: usize) {
     );
     println!(
         "  live bytes after first sync: direct {} B/prim, emulated {} B/prim, the shims add {} B/prim   (bar: at most 512, aim 128)",
-        d.bytes / small as isize,
-        e.bytes / small as isize,
-        (e.bytes - d.bytes) / small as isize
+        direct_bytes / small as isize,
+        emulated_bytes / small as isize,
+        (emulated_bytes - direct_bytes) / small as isize
     );
 }
 
 fn edit_report(quick: bool, large: usize) {
+    COUNTING.store(false, Ordering::Relaxed);
     let edits = if quick { 2_000 } else { 10_000 };
     let small_ids = paths(10_000);
     let small_delegate = Arc::new(Cubes::new(&small_ids));

@@ -49,7 +49,7 @@ use hydra_core::schema::{
 };
 use hydra_core::sync::{Arc, OnceLock, RwLock, Weak, read, write};
 use hydra_core::token::Token;
-use hydra_core::tokens::tokens;
+use hydra_core::tokens::{Tokens, tokens};
 use hydra_core::value::{Value, ValueKind};
 use smallvec::SmallVec;
 
@@ -226,8 +226,9 @@ enum Name {
 }
 
 impl Name {
-    fn token(self) -> Token {
-        let t = tokens();
+    /// The name's token in `t` (taken as an argument: `get` compares against several names,
+    /// and each `tokens()` call is a check of the lazily built table).
+    fn token(self, t: &Tokens) -> Token {
         match self {
             Name::Xform => t.xform,
             Name::Visibility => t.visibility,
@@ -248,11 +249,16 @@ impl Name {
 
 impl ContainerDataSource for LegacyPrimDataSource {
     fn names(&self) -> Names {
-        self.listed().iter().map(|name| name.token()).collect()
+        let t = tokens();
+        self.listed().iter().map(|name| name.token(t)).collect()
     }
 
     fn get(&self, name: Token) -> Option<DataSource> {
-        let found = self.listed().iter().find(|listed| listed.token() == name)?;
+        let t = tokens();
+        let found = self
+            .listed()
+            .iter()
+            .find(|listed| listed.token(t) == name)?;
         self.build(*found)
     }
 }
