@@ -51,7 +51,6 @@ use hydra_core::sync::{Arc, OnceLock, RwLock, Weak, read, write};
 use hydra_core::token::Token;
 use hydra_core::tokens::{Tokens, tokens};
 use hydra_core::value::{Value, ValueKind};
-use smallvec::SmallVec;
 
 use super::mesh::Mesh;
 use super::sampled::DelegateValue;
@@ -63,7 +62,7 @@ pub struct LegacyPrimDataSource {
     ty: Token,
     class: PrimClass,
     delegate: Arc<dyn SceneDelegate>,
-    primvars: RwLock<Option<Arc<[scene_delegate::PrimvarDescriptor]>>>,
+    primvars: RwLock<Option<Box<[scene_delegate::PrimvarDescriptor]>>>,
     /// The data sources handed out hold the prim rather than clones of its id and delegate: the
     /// delegate is shared by every prim, so counting references to it from parallel syncs
     /// would make every thread write one cache line.
@@ -187,19 +186,33 @@ impl LegacyPrimDataSource {
         })
     }
 
-    /// The primvar descriptors of every interpolation, fetched from the delegate on the first
-    /// call after construction or [`LegacyPrimDataSource::invalidate`], then cached.
-    pub(crate) fn primvar_descriptors(&self) -> Arc<[scene_delegate::PrimvarDescriptor]> {
-        if let Some(cached) = read(&self.primvars).as_ref() {
-            return cached.clone();
+    /// Calls `f` with the primvar descriptors of every interpolation, fetched from the
+    /// delegate on the first call after construction or [`LegacyPrimDataSource::invalidate`],
+    /// then cached. `f` runs under the cache's lock: it must not read this prim's primvars.
+    pub(crate) fn with_primvar_descriptors<R>(
+        &self,
+        f: impl FnOnce(&[scene_delegate::PrimvarDescriptor]) -> R,
+    ) -> R {
+        if let Some(cached) = read(&self.primvars).as_deref() {
+            return f(cached);
         }
-        // Gathered on the stack so that the cached slice is the one allocation.
-        let mut gathered: SmallVec<[scene_delegate::PrimvarDescriptor; 8]> = SmallVec::new();
-        for interpolation in scene_delegate::interpolations() {
-            gathered.extend(self.delegate.primvar_descriptors(&self.id, interpolation));
-        }
-        let gathered: Arc<[scene_delegate::PrimvarDescriptor]> = Arc::from(&gathered[..]);
-        write(&self.primvars).get_or_insert(gathered).clone()
+        // One exact-size slice (no header, no spare capacity), allocated once: the answers are
+        // copied into it, or the answer holding every descriptor is kept as it came.
+        let mut answers = scene_delegate::interpolations()
+            .map(|interpolation| self.delegate.primvar_descriptors(&self.id, interpolation));
+        let total: usize = answers.iter().map(Vec::len).sum();
+        let gathered = match answers.iter_mut().find(|answer| answer.len() == total) {
+            Some(all) => std::mem::take(all),
+            None => {
+                let mut all = Vec::with_capacity(total);
+                for answer in &answers {
+                    all.extend_from_slice(answer);
+                }
+                all
+            }
+        };
+        let mut cache = write(&self.primvars);
+        f(cache.get_or_insert(gathered.into_boxed_slice()))
     }
 
     /// This prim's handle; `None` only while the prim is being dropped.

@@ -171,20 +171,18 @@ impl Primvars {
 impl ContainerDataSource for Primvars {
     fn names(&self) -> Names {
         self.0
-            .primvar_descriptors()
-            .iter()
-            .map(|d| d.name)
-            .collect()
+            .with_primvar_descriptors(|descriptors| descriptors.iter().map(|d| d.name).collect())
     }
 
     fn get(&self, name: Token) -> Option<DataSource> {
-        let descriptors = self.0.primvar_descriptors();
-        let descriptor = descriptors.iter().find(|d| d.name == name)?;
+        let descriptor = self.0.with_primvar_descriptors(|descriptors| {
+            descriptors.iter().find(|d| d.name == name).cloned()
+        })?;
         let prim = self.0.handle()?;
         Some(DataSource::Container(if descriptor.indexed {
-            super::legacy_prim::indexed_primvar(prim, descriptor)
+            super::legacy_prim::indexed_primvar(prim, &descriptor)
         } else {
-            Primvar::handle(prim, descriptor.clone())
+            Primvar::handle(prim, descriptor)
         }))
     }
 }
