@@ -573,3 +573,85 @@ fn ported_fields_and_legacy_bits_dirty_side_by_side() {
         "dirtied /Half/Ported { mesh/subdivisionScheme, mesh/topology, xform/matrix }\n"
     );
 }
+
+/// Primvars of three interpolations, one of them indexed: the descriptors of the six
+/// interpolation queries are gathered in interpolation order, each primvar keeps its own
+/// interpolation and role, and the indexed one serves values and indices.
+struct SeveralPrimvars;
+
+impl SceneDelegate for SeveralPrimvars {
+    fn primvar_descriptors(&self, _id: &Path, interpolation: Token) -> Vec<PrimvarDescriptor> {
+        let t = tokens();
+        let descriptor = |name, role, indexed| PrimvarDescriptor {
+            name,
+            interpolation,
+            role,
+            indexed,
+        };
+        if interpolation == t.constant {
+            vec![
+                descriptor(t.display_color, t.color, false),
+                descriptor(t.display_opacity, Token::empty(), false),
+            ]
+        } else if interpolation == t.vertex {
+            vec![descriptor(t.points, t.point, false)]
+        } else if interpolation == t.face_varying {
+            vec![descriptor(
+                Token::new("st"),
+                Token::new("textureCoordinate"),
+                true,
+            )]
+        } else {
+            Vec::new()
+        }
+    }
+
+    fn get(&self, _id: &Path, key: Token) -> Value {
+        if key == tokens().display_opacity {
+            Value::Float(0.5)
+        } else {
+            Value::Empty
+        }
+    }
+
+    fn indexed_primvar(&self, _id: &Path, key: Token) -> Option<(Value, Arc<[i32]>)> {
+        (key == Token::new("st")).then(|| (Value::Float(1.0), Arc::from(vec![0, 0, 0])))
+    }
+}
+
+#[test]
+fn primvars_of_several_interpolations_are_gathered_in_order() {
+    let index = index();
+    index
+        .insert_rprim(tokens().mesh, Arc::new(SeveralPrimvars), p("/M"))
+        .unwrap();
+    let data = index.scene_index().prim(&p("/M")).data.unwrap();
+    let primvars = PrimvarsSchema::from_prim(&data).unwrap();
+    let t = tokens();
+    let st = Token::new("st");
+    assert_eq!(
+        primvars.names().as_slice(),
+        &[t.display_color, t.display_opacity, t.points, st]
+    );
+    let interpolation = |name| {
+        primvars
+            .primvar(name)
+            .unwrap()
+            .interpolation()
+            .unwrap()
+            .value(0.0)
+            .unwrap()
+    };
+    assert_eq!(interpolation(t.display_opacity), t.constant);
+    assert_eq!(interpolation(t.points), t.vertex);
+    assert_eq!(interpolation(st), t.face_varying);
+    let opacity = primvars.primvar(t.display_opacity).unwrap();
+    assert_eq!(opacity.value().unwrap().value(0.0), Value::Float(0.5));
+    let st = primvars.primvar(st).unwrap();
+    assert!(st.is_indexed());
+    assert_eq!(
+        st.indices().unwrap().value(0.0).unwrap().as_ref(),
+        &[0, 0, 0]
+    );
+    assert!(primvars.primvar(Token::new("missing")).is_none());
+}
