@@ -54,7 +54,7 @@ use hydra_core::value::{Value, ValueKind};
 
 use super::mesh::Mesh;
 use super::sampled::DelegateValue;
-use super::view::{Bindings, Leaf, PURPOSE, Primvars, VISIBILITY, XFORM};
+use super::view::{Bindings, Leaf, PURPOSE, Primvars, VISIBILITY, XFORM, container};
 
 /// The data of one prim inserted through the legacy render index; see the module docs.
 pub struct LegacyPrimDataSource {
@@ -158,21 +158,21 @@ impl LegacyPrimDataSource {
     fn build(&self, name: Name) -> Option<DataSource> {
         let prim = self.me.upgrade()?;
         Some(match name {
-            Name::Xform => Leaf::<XFORM>::data_source(prim),
-            Name::Visibility => Leaf::<VISIBILITY>::data_source(prim),
-            Name::Purpose => Leaf::<PURPOSE>::data_source(prim),
+            Name::Xform => container::<Leaf<XFORM>>(prim),
+            Name::Visibility => container::<Leaf<VISIBILITY>>(prim),
+            Name::Purpose => container::<Leaf<PURPOSE>>(prim),
             Name::Extent => lazy(move || match prim.delegate.extent(&prim.id) {
                 Some((min, max)) => ExtentSchema::builder().min(min).max(max).build(),
                 None => RetainedContainer::empty(),
             }),
-            Name::MaterialBindings => Bindings::data_source(prim),
+            Name::MaterialBindings => container::<Bindings>(prim),
             Name::InstancedBy => lazy(move || match prim.delegate.instancer_id(&prim.id) {
                 Some(instancer) => InstancedBySchema::builder()
                     .paths(Arc::<[Path]>::from(vec![instancer]))
                     .build(),
                 None => RetainedContainer::empty(),
             }),
-            Name::Primvars => Primvars::data_source(prim),
+            Name::Primvars => container::<Primvars>(prim),
             Name::Mesh => Mesh::data_source(prim),
             Name::BasisCurves => basis_curves(prim),
             Name::Camera => params(prim, camera_fields(), |d, id, name| {

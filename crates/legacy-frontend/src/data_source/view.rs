@@ -43,11 +43,15 @@ pub(crate) const PURPOSE: u8 = 2;
 #[repr(transparent)]
 pub(crate) struct Leaf<const KIND: u8>(LegacyPrimDataSource);
 
-impl<const KIND: u8> Leaf<KIND> {
-    pub(crate) fn data_source(prim: PrimHandle) -> DataSource {
-        DataSource::Container(Leaf::<KIND>::wrap_arc(prim))
-    }
+/// `prim` handed out as the container view `V`.
+pub(crate) fn container<V>(prim: PrimHandle) -> DataSource
+where
+    V: TransparentWrapper<LegacyPrimDataSource> + ContainerDataSource + 'static,
+{
+    DataSource::Container(V::wrap_arc(prim))
+}
 
+impl<const KIND: u8> Leaf<KIND> {
     fn value_field() -> Token {
         match KIND {
             XFORM => tokens().matrix,
@@ -125,10 +129,6 @@ impl<const KIND: u8> SampledDataSource for Leaf<KIND> {
 pub(crate) struct Bindings(LegacyPrimDataSource);
 
 impl Bindings {
-    pub(crate) fn data_source(prim: PrimHandle) -> DataSource {
-        DataSource::Container(Bindings::wrap_arc(prim))
-    }
-
     fn material(&self) -> Option<Path> {
         self.0.delegate().material_id(self.0.id())
     }
@@ -161,12 +161,6 @@ impl ContainerDataSource for Bindings {
 #[derive(TransparentWrapper)]
 #[repr(transparent)]
 pub(crate) struct Primvars(LegacyPrimDataSource);
-
-impl Primvars {
-    pub(crate) fn data_source(prim: PrimHandle) -> DataSource {
-        DataSource::Container(Primvars::wrap_arc(prim))
-    }
-}
 
 impl ContainerDataSource for Primvars {
     fn names(&self) -> Names {
