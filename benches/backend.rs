@@ -7,7 +7,8 @@
 //! - emulated: the frontend render index, then the backend render index over its scene index
 //!   (the minimal emulation chain, as the peer measured), synced with `sync_all`.
 //!
-//! Phases: (a) populate, (b) first sync, (d) one transform edit and sync at 10k and at 1M prims.
+//! Phases: (a) populate, (b) first sync, (d) one transform edit and sync at 10k and at 1M prims
+//! (best of three alternating runs of each).
 //! A counting global allocator gives the bytes the shims add per prim (live bytes after the
 //! first sync, emulated minus direct), from one run of each path; it counts per thread, so it
 //! costs the sync threads no contention, and it is off for the timed runs. The first sync is also timed on one thread: the work per prim without the
@@ -463,18 +464,32 @@ fn sync_report(small: usize) {
     );
 }
 
+/// Phase (d): both scenes stay built, and their edit loops alternate three times (the best of
+/// each kept), so that a burst of machine noise lands on one sample, not on one size.
 fn edit_report(quick: bool, large: usize) {
     COUNTING.store(false, Ordering::Relaxed);
     let edits = if quick { 2_000 } else { 10_000 };
     let small_ids = paths(10_000);
     let small_delegate = Arc::new(Cubes::new(&small_ids));
     let (_, front_small, back_small) = emulated(&small_ids, &small_delegate);
-    let edit_small = one_edit(&front_small, &back_small, &small_ids[5_000], edits);
-    drop((front_small, back_small));
     let large_ids = paths(large);
     let large_delegate = Arc::new(Cubes::new(&large_ids));
     let (_, front_large, back_large) = emulated(&large_ids, &large_delegate);
-    let edit_large = one_edit(&front_large, &back_large, &large_ids[large / 2], edits);
+    let (mut edit_small, mut edit_large) = (f64::INFINITY, f64::INFINITY);
+    for _ in 0..3 {
+        edit_small = edit_small.min(one_edit(
+            &front_small,
+            &back_small,
+            &small_ids[5_000],
+            edits,
+        ));
+        edit_large = edit_large.min(one_edit(
+            &front_large,
+            &back_large,
+            &large_ids[large / 2],
+            edits,
+        ));
+    }
     println!(
         "  (d) one transform edit + sync: 10000 prims {edit_small:.0} ns, {large} prims {edit_large:.0} ns, ratio {:.2}   (bar: at most 1.5)",
         edit_large / edit_small
