@@ -109,26 +109,58 @@ impl ReferenceRenderDelegate {
     }
 }
 
-struct Geometry {
+/// How a prim's state type finds its table in the registry.
+trait Kept: Sized + Send + 'static {
+    fn table(registry: &Registry) -> &Mutex<BTreeMap<Path, Arc<Mutex<Self>>>>;
+}
+
+impl Kept for GeometryState {
+    fn table(registry: &Registry) -> &Mutex<BTreeMap<Path, Arc<Mutex<Self>>>> {
+        &registry.geometry
+    }
+}
+
+impl Kept for StateState {
+    fn table(registry: &Registry) -> &Mutex<BTreeMap<Path, Arc<Mutex<Self>>>> {
+        &registry.states
+    }
+}
+
+/// A prim of the reference delegate: its own state, registered by id while the prim lives.
+struct Registered<S: Kept> {
     ty: Token,
     id: Path,
-    state: Arc<Mutex<GeometryState>>,
+    state: Arc<Mutex<S>>,
     registry: Arc<Registry>,
 }
 
-impl Drop for Geometry {
-    fn drop(&mut self) {
-        let mut geometry = lock(&self.registry.geometry);
-        if geometry
-            .get(&self.id)
-            .is_some_and(|state| Arc::ptr_eq(state, &self.state))
-        {
-            geometry.remove(&self.id);
+impl<S: Kept> Registered<S> {
+    fn new(registry: &Arc<Registry>, ty: Token, id: &Path, state: S) -> Registered<S> {
+        let state = Arc::new(Mutex::new(state));
+        lock(S::table(registry)).insert(id.clone(), state.clone());
+        Registered {
+            ty,
+            id: id.clone(),
+            state,
+            registry: registry.clone(),
         }
     }
 }
 
-impl Rprim for Geometry {
+impl<S: Kept> Drop for Registered<S> {
+    fn drop(&mut self) {
+        // A prim of the same id created before this one dropped has replaced the entry.
+        let mut table = lock(S::table(&self.registry));
+        if table
+            .get(&self.id)
+            .is_some_and(|state| Arc::ptr_eq(state, &self.state))
+        {
+            table.remove(&self.id);
+        }
+    }
+}
+
+impl Rprim for Registered<GeometryState> {
     fn sync(&mut self, delegate: &dyn SceneDelegate, id: &Path, bits: &mut RprimDirtyBits) {
         use RprimDirtyBits as B;
         let t = tokens();
@@ -165,26 +197,7 @@ impl Rprim for Geometry {
     }
 }
 
-struct State {
-    ty: Token,
-    id: Path,
-    state: Arc<Mutex<StateState>>,
-    registry: Arc<Registry>,
-}
-
-impl Drop for State {
-    fn drop(&mut self) {
-        let mut states = lock(&self.registry.states);
-        if states
-            .get(&self.id)
-            .is_some_and(|state| Arc::ptr_eq(state, &self.state))
-        {
-            states.remove(&self.id);
-        }
-    }
-}
-
-impl Sprim for State {
+impl Sprim for Registered<StateState> {
     fn sync(&mut self, delegate: &dyn SceneDelegate, id: &Path, bits: &mut u32) {
         let t = tokens();
         let mut state = lock(&self.state);
@@ -241,32 +254,20 @@ impl RenderDelegate for ReferenceRenderDelegate {
     }
 
     fn create_rprim(&self, ty: Token, id: &Path) -> Box<dyn Rprim> {
-        let state = Arc::new(Mutex::new(GeometryState {
+        let state = GeometryState {
             ty,
             visible: true,
             ..GeometryState::default()
-        }));
-        lock(&self.registry.geometry).insert(id.clone(), state.clone());
-        Box::new(Geometry {
-            ty,
-            id: id.clone(),
-            state,
-            registry: self.registry.clone(),
-        })
+        };
+        Box::new(Registered::new(&self.registry, ty, id, state))
     }
 
     fn create_sprim(&self, ty: Token, id: &Path) -> Box<dyn Sprim> {
-        let state = Arc::new(Mutex::new(StateState {
+        let state = StateState {
             ty,
             ..StateState::default()
-        }));
-        lock(&self.registry.states).insert(id.clone(), state.clone());
-        Box::new(State {
-            ty,
-            id: id.clone(),
-            state,
-            registry: self.registry.clone(),
-        })
+        };
+        Box::new(Registered::new(&self.registry, ty, id, state))
     }
 
     fn create_bprim(&self, _ty: Token, _id: &Path) -> Box<dyn Bprim> {
