@@ -111,35 +111,9 @@ impl LegacyPrimDataSource {
     fn listed(&self) -> &'static [Name] {
         let t = tokens();
         match self.class {
-            PrimClass::Rprim if self.ty == t.mesh => &[
-                Name::Xform,
-                Name::Visibility,
-                Name::Purpose,
-                Name::Extent,
-                Name::MaterialBindings,
-                Name::InstancedBy,
-                Name::Primvars,
-                Name::Mesh,
-            ],
-            PrimClass::Rprim if self.ty == t.basis_curves => &[
-                Name::Xform,
-                Name::Visibility,
-                Name::Purpose,
-                Name::Extent,
-                Name::MaterialBindings,
-                Name::InstancedBy,
-                Name::Primvars,
-                Name::BasisCurves,
-            ],
-            PrimClass::Rprim => &[
-                Name::Xform,
-                Name::Visibility,
-                Name::Purpose,
-                Name::Extent,
-                Name::MaterialBindings,
-                Name::InstancedBy,
-                Name::Primvars,
-            ],
+            PrimClass::Rprim if self.ty == t.mesh => &MESH,
+            PrimClass::Rprim if self.ty == t.basis_curves => &BASIS_CURVES,
+            PrimClass::Rprim => &GPRIM,
             PrimClass::Sprim if self.ty == t.camera => &[Name::Camera, Name::Xform],
             PrimClass::Sprim if light_types().contains(&self.ty) => {
                 &[Name::Light, Name::Xform, Name::Material]
@@ -219,6 +193,29 @@ impl LegacyPrimDataSource {
     pub(crate) fn handle(&self) -> Option<PrimHandle> {
         self.me.upgrade()
     }
+}
+
+/// What every rprim lists; meshes and basis curves add their own container.
+const GPRIM: [Name; 7] = [
+    Name::Xform,
+    Name::Visibility,
+    Name::Purpose,
+    Name::Extent,
+    Name::MaterialBindings,
+    Name::InstancedBy,
+    Name::Primvars,
+];
+const MESH: [Name; 8] = gprim_and(Name::Mesh);
+const BASIS_CURVES: [Name; 8] = gprim_and(Name::BasisCurves);
+
+const fn gprim_and(last: Name) -> [Name; 8] {
+    let mut names = [last; 8];
+    let mut i = 0;
+    while i < GPRIM.len() {
+        names[i] = GPRIM[i];
+        i += 1;
+    }
+    names
 }
 
 #[derive(Clone, Copy, PartialEq, Eq)]
