@@ -4,6 +4,7 @@
 use std::fmt::Write;
 
 use glam::{DMat4, DVec3, Vec3};
+use hydra_core::legacy::translator::rprim_types;
 use hydra_core::legacy::{
     DirtyBitsTranslator, MeshTopology, RprimDirtyBits, SceneDelegate, dirty_bits,
 };
@@ -82,24 +83,10 @@ fn documented(bit: RprimDirtyBits) -> RprimDirtyBits {
 #[test]
 fn every_bit_of_every_rprim_type_arrives_at_sync_as_documented() {
     let (front, back, delegate) = pipeline();
-    let types = [
-        "mesh",
-        "basisCurves",
-        "points",
-        "volume",
-        "cube",
-        "sphere",
-        "cylinder",
-        "cone",
-        "capsule",
-    ];
+    let types = rprim_types();
     for ty in types {
         front
-            .insert_rprim(
-                Token::new(ty),
-                Arc::new(Cube),
-                Path::parse(&format!("/{ty}")).unwrap(),
-            )
+            .insert_rprim(ty, Arc::new(Cube), Path::parse(&format!("/{ty}")).unwrap())
             .unwrap();
     }
     let stats = back.sync_all();
@@ -123,7 +110,7 @@ fn every_bit_of_every_rprim_type_arrives_at_sync_as_documented() {
             assert_eq!(log[0].0, id);
             let arrived = RprimDirtyBits::from_bits_retain(log[0].1);
             assert_eq!(arrived, documented(bit), "{ty} bit {n}");
-            if ty == "mesh" {
+            if ty == tokens().mesh {
                 let _ = writeln!(
                     transcript,
                     "{:<28} -> {}",
