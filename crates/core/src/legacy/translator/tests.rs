@@ -14,26 +14,15 @@ fn set(items: &[&str]) -> LocatorSet {
     items.iter().map(|i| Locator::parse(i).unwrap()).collect()
 }
 
-const RPRIM_TYPES: [&str; 9] = [
-    "mesh",
-    "basisCurves",
-    "points",
-    "volume",
-    "cube",
-    "sphere",
-    "cylinder",
-    "cone",
-    "capsule",
-];
-
 fn single_bits() -> impl Iterator<Item = RprimDirtyBits> {
     (0..31).map(|n| RprimDirtyBits::from_bits_retain(1 << n))
 }
 
-/// What one bit comes back as after bits → locators → bits, per the module docs' table.
-fn documented_round_trip(ty: &str, bit: RprimDirtyBits) -> RprimDirtyBits {
+/// What one bit comes back as after bits → locators → bits, per the module docs' table, on
+/// every rprim type alike: a bit without a locator on a type travels under `__dirtyBits`, so
+/// nothing is lost.
+fn documented_round_trip(bit: RprimDirtyBits) -> RprimDirtyBits {
     use RprimDirtyBits as B;
-    let _ = ty; // bits without a locator on a type travel under __dirtyBits: nothing is lost
     match bit {
         B::PRIMVAR => B::PRIMVAR | B::POINTS | B::NORMALS | B::WIDTHS,
         B::DISPLAY_STYLE => B::DISPLAY_STYLE | B::CULL_STYLE | B::REPR,
@@ -41,16 +30,36 @@ fn documented_round_trip(ty: &str, bit: RprimDirtyBits) -> RprimDirtyBits {
     }
 }
 
+/// The tests below iterate `rprim_types()`; this pins it to Hydra's built-in rprims.
+#[test]
+fn rprim_types_are_hydras_built_in_rprims() {
+    let names: Vec<&str> = rprim_types().iter().map(|t| t.as_str()).collect();
+    assert_eq!(
+        names,
+        [
+            "mesh",
+            "basisCurves",
+            "points",
+            "volume",
+            "cube",
+            "sphere",
+            "cylinder",
+            "cone",
+            "capsule"
+        ]
+    );
+}
+
 #[test]
 fn every_rprim_bit_round_trips_as_documented() {
     let translator = DirtyBitsTranslator::new();
-    for ty in RPRIM_TYPES {
+    for ty in rprim_types() {
         for bit in single_bits() {
-            let locators = translator.rprim_bits_to_locators(t(ty), bit);
-            let back = translator.rprim_locators_to_bits(t(ty), &locators);
+            let locators = translator.rprim_bits_to_locators(ty, bit);
+            let back = translator.rprim_locators_to_bits(ty, &locators);
             assert_eq!(
                 back,
-                documented_round_trip(ty, bit),
+                documented_round_trip(bit),
                 "{ty} {:?} via {locators}",
                 super::super::dirty_bits::names(bit)
             );
@@ -516,9 +525,9 @@ fn set_strategy() -> impl Strategy<Value = LocatorSet> {
 
 proptest! {
     #[test]
-    fn bits_to_locators_is_monotone_and_union_preserving(a in bits_strategy(), b in bits_strategy(), ty in 0usize..9) {
+    fn bits_to_locators_is_monotone_and_union_preserving(a in bits_strategy(), b in bits_strategy(), ty in 0..rprim_types().len()) {
         let translator = DirtyBitsTranslator::new();
-        let ty = t(RPRIM_TYPES[ty]);
+        let ty = rprim_types()[ty];
         let (la, lb, lab) = (translator.rprim_bits_to_locators(ty, a), translator.rprim_bits_to_locators(ty, b), translator.rprim_bits_to_locators(ty, a | b));
         prop_assert_eq!(lab.union(&la), lab.clone(), "monotone");
         if !(a | b).contains(RprimDirtyBits::ALL_DIRTY) {
@@ -527,21 +536,21 @@ proptest! {
     }
 
     #[test]
-    fn locators_to_bits_is_monotone_and_union_preserving(a in set_strategy(), b in set_strategy(), ty in 0usize..9) {
+    fn locators_to_bits_is_monotone_and_union_preserving(a in set_strategy(), b in set_strategy(), ty in 0..rprim_types().len()) {
         let translator = DirtyBitsTranslator::new();
-        let ty = t(RPRIM_TYPES[ty]);
+        let ty = rprim_types()[ty];
         let (ba, bb, bab) = (translator.rprim_locators_to_bits(ty, &a), translator.rprim_locators_to_bits(ty, &b), translator.rprim_locators_to_bits(ty, &a.union(&b)));
         prop_assert!(bab.contains(ba) && bab.contains(bb), "monotone");
         prop_assert_eq!(bab, ba | bb);
     }
 
     #[test]
-    fn round_trips_change_only_what_the_table_lists(bits in bits_strategy(), ty in 0usize..9) {
+    fn round_trips_change_only_what_the_table_lists(bits in bits_strategy(), ty in 0..rprim_types().len()) {
         let translator = DirtyBitsTranslator::new();
-        let name = RPRIM_TYPES[ty];
+        let ty = rprim_types()[ty];
         prop_assume!(!bits.contains(RprimDirtyBits::ALL_DIRTY));
-        let back = translator.rprim_locators_to_bits(t(name), &translator.rprim_bits_to_locators(t(name), bits));
-        let expected = bits.iter().fold(RprimDirtyBits::empty(), |acc, bit| acc | documented_round_trip(name, bit));
+        let back = translator.rprim_locators_to_bits(ty, &translator.rprim_bits_to_locators(ty, bits));
+        let expected = bits.iter().fold(RprimDirtyBits::empty(), |acc, bit| acc | documented_round_trip(bit));
         prop_assert_eq!(back, expected);
     }
 }
