@@ -13,6 +13,11 @@
 //!
 //! Chains of any depth are safe: dropping the last handle to a 100,000-element path unlinks its
 //! nodes in a loop, not by recursion.
+//!
+//! Depth costs a logarithm, never a walk: each node also holds a *jump* ancestor (Myers'
+//! skew-binary jump pointers), so [`Path::ancestor_with_element_count`], [`Path::has_prefix`],
+//! [`Path::common_prefix`] and the order of two paths take O(log depth) steps. A sorted map
+//! keyed by paths 100,000 levels deep then costs what it costs for shallow ones, times a log.
 
 use std::cmp::Ordering;
 use std::fmt;
@@ -60,6 +65,10 @@ pub struct Path(Arc<PathNode>);
 
 struct PathNode {
     parent: Option<Path>,
+    /// An ancestor for logarithmic level-ancestor queries (`None` only on the root, whose jump
+    /// is itself). Its depth depends only on this node's depth, so two nodes of equal depth
+    /// jump to equal depths.
+    jump: Option<Path>,
     name: Token,
     element_count: u32,
     hash: u64,
@@ -87,6 +96,9 @@ impl PathNode {
 impl Drop for PathNode {
     fn drop(&mut self) {
         self.unlink_from_parent();
+        // A jump target is an ancestor, also held through the parent chain still in hand, so
+        // releasing it first never starts a nested drop.
+        drop(self.jump.take());
         // Unlink ancestors we hold the last reference to one at a time, so that dropping a very
         // deep chain does not recurse once per element.
         let mut next = self.parent.take();
@@ -94,6 +106,7 @@ impl Drop for PathNode {
             next = match Arc::into_inner(node) {
                 Some(mut owned) => {
                     owned.unlink_from_parent();
+                    drop(owned.jump.take());
                     owned.parent.take()
                 }
                 None => None,
@@ -111,6 +124,7 @@ fn combine_hash(parent: u64, name: Token) -> u64 {
 static ROOT: LazyLock<Path> = LazyLock::new(|| {
     Path(Arc::new(PathNode {
         parent: None,
+        jump: None,
         name: Token::empty(),
         element_count: 0,
         hash: ROOT_HASH,
@@ -192,6 +206,7 @@ impl Path {
         }
         let child = Arc::new(PathNode {
             parent: Some(self.clone()),
+            jump: Some(self.jump_for_child()),
             name,
             element_count: self.0.element_count + 1,
             hash: combine_hash(self.0.hash, name),
@@ -199,6 +214,38 @@ impl Path {
         });
         children.insert(name, Arc::downgrade(&child));
         Path(child)
+    }
+
+    /// The jump ancestor of a new child of this path (the skew-binary rule: jump two steps of
+    /// equal length as one, else take the parent).
+    fn jump_for_child(&self) -> Path {
+        let jump = self.jump();
+        let jump_of_jump = jump.jump();
+        let (depth, jump_depth) = (self.0.element_count, jump.0.element_count);
+        if depth - jump_depth == jump_depth - jump_of_jump.0.element_count {
+            jump_of_jump.clone()
+        } else {
+            self.clone()
+        }
+    }
+
+    /// The jump ancestor; the root's is itself.
+    fn jump(&self) -> &Path {
+        self.0.jump.as_ref().unwrap_or(self)
+    }
+
+    /// The ancestor with `count` elements, for `count` at most this path's count: O(log depth).
+    fn ancestor_at(&self, count: u32) -> &Path {
+        let mut node = self;
+        while node.0.element_count > count {
+            let jump = node.jump();
+            node = if jump.0.element_count >= count {
+                jump
+            } else {
+                node.0.parent.as_ref().unwrap_or(node)
+            };
+        }
+        node
     }
 
     /// True for `/`.
@@ -242,34 +289,25 @@ impl Path {
     /// The ancestor with `count` elements (this path itself when `count` is its own count), or
     /// `None` when `count` is larger.
     pub fn ancestor_with_element_count(&self, count: usize) -> Option<Path> {
-        let own = self.element_count();
-        if count > own {
-            return None;
-        }
-        self.ancestors().nth(own - count)
+        let count = u32::try_from(count).ok()?;
+        (count <= self.0.element_count).then(|| self.ancestor_at(count).clone())
     }
 
     /// True if `prefix` is this path or one of its ancestors. Every path has the prefix `/`.
     pub fn has_prefix(&self, prefix: &Path) -> bool {
-        self.ancestor_with_element_count(prefix.element_count())
-            .is_some_and(|ancestor| &ancestor == prefix)
+        prefix.0.element_count <= self.0.element_count
+            && self.ancestor_at(prefix.0.element_count) == prefix
     }
 
     /// The longest path that is a prefix of both.
     pub fn common_prefix(&self, other: &Path) -> Path {
-        let count = self.element_count().min(other.element_count());
-        let mut a = self
-            .ancestor_with_element_count(count)
-            .unwrap_or_else(Path::root);
-        let mut b = other
-            .ancestor_with_element_count(count)
-            .unwrap_or_else(Path::root);
-        while a != b {
-            // Equal element counts, so both have parents until they meet at the root at latest.
-            a = a.parent().unwrap_or_else(Path::root);
-            b = b.parent().unwrap_or_else(Path::root);
+        let count = self.0.element_count.min(other.0.element_count);
+        let (a, b) = (self.ancestor_at(count), other.ancestor_at(count));
+        if a == b {
+            a.clone()
+        } else {
+            below_common_ancestor(a, b).0.parent().unwrap_or_else(Path::root)
         }
-        a
     }
 
     /// Replaces the prefix `old` by `new`; returns this path unchanged when `old` is not a
@@ -323,35 +361,41 @@ impl Hash for Path {
 }
 
 impl Ord for Path {
-    /// Element-wise by token bytes, a prefix first. Walks up to the nearest common ancestor
-    /// (interned nodes meet by pointer) and compares the two names just below it: no
-    /// allocation, and O(1) beyond equalizing depth for siblings.
+    /// Element-wise by token bytes, a prefix first. Finds the nearest common ancestor by jump
+    /// pointers (interned nodes meet by pointer) and compares the two names just below it: no
+    /// allocation, O(log depth).
     fn cmp(&self, other: &Path) -> Ordering {
         if self == other {
             return Ordering::Equal;
         }
-        let (mut a, mut b) = (&self.0, &other.0);
-        let (depth_a, depth_b) = (a.element_count, b.element_count);
-        while a.element_count > b.element_count {
-            a = &a.parent.as_ref().expect("deeper than its ancestor").0;
-        }
-        while b.element_count > a.element_count {
-            b = &b.parent.as_ref().expect("deeper than its ancestor").0;
-        }
-        if Arc::ptr_eq(a, b) {
+        let count = self.0.element_count.min(other.0.element_count);
+        let (a, b) = (self.ancestor_at(count), other.ancestor_at(count));
+        if a == b {
             // One is an ancestor of the other: the shorter sorts first.
-            return depth_a.cmp(&depth_b);
+            return self.0.element_count.cmp(&other.0.element_count);
         }
-        loop {
-            let (pa, pb) = (
-                &a.parent.as_ref().expect("not the root").0,
-                &b.parent.as_ref().expect("not the root").0,
-            );
-            if Arc::ptr_eq(pa, pb) {
-                return a.name.cmp(&b.name);
-            }
-            a = pa;
-            b = pb;
+        let (a, b) = below_common_ancestor(a, b);
+        a.0.name.cmp(&b.0.name)
+    }
+}
+
+/// For two distinct paths of equal depth, their ancestors just below the nearest common one
+/// (siblings): O(log depth), since equal depths jump to equal depths.
+fn below_common_ancestor<'p>(mut a: &'p Path, mut b: &'p Path) -> (&'p Path, &'p Path) {
+    loop {
+        let (pa, pb) = match (&a.0.parent, &b.0.parent) {
+            (Some(pa), Some(pb)) => (pa, pb),
+            // Distinct paths of equal depth are never the root; stop rather than panic.
+            _ => return (a, b),
+        };
+        if pa == pb {
+            return (a, b);
+        }
+        let (ja, jb) = (a.jump(), b.jump());
+        if ja != jb {
+            (a, b) = (ja, jb);
+        } else {
+            (a, b) = (pa, pb);
         }
     }
 }
@@ -555,6 +599,32 @@ mod tests {
         assert!(copy.has_prefix(&p("/level/level")));
         drop(copy);
         drop(path);
+    }
+
+    #[test]
+    fn jump_pointers_agree_with_walking_up() {
+        let name = Token::new("j");
+        let mut chain = vec![Path::root()];
+        for _ in 0..1500 {
+            let next = chain.last().unwrap().append_child(name).unwrap();
+            chain.push(next);
+        }
+        let leaf = chain.last().unwrap();
+        for (count, expected) in chain.iter().enumerate() {
+            assert_eq!(leaf.ancestor_with_element_count(count).as_ref(), Some(expected));
+            assert!(leaf.has_prefix(expected));
+        }
+        assert_eq!(leaf.ancestor_with_element_count(1501), None);
+        // Two branches that part at every depth: the order is decided by the names just
+        // below the fork, however deep the rest goes.
+        for fork in [0, 1, 2, 3, 7, 64, 999, 1499] {
+            let a = chain[fork].append_elements(&[Token::new("a"), name, name]).unwrap();
+            let b = chain[fork].append_elements(&[Token::new("b"), name]).unwrap();
+            assert_eq!(a.cmp(&b), Ordering::Less);
+            assert_eq!(b.cmp(&a), Ordering::Greater);
+            assert_eq!(a.common_prefix(&b), chain[fork]);
+            assert!(chain[fork] < a && !b.has_prefix(&a));
+        }
     }
 
     #[test]

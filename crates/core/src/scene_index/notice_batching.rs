@@ -17,8 +17,11 @@
 //! through live, as in Hydra: during a batch, observers that query see the current input, which
 //! may be ahead of the notices they have received.
 //!
-//! Consolidation costs O(entries · depth): each queued entry checks its ancestors against the
-//! queued removals once, at flush.
+//! Consolidation costs O(entries · R · log depth), R the number of distinct depths among the
+//! queued removals (none in the common batch of inserts and dirties): each queued entry checks
+//! its ancestor at each such depth once, at flush, never its whole ancestor chain.
+
+use std::collections::BTreeSet;
 
 use rustc_hash::FxHashMap;
 
@@ -37,6 +40,8 @@ struct Queue {
     sequence: u64,
     /// Latest removal of each path.
     removed: FxHashMap<Path, u64>,
+    /// The element counts of the removed paths: the only ancestors worth checking.
+    removed_depths: BTreeSet<usize>,
     /// Latest type and sequence of each added path, in first-seen order.
     added: Vec<(Path, Token, u64)>,
     added_at: FxHashMap<Path, usize>,
@@ -53,7 +58,9 @@ impl Queue {
 
     /// The sequence of the latest removal of `path` or one of its ancestors.
     fn removed_after(&self, path: &Path, sequence: u64) -> bool {
-        path.ancestors()
+        self.removed_depths
+            .range(..=path.element_count())
+            .filter_map(|&depth| path.ancestor_with_element_count(depth))
             .any(|a| self.removed.get(&a).is_some_and(|&r| r > sequence))
     }
 
@@ -198,6 +205,7 @@ impl InputNotices for NoticeBatchingSceneIndex {
         for entry in entries {
             let sequence = queue.next();
             queue.removed.insert(entry.path.clone(), sequence);
+            queue.removed_depths.insert(entry.path.element_count());
         }
     }
 
