@@ -306,7 +306,10 @@ impl Path {
         if a == b {
             a.clone()
         } else {
-            below_common_ancestor(a, b).0.parent().unwrap_or_else(Path::root)
+            below_common_ancestor(a, b)
+                .0
+                .parent()
+                .unwrap_or_else(Path::root)
         }
     }
 
@@ -611,15 +614,22 @@ mod tests {
         }
         let leaf = chain.last().unwrap();
         for (count, expected) in chain.iter().enumerate() {
-            assert_eq!(leaf.ancestor_with_element_count(count).as_ref(), Some(expected));
+            assert_eq!(
+                leaf.ancestor_with_element_count(count).as_ref(),
+                Some(expected)
+            );
             assert!(leaf.has_prefix(expected));
         }
         assert_eq!(leaf.ancestor_with_element_count(1501), None);
         // Two branches that part at every depth: the order is decided by the names just
         // below the fork, however deep the rest goes.
         for fork in [0, 1, 2, 3, 7, 64, 999, 1499] {
-            let a = chain[fork].append_elements(&[Token::new("a"), name, name]).unwrap();
-            let b = chain[fork].append_elements(&[Token::new("b"), name]).unwrap();
+            let a = chain[fork]
+                .append_elements(&[Token::new("a"), name, name])
+                .unwrap();
+            let b = chain[fork]
+                .append_elements(&[Token::new("b"), name])
+                .unwrap();
             assert_eq!(a.cmp(&b), Ordering::Less);
             assert_eq!(b.cmp(&a), Ordering::Greater);
             assert_eq!(a.common_prefix(&b), chain[fork]);

@@ -8,6 +8,8 @@
 
 use std::collections::BTreeMap;
 
+use rustc_hash::FxHashMap;
+
 use glam::DMat4;
 use hydra_core::legacy::translator::{light_types, rprim_types};
 use hydra_core::legacy::{
@@ -66,11 +68,12 @@ pub struct ReferenceScene {
 }
 
 /// Live state: each prim owns its state (a sync touches only its own), registered by id for
-/// snapshots; the log is shared.
+/// snapshots (hashed: a prim's registration must not cost more for a deep path; snapshots
+/// sort); the log is shared.
 #[derive(Default)]
 struct Registry {
-    geometry: Mutex<BTreeMap<Path, Arc<Mutex<GeometryState>>>>,
-    states: Mutex<BTreeMap<Path, Arc<Mutex<StateState>>>>,
+    geometry: Mutex<Table<GeometryState>>,
+    states: Mutex<Table<StateState>>,
     log: Mutex<Vec<(Path, u32)>>,
 }
 
@@ -109,19 +112,22 @@ impl ReferenceRenderDelegate {
     }
 }
 
+/// The registered prims of one state type.
+type Table<S> = FxHashMap<Path, Arc<Mutex<S>>>;
+
 /// How a prim's state type finds its table in the registry.
 trait Kept: Sized + Send + 'static {
-    fn table(registry: &Registry) -> &Mutex<BTreeMap<Path, Arc<Mutex<Self>>>>;
+    fn table(registry: &Registry) -> &Mutex<Table<Self>>;
 }
 
 impl Kept for GeometryState {
-    fn table(registry: &Registry) -> &Mutex<BTreeMap<Path, Arc<Mutex<Self>>>> {
+    fn table(registry: &Registry) -> &Mutex<Table<Self>> {
         &registry.geometry
     }
 }
 
 impl Kept for StateState {
-    fn table(registry: &Registry) -> &Mutex<BTreeMap<Path, Arc<Mutex<Self>>>> {
+    fn table(registry: &Registry) -> &Mutex<Table<Self>> {
         &registry.states
     }
 }

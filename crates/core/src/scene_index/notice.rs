@@ -88,21 +88,29 @@ pub fn order_added(entries: &mut Vec<AddedEntry>) {
     }
 }
 
-/// Rule 2: drops entries lying under (or repeating) another entry of the batch. O(n · depth).
+/// Rule 2: drops entries lying under (or repeating) another entry of the batch, keeping the
+/// others in their order. O(n log n · log depth): sorted, a covered path follows the root
+/// covering it with only covered paths between, so one sweep finds them.
 pub fn prune_removed(entries: &mut Vec<RemovedEntry>) {
     if entries.len() < 2 {
         return;
     }
-    let removed: FxHashSet<Path> = entries.iter().map(|e| e.path.clone()).collect();
+    let mut sorted: Vec<&Path> = entries.iter().map(|e| &e.path).collect();
+    sorted.sort_unstable();
+    let mut covered: FxHashSet<Path> = FxHashSet::default();
+    let mut root: Option<&Path> = None;
+    for path in sorted {
+        match root {
+            Some(root) if path.has_prefix(root) => {
+                if path != root {
+                    covered.insert(path.clone());
+                }
+            }
+            _ => root = Some(path),
+        }
+    }
     let mut emitted: FxHashSet<Path> = FxHashSet::default();
-    entries.retain(|entry| {
-        let covered = entry
-            .path
-            .ancestors()
-            .skip(1)
-            .any(|ancestor| removed.contains(&ancestor));
-        !covered && emitted.insert(entry.path.clone())
-    });
+    entries.retain(|entry| !covered.contains(&entry.path) && emitted.insert(entry.path.clone()));
 }
 
 /// Rule 3: unions the locators of entries for the same path into the first one.
