@@ -8,7 +8,9 @@
 //! - `child_prim_names(path)`: the union of the inputs' children, strongest input's order first,
 //!   plus the next element toward any input root that lies below `path`.
 //! - Added from an input is forwarded with the **merged** type. Dirtied is forwarded unchanged.
-//!   Renames become Removed then Added.
+//!   Renames become Removed then Added. Entries an input does not contribute (outside its
+//!   root) are dropped, so notices and traversal agree; a Removed above an input's root
+//!   removes what the input contributed under that root.
 //! - Removed from an input: if no other input has a prim or children there, it is forwarded;
 //!   otherwise the subtree is **resynced**: Removed for the path, then Added for every prim the
 //!   merged scene still has under it (Hydra sends only the Added, leaving descendants that only
@@ -22,6 +24,7 @@ use smallvec::SmallVec;
 use super::notice::{
     self, AddedEntry, DirtiedEntry, RemovedEntry, RenamedEntry, renamed_to_removed_and_added,
 };
+use super::observer::deliver_all;
 use super::{NoticeSender, Prim, PrimView, SceneIndex, SceneIndexHandle, SceneIndexObserver};
 use crate::data_source::overlay::OverlayContainer;
 use crate::data_source::{ContainerHandle, Names};
@@ -63,9 +66,9 @@ impl SceneIndexObserver for MergingObserver {
         }
     }
 
-    fn prims_dirtied(&self, _sender: &dyn SceneIndex, entries: &[DirtiedEntry]) {
+    fn prims_dirtied(&self, sender: &dyn SceneIndex, entries: &[DirtiedEntry]) {
         if let Some(owner) = self.owner.upgrade() {
-            owner.sender.send_dirtied(owner.as_ref(), entries);
+            owner.input_dirtied(sender, entries);
         }
     }
 
@@ -159,9 +162,20 @@ impl MergingSceneIndex {
             .collect()
     }
 
-    fn input_added(&self, _input: &dyn SceneIndex, entries: &[AddedEntry]) {
+    /// The roots under which `input` contributes (one, unless it was added more than once).
+    fn roots_of(&self, input: &dyn SceneIndex) -> SmallVec<[Path; 1]> {
+        read(&self.inputs)
+            .iter()
+            .filter(|i| same_scene(i.scene.as_ref(), input))
+            .map(|i| i.root.clone())
+            .collect()
+    }
+
+    fn input_added(&self, input: &dyn SceneIndex, entries: &[AddedEntry]) {
+        let roots = self.roots_of(input);
         let resolved: Vec<AddedEntry> = entries
             .iter()
+            .filter(|e| contributes(&roots, &e.path))
             .map(|e| AddedEntry {
                 path: e.path.clone(),
                 ty: self.prim(&e.path).ty,
@@ -170,8 +184,38 @@ impl MergingSceneIndex {
         self.sender.send_added(self, &resolved);
     }
 
+    fn input_dirtied(&self, input: &dyn SceneIndex, entries: &[DirtiedEntry]) {
+        let roots = self.roots_of(input);
+        if entries.iter().all(|e| contributes(&roots, &e.path)) {
+            return self.sender.send_dirtied(self, entries);
+        }
+        let kept: Vec<DirtiedEntry> = entries
+            .iter()
+            .filter(|e| contributes(&roots, &e.path))
+            .cloned()
+            .collect();
+        self.sender.send_dirtied(self, &kept);
+    }
+
     fn input_removed(&self, input: &dyn SceneIndex, entries: &[RemovedEntry]) {
-        let paths: Vec<Path> = entries.iter().map(|e| e.path.clone()).collect();
+        let roots = self.roots_of(input);
+        // A removal above a root takes away everything the input contributed under that root.
+        let paths: Vec<Path> = entries
+            .iter()
+            .flat_map(|e| {
+                let path = &e.path;
+                let covered: SmallVec<[Path; 1]> = if contributes(&roots, path) {
+                    SmallVec::from_elem(path.clone(), 1)
+                } else {
+                    roots
+                        .iter()
+                        .filter(|r| r.has_prefix(path))
+                        .cloned()
+                        .collect()
+                };
+                covered
+            })
+            .collect();
         self.resync_or_remove(&paths, Some(input));
     }
 
@@ -208,9 +252,16 @@ impl MergingSceneIndex {
             }
         }
         notice::order_added(&mut added);
-        self.sender.send_removed(self, &removed);
-        self.sender.send_added(self, &added);
+        deliver_all(|| {
+            self.sender.send_removed(self, &removed);
+            self.sender.send_added(self, &added);
+        });
     }
+}
+
+/// True if an input rooted at `roots` contributes the prim at `path`.
+fn contributes(roots: &[Path], path: &Path) -> bool {
+    roots.iter().any(|root| path.has_prefix(root))
 }
 
 impl SceneIndex for MergingSceneIndex {
@@ -310,6 +361,47 @@ mod tests {
             .iter()
             .map(|n| n.to_string())
             .collect()
+    }
+
+    #[test]
+    fn entries_outside_an_input_root_are_not_forwarded() {
+        let input = RetainedSceneIndex::new();
+        let merged = MergingSceneIndex::new();
+        let recorder = RecordingObserver::new();
+        let observer: Arc<dyn SceneIndexObserver> = recorder.clone();
+        merged.add_observer(&observer);
+        merged.add_input(input.clone(), p("/Deep/Root"));
+        assert_eq!(
+            recorder.take_transcript(),
+            "added /Deep ()\nadded /Deep/Root ()\n"
+        );
+        input.add_prims(vec![
+            PrimEntry::new(p("/Other"), t("mesh"), None),
+            PrimEntry::new(p("/Deep/Root/In"), t("mesh"), None),
+        ]);
+        input
+            .dirty_prims(vec![
+                DirtiedEntry {
+                    path: p("/Other"),
+                    locators: Locator::parse("xform").unwrap().into(),
+                },
+                DirtiedEntry {
+                    path: p("/Deep/Root/In"),
+                    locators: Locator::parse("xform").unwrap().into(),
+                },
+            ])
+            .unwrap();
+        input.remove_prims(vec![p("/Other")]).unwrap();
+        // Notices and traversal agree: /Other is neither announced nor there.
+        assert!(!merged.prim(&p("/Other")).is_defined());
+        assert_eq!(names(merged.as_ref(), "/"), ["Deep"]);
+        assert_eq!(
+            recorder.take_transcript(),
+            "added /Deep/Root ()\nadded /Deep/Root/In (mesh)\n--\ndirtied /Deep/Root/In { xform }\n"
+        );
+        // Removing an ancestor of the root takes away everything under the root.
+        input.remove_prims(vec![p("/Deep")]).unwrap();
+        assert_eq!(recorder.take_transcript(), "removed /Deep/Root\n");
     }
 
     fn setup() -> (

@@ -27,6 +27,7 @@ use rustc_hash::FxHashMap;
 
 use super::filtering::{InputNotices, observe_input};
 use super::notice::{self, AddedEntry, DirtiedEntry, RemovedEntry, renamed_to_removed_and_added};
+use super::observer::deliver_all;
 use super::{NoticeSender, Prim, SceneIndex, SceneIndexHandle, SceneIndexObserver};
 use crate::data_source::Names;
 use crate::locator_set::LocatorSet;
@@ -147,9 +148,11 @@ impl NoticeBatchingSceneIndex {
             queue.take()
         };
         let (removed, added, dirtied) = flushed;
-        self.sender.send_removed(self, &removed);
-        self.sender.send_added(self, &added);
-        self.sender.send_dirtied(self, &dirtied);
+        deliver_all(|| {
+            self.sender.send_removed(self, &removed);
+            self.sender.send_added(self, &added);
+            self.sender.send_dirtied(self, &dirtied);
+        });
     }
 
     /// True while a batch is open.

@@ -1,4 +1,19 @@
 //! Observers and the helper every scene index uses to reach them.
+//!
+//! # A panicking observer
+//!
+//! A notice reaches **every** observer, whatever the others do: [`NoticeSender`] delivers to
+//! each observer in turn with its panic caught, goes on to the next, and re-raises the first
+//! panic once the outermost delivery on this thread has finished (the others are reported by
+//! the panic hook as they happen, and dropped). A scene index that sends a change in several
+//! steps (Removed then Added, Added then the Dirtied it implies) runs them inside
+//! [`deliver_all`], so a panic in step one does not cancel step two; a filter's notice
+//! handler runs inside its input's delivery already, so its steps all complete too. The code
+//! that made the change sees the panic after every observer has seen every notice of it.
+
+use std::any::Any;
+use std::cell::RefCell;
+use std::panic::{AssertUnwindSafe, catch_unwind, resume_unwind};
 
 use smallvec::SmallVec;
 
@@ -12,6 +27,10 @@ use crate::sync::{Arc, AtomicBool, Mutex, Ordering, Weak, lock};
 ///
 /// Callbacks run on the thread that changed the scene, one at a time per scene index. They may
 /// query `sender` (it already answers with the new state) and may add or remove observers.
+///
+/// **Panics:** an observer that panics does not keep the notice from the observers after it,
+/// nor the later steps of the change from anyone; the panic reaches the code that made the
+/// change once every notice of it is delivered (see the [module docs](self)).
 pub trait SceneIndexObserver: Send + Sync {
     /// Prims were added or resynced.
     fn prims_added(&self, sender: &dyn SceneIndex, entries: &[AddedEntry]);
@@ -91,14 +110,19 @@ impl NoticeSender {
 
     fn each(&self, mut deliver: impl FnMut(&dyn SceneIndexObserver)) {
         let snapshot: SmallVec<[Arc<Slot>; 4]> = lock(&self.slots).iter().cloned().collect();
-        for slot in snapshot {
-            if !slot.active.load(Ordering::Acquire) {
-                continue;
+        deliver_all(|| {
+            for slot in snapshot {
+                if !slot.active.load(Ordering::Acquire) {
+                    continue;
+                }
+                if let Some(observer) = slot.observer.upgrade() {
+                    let delivered = catch_unwind(AssertUnwindSafe(|| deliver(observer.as_ref())));
+                    if let Err(panic) = delivered {
+                        defer_panic(panic);
+                    }
+                }
             }
-            if let Some(observer) = slot.observer.upgrade() {
-                deliver(observer.as_ref());
-            }
-        }
+        });
     }
 
     /// Sends Added entries (nothing for an empty list).
@@ -127,5 +151,205 @@ impl NoticeSender {
         if !entries.is_empty() {
             self.each(|observer| observer.prims_renamed(sender, entries));
         }
+    }
+}
+
+/// The deliveries running on this thread and the first observer panic caught in them.
+#[derive(Default)]
+struct Delivery {
+    depth: usize,
+    panic: Option<Box<dyn Any + Send>>,
+}
+
+thread_local! {
+    static DELIVERY: RefCell<Delivery> = RefCell::default();
+}
+
+fn defer_panic(panic: Box<dyn Any + Send>) {
+    DELIVERY.with(|delivery| {
+        let mut delivery = delivery.borrow_mut();
+        if delivery.panic.is_none() {
+            delivery.panic = Some(panic);
+        }
+    });
+}
+
+/// Ends one delivery scope; the outermost hands back the panic to re-raise.
+struct Scope;
+
+impl Drop for Scope {
+    fn drop(&mut self) {
+        let panic = DELIVERY.with(|delivery| {
+            let mut delivery = delivery.borrow_mut();
+            delivery.depth -= 1;
+            if delivery.depth == 0 {
+                delivery.panic.take()
+            } else {
+                None
+            }
+        });
+        // While unwinding already (a panic that was not an observer's), that panic wins.
+        if let Some(panic) = panic
+            && !std::thread::panicking()
+        {
+            resume_unwind(panic);
+        }
+    }
+}
+
+/// Runs the steps of one change (several sends) so that every step reaches every observer: an
+/// observer's panic is held until the outermost `deliver_all` (or delivery) on this thread
+/// returns, then re-raised. See the module docs.
+pub fn deliver_all<R>(steps: impl FnOnce() -> R) -> R {
+    DELIVERY.with(|delivery| delivery.borrow_mut().depth += 1);
+    let _scope = Scope;
+    steps()
+}
+
+#[cfg(test)]
+mod tests {
+    use std::panic::{AssertUnwindSafe, catch_unwind};
+
+    use super::*;
+    use crate::data_source::retained::RetainedContainer;
+    use crate::locator_set::LocatorSet;
+    use crate::path::Path;
+    use crate::scene_index::flattening::FlatteningSceneIndex;
+    use crate::scene_index::notice_batching::NoticeBatchingSceneIndex;
+    use crate::scene_index::recording::RecordingObserver;
+    use crate::scene_index::{PrimEntry, RetainedSceneIndex, SceneIndexHandle};
+    use crate::schema::XformSchema;
+    use crate::tokens::tokens;
+
+    /// Panics on every notice of the kinds it is told to.
+    struct Panicking {
+        on_added: bool,
+        on_removed: bool,
+    }
+
+    impl SceneIndexObserver for Panicking {
+        fn prims_added(&self, _: &dyn SceneIndex, _: &[AddedEntry]) {
+            assert!(!self.on_added, "observer panics on Added");
+        }
+        fn prims_removed(&self, _: &dyn SceneIndex, _: &[RemovedEntry]) {
+            assert!(!self.on_removed, "observer panics on Removed");
+        }
+        fn prims_dirtied(&self, _: &dyn SceneIndex, _: &[DirtiedEntry]) {}
+    }
+
+    fn p(text: &str) -> Path {
+        Path::parse(text).unwrap()
+    }
+
+    fn observe(scene: &dyn SceneIndex, observer: &Arc<dyn SceneIndexObserver>) {
+        scene.add_observer(observer);
+    }
+
+    fn message(panic: Box<dyn Any + Send>) -> String {
+        panic
+            .downcast_ref::<String>()
+            .cloned()
+            .or_else(|| panic.downcast_ref::<&str>().map(|s| s.to_string()))
+            .unwrap_or_default()
+    }
+
+    #[test]
+    fn a_panicking_observer_does_not_keep_the_notice_from_the_others() {
+        let scene = RetainedSceneIndex::new();
+        let before = RecordingObserver::new();
+        let after = RecordingObserver::new();
+        let before_handle: Arc<dyn SceneIndexObserver> = before.clone();
+        let panicking: Arc<dyn SceneIndexObserver> = Arc::new(Panicking {
+            on_added: true,
+            on_removed: false,
+        });
+        let after_handle: Arc<dyn SceneIndexObserver> = after.clone();
+        observe(scene.as_ref(), &before_handle);
+        observe(scene.as_ref(), &panicking);
+        observe(scene.as_ref(), &after_handle);
+        let edit = catch_unwind(AssertUnwindSafe(|| {
+            scene.add_prims(vec![PrimEntry::new(p("/A"), tokens().mesh, None)]);
+        }));
+        // The editor sees the panic, after every observer got the notice.
+        assert!(message(edit.unwrap_err()).contains("observer panics on Added"));
+        assert_eq!(before.take_transcript(), "added /A (mesh)\n");
+        assert_eq!(after.take_transcript(), "added /A (mesh)\n");
+        // Later notices flow as before.
+        scene.remove_prims(vec![p("/A")]).unwrap();
+        assert_eq!(after.take_transcript(), "removed /A\n");
+    }
+
+    #[test]
+    fn a_sender_of_several_steps_finishes_them_all() {
+        // Flattening: a resync of a cached parent is Added, then Dirtied for its cached
+        // children; the observer that panics on Added must not cancel the Dirtied.
+        let input = RetainedSceneIndex::new();
+        let xform = || {
+            Some(RetainedContainer::handle([(
+                tokens().xform,
+                XformSchema::builder()
+                    .matrix(glam::DMat4::IDENTITY)
+                    .build()
+                    .into(),
+            )]))
+        };
+        input.add_prims(vec![
+            PrimEntry::new(p("/P"), tokens().xform, xform()),
+            PrimEntry::new(p("/P/C"), tokens().mesh, xform()),
+        ]);
+        let handle: SceneIndexHandle = input.clone();
+        let flat = FlatteningSceneIndex::new(handle);
+        let child = flat.prim(&p("/P/C")).data.unwrap();
+        XformSchema::from_prim(&child)
+            .unwrap()
+            .matrix()
+            .unwrap()
+            .value(0.0)
+            .unwrap();
+        let panicking: Arc<dyn SceneIndexObserver> = Arc::new(Panicking {
+            on_added: true,
+            on_removed: true,
+        });
+        let recorder = RecordingObserver::new();
+        let recorder_handle: Arc<dyn SceneIndexObserver> = recorder.clone();
+        observe(flat.as_ref(), &panicking);
+        observe(flat.as_ref(), &recorder_handle);
+        let edit = catch_unwind(AssertUnwindSafe(|| {
+            input.add_prims(vec![PrimEntry::new(p("/P"), tokens().xform, xform())]);
+        }));
+        assert!(edit.is_err());
+        assert_eq!(
+            recorder.take_transcript(),
+            "added /P (xform)\n--\ndirtied /P/C { xform }\n"
+        );
+
+        // Notice batching: the flush is Removed, Added, Dirtied; a panic on Removed must not
+        // cancel the rest.
+        let input = RetainedSceneIndex::new();
+        input.add_prims(vec![
+            PrimEntry::new(p("/Old"), tokens().mesh, None),
+            PrimEntry::new(p("/Kept"), tokens().mesh, None),
+        ]);
+        let handle: SceneIndexHandle = input.clone();
+        let batching = NoticeBatchingSceneIndex::new(handle);
+        let recorder = RecordingObserver::new();
+        let recorder_handle: Arc<dyn SceneIndexObserver> = recorder.clone();
+        observe(batching.as_ref(), &panicking);
+        observe(batching.as_ref(), &recorder_handle);
+        batching.begin_batch();
+        input.remove_prims(vec![p("/Old")]).unwrap();
+        input.add_prims(vec![PrimEntry::new(p("/New"), tokens().mesh, None)]);
+        input
+            .dirty_prims(vec![DirtiedEntry {
+                path: p("/Kept"),
+                locators: LocatorSet::from(XformSchema::default_locator()),
+            }])
+            .unwrap();
+        let flush = catch_unwind(AssertUnwindSafe(|| batching.end_batch()));
+        assert!(message(flush.unwrap_err()).contains("observer panics on Removed"));
+        assert_eq!(
+            recorder.take_transcript(),
+            "removed /Old\n--\nadded /New (mesh)\n--\ndirtied /Kept { xform }\n"
+        );
     }
 }

@@ -31,6 +31,7 @@ use rustc_hash::FxHashMap;
 use smallvec::SmallVec;
 
 use super::notice::{self, AddedEntry, DirtiedEntry, RemovedEntry, RenamedEntry};
+use super::observer::deliver_all;
 use super::{NoticeSender, Prim, SceneIndex, SceneIndexObserver};
 use crate::data_source::{ContainerHandle, Names};
 use crate::path::Path;
@@ -335,14 +336,16 @@ impl RetainedSceneIndex {
             }
         }
         notice::order_added(&mut added);
-        self.sender.send_added(self, &added);
-        self.sender.send_renamed(
-            self,
-            &[RenamedEntry {
-                old_path: old.clone(),
-                new_path: new.clone(),
-            }],
-        );
+        deliver_all(|| {
+            self.sender.send_added(self, &added);
+            self.sender.send_renamed(
+                self,
+                &[RenamedEntry {
+                    old_path: old.clone(),
+                    new_path: new.clone(),
+                }],
+            );
+        });
         Ok(())
     }
 }
