@@ -34,7 +34,7 @@ pub mod render_index;
 pub use adapter::SceneIndexAdapterSceneDelegate;
 pub use reference::{ReferenceRenderDelegate, ReferenceScene};
 pub use render_delegate::{Bprim, RenderDelegate, Rprim, Sprim};
-pub use render_index::{RenderIndex, SyncStats};
+pub use render_index::{RenderIndex, SyncFailure, SyncStats};
 
 #[cfg(test)]
 mod tests;

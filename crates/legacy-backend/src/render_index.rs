@@ -20,6 +20,7 @@
 //! its own lock, taken by the one worker that syncs it), so nothing per prim runs serially.
 
 use std::collections::BTreeSet;
+use std::panic::{AssertUnwindSafe, catch_unwind};
 
 use hydra_core::legacy::{DirtyBitsTranslator, PrimClass, RprimDirtyBits, SceneDelegate};
 use hydra_core::locator_set::LocatorSet;
@@ -85,7 +86,7 @@ struct Inner {
 }
 
 /// What one [`RenderIndex::sync_all`] did.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+#[derive(Clone, Debug, Default, PartialEq, Eq)]
 pub struct SyncStats {
     /// Rprims synced.
     pub rprims: usize,
@@ -93,6 +94,36 @@ pub struct SyncStats {
     pub sprims: usize,
     /// Bprims synced.
     pub bprims: usize,
+    /// Prims whose sync panicked, in pass order: they keep their bits and stay queued for the
+    /// next sync; the other prims synced as if they were not there.
+    pub failed: Vec<SyncFailure>,
+}
+
+/// A prim whose render-delegate sync panicked.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct SyncFailure {
+    /// The prim.
+    pub id: Path,
+    /// The bits it was being synced with (still pending).
+    pub bits: u32,
+    /// The panic's message (empty if the payload was not a string).
+    pub message: String,
+}
+
+/// What syncing one queued path came to.
+enum Outcome {
+    /// Removed, retyped, already clean or of another pass.
+    Skipped,
+    Synced,
+    Failed(SyncFailure),
+}
+
+fn panic_message(panic: &(dyn std::any::Any + Send)) -> String {
+    panic
+        .downcast_ref::<String>()
+        .cloned()
+        .or_else(|| panic.downcast_ref::<&str>().map(|s| (*s).to_owned()))
+        .unwrap_or_default()
 }
 
 /// The back render index; see the module docs.
@@ -321,51 +352,78 @@ impl RenderIndex {
     /// Syncs every dirty prim in parallel (sprims, then bprims, then rprims) and clears the bits.
     ///
     /// Each worker finds its prim in the table itself: no pass over the table, no moving prims
-    /// in and out of it, so the only serial work is clearing the queues. A queue is cleared only
-    /// after its pass: if a render delegate panics during a sync, the prims it did not reach stay
-    /// queued with their bits for the next sync.
+    /// in and out of it, so the only serial work is clearing the queues. A prim whose sync
+    /// panics is reported in [`SyncStats::failed`], keeps its bits and stays queued; it blocks
+    /// nothing: the rest of its pass and the later passes sync as usual.
     pub fn sync_all(&self) -> SyncStats {
         let scene = self.inner.scene.as_ref();
         let mut table = lock(&self.inner.table);
         let mut synced = [0; 3];
+        let mut failed = Vec::new();
         for (pass, count) in synced.iter_mut().enumerate() {
             let shared: &Table = &table;
-            *count = shared.dirty[pass]
+            let outcomes: Vec<Outcome> = shared.dirty[pass]
                 .par_iter()
-                .filter(|id| sync_one(scene, shared, id, pass))
-                .count();
-            table.dirty[pass] = Vec::new();
+                .map(|id| sync_one(scene, shared, id, pass))
+                .filter(|outcome| !matches!(outcome, Outcome::Skipped))
+                .collect();
+            let mut requeued = Vec::new();
+            for outcome in outcomes {
+                match outcome {
+                    Outcome::Synced => *count += 1,
+                    Outcome::Failed(failure) => {
+                        requeued.push(failure.id.clone());
+                        failed.push(failure);
+                    }
+                    Outcome::Skipped => {}
+                }
+            }
+            table.dirty[pass] = requeued;
         }
         let [sprims, bprims, rprims] = synced;
         SyncStats {
             rprims,
             sprims,
             bprims,
+            failed,
         }
     }
 }
 
 /// Syncs the prim at `id` in sync pass `pass` if it is still there, still dirty and of that
-/// pass (a queued path may have been removed, retyped, or queued twice); true if it synced.
-fn sync_one(scene: &dyn SceneIndex, table: &Table, id: &Path, pass: usize) -> bool {
+/// pass (a queued path may have been removed, retyped, or queued twice). A panic in the render
+/// delegate is caught: the prim keeps its bits.
+fn sync_one(scene: &dyn SceneIndex, table: &Table, id: &Path, pass: usize) -> Outcome {
     let Some((_, state)) = table.entries.get(id).and_then(|e| e.prim.as_ref()) else {
-        return false;
+        return Outcome::Skipped;
     };
     let mut state = lock(state);
     if state.dirty == 0 || state.prim.pass() != pass {
-        return false;
+        return Outcome::Skipped;
     }
     let scoped = SceneIndexAdapterSceneDelegate::for_prim(scene, id);
     let delegate: &dyn SceneDelegate = &scoped;
-    let mut bits = state.dirty;
-    match &mut state.prim {
+    let bits = state.dirty;
+    // The render delegate may clear the bits it handled; what it leaves is not kept, as in
+    // Hydra (a sync cleans the prim), so it works on a copy.
+    let mut scratch = bits;
+    let result = catch_unwind(AssertUnwindSafe(|| match &mut state.prim {
         BackPrim::Rprim(prim) => {
-            let mut rprim_bits = RprimDirtyBits::from_bits_retain(bits);
+            let mut rprim_bits = RprimDirtyBits::from_bits_retain(scratch);
             prim.sync(delegate, id, &mut rprim_bits);
         }
-        BackPrim::Sprim(prim) => prim.sync(delegate, id, &mut bits),
-        BackPrim::Bprim(prim) => prim.sync(delegate, id, &mut bits),
+        BackPrim::Sprim(prim) => prim.sync(delegate, id, &mut scratch),
+        BackPrim::Bprim(prim) => prim.sync(delegate, id, &mut scratch),
+    }));
+    match result {
+        Ok(()) => {
+            state.dirty = 0;
+            Outcome::Synced
+        }
+        Err(panic) => Outcome::Failed(SyncFailure {
+            id: id.clone(),
+            bits,
+            message: panic_message(panic.as_ref()),
+        }),
     }
-    state.dirty = 0;
-    true
 }

@@ -383,7 +383,7 @@ impl crate::RenderDelegate for Flaky {
 }
 
 #[test]
-fn a_panicking_render_delegate_loses_no_dirty_prim() {
+fn a_prim_whose_sync_panics_blocks_no_other_and_loses_no_bit() {
     let scene = RetainedSceneIndex::new();
     let mut paths: Vec<Path> = (0..200)
         .map(|i| Path::parse(&format!("/G/M{i}")).unwrap())
@@ -405,13 +405,31 @@ fn a_panicking_render_delegate_loses_no_dirty_prim() {
         }),
         Arc::new(DirtyBitsTranslator::new()),
     );
-    let failed = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| back.sync_all()));
-    assert!(
-        failed.is_err(),
-        "the render delegate's panic reaches the caller"
+    // A prim whose sync always panics blocks nobody: the healthy prims sync every time, the
+    // failing one is reported and stays dirty, sync after sync.
+    let first_stats = back.sync_all();
+    assert_eq!(first_stats.rprims, 200);
+    let all = RprimDirtyBits::ALL_DIRTY.bits();
+    assert_eq!(
+        first_stats
+            .failed
+            .iter()
+            .map(|f| (f.id.clone(), f.bits, f.message.as_str()))
+            .collect::<Vec<_>>(),
+        [(
+            paths[200].clone(),
+            all,
+            "the render delegate failed to sync /Bad"
+        )]
     );
     let first = reference.take_log();
     assert!(first.iter().all(|(id, _)| *id != paths[200]));
+    for _ in 0..4 {
+        let stats = back.sync_all();
+        assert_eq!((stats.rprims, stats.failed.len()), (0, 1));
+        assert_eq!(back.dirty_bits(&paths[200]), Some(all));
+    }
+    assert!(reference.take_log().is_empty());
     fail.store(false, std::sync::atomic::Ordering::SeqCst);
     let second = back.sync_all();
     let again = reference.take_log();
@@ -422,7 +440,7 @@ fn a_panicking_render_delegate_loses_no_dirty_prim() {
     );
     assert_eq!(second.rprims, again.len());
     assert!(again.iter().any(|(id, _)| *id == paths[200]));
-    let all = RprimDirtyBits::ALL_DIRTY.bits();
+    assert!(second.failed.is_empty());
     assert!(first.iter().chain(&again).all(|(_, bits)| *bits == all));
     for path in &paths {
         assert_eq!(back.dirty_bits(path), Some(0), "{path} is clean");
