@@ -8,7 +8,7 @@
 pub use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
 pub use std::sync::{Arc, LazyLock, Mutex, MutexGuard, OnceLock, RwLock, Weak};
 
-use std::sync::{RwLockReadGuard, RwLockWriteGuard};
+pub use std::sync::{RwLockReadGuard, RwLockWriteGuard};
 
 /// Locks a mutex, recovering the data if another thread panicked while holding it.
 pub fn lock<T: ?Sized>(mutex: &Mutex<T>) -> MutexGuard<'_, T> {

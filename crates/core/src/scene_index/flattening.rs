@@ -23,9 +23,14 @@
 //!
 //! # Laziness, caching, invalidation
 //!
-//! Nothing is computed until a flattened name is read. Results are cached per prim and name,
-//! for shutter offset 0 (other offsets are computed on each read, walking the ancestors). A read
-//! walks up only to the nearest cached ancestor, in a loop: any depth is fine.
+//! Nothing is computed until a value is read. A flattened prim always lists the five names
+//! (as Hydra's flattening does), and handing out their containers and fields computes nothing:
+//! `xform`, `visibility` and `purpose` compute when a value is read, `primvars` and
+//! `materialBindings` when their names or children are asked (which primvars and bindings a
+//! prim has depends on its ancestors' values); a prim that inherits none gets an empty
+//! container. Results are cached per prim and name, for shutter offset 0 (other offsets are
+//! computed on each read, walking the ancestors). A read walks up only to the nearest cached
+//! ancestor, in a loop: any depth is fine.
 //!
 //! A dirtied `xform`, `visibility`, `purpose`, `primvars` or `materialBindings` on a prim
 //! forwards the input entry and adds one Dirtied entry for each **cached** descendant whose
@@ -35,8 +40,11 @@
 //! it. Renames are forwarded as Removed then Added.
 //!
 //! Reads may run on any thread, concurrently with each other. A read that races with a notice
-//! may return the old value, but never caches it past the notice (an epoch counter guards the
-//! insertion).
+//! may return the old value, but never caches it past the notice: `prim()` reads an epoch
+//! counter *before* it gets the input data, every value computed from that data is stored only
+//! if the epoch is unchanged, and a notice bumps the epoch while it holds the cache's write
+//! lock, so no store can fall between the bump and the invalidation. A handle kept across a
+//! notice still answers (from its own input data) but caches nothing.
 //!
 //! [`MaterialBindingsSchema::resolved_binding`]: crate::schema::MaterialBindingsSchema::resolved_binding
 
@@ -60,7 +68,9 @@ use crate::schema::{
     MaterialBindingSchema, MaterialBindingsSchema, PrimvarsSchema, PurposeSchema, VisibilitySchema,
     XformSchema,
 };
-use crate::sync::{Arc, AtomicU64, LazyLock, OnceLock, Ordering, RwLock, Weak, read, write};
+use crate::sync::{
+    Arc, AtomicU64, LazyLock, OnceLock, Ordering, RwLock, RwLockWriteGuard, Weak, read, write,
+};
 use crate::token::Token;
 use crate::tokens::tokens;
 use crate::value::{Value, ValueKind};
@@ -476,11 +486,10 @@ impl Inner {
         }
     }
 
-    fn xform(&self, path: &Path, own: Option<&ContainerHandle>) -> DataSource {
+    fn xform(&self, path: &Path, own: Option<&ContainerHandle>, epoch: u64) -> DataSource {
         if let Some(xform) = self.cached(path, |e| e.xform.clone()) {
             return DataSource::Container(xform);
         }
-        let epoch = self.epoch.load(Ordering::Acquire);
         let mut chain: Walk<LocalXform> = Walk::new();
         let mut base: Option<DMat4> = None;
         // The first ancestor is `path` itself, just found uncached: look the cache up from its parent.
@@ -524,13 +533,12 @@ impl Inner {
         })
     }
 
-    fn visibility(&self, path: &Path, own: Option<&ContainerHandle>) -> DataSource {
+    fn visibility(&self, path: &Path, own: Option<&ContainerHandle>, epoch: u64) -> DataSource {
         if let Some(data) = self.cached(path, |e| {
             e.others()?.visibility.as_ref().map(|v| v.1.clone())
         }) {
             return data;
         }
-        let epoch = self.epoch.load(Ordering::Acquire);
         let mut chain: Walk<Option<bool>> = Walk::new();
         let mut base = true;
         // The first ancestor is `path` itself, just found uncached: look the cache up from its parent.
@@ -571,12 +579,11 @@ impl Inner {
         result
     }
 
-    fn purpose(&self, path: &Path, own: Option<&ContainerHandle>) -> DataSource {
+    fn purpose(&self, path: &Path, own: Option<&ContainerHandle>, epoch: u64) -> DataSource {
         if let Some(data) = self.cached(path, |e| e.others()?.purpose.as_ref().map(|v| v.1.clone()))
         {
             return data;
         }
-        let epoch = self.epoch.load(Ordering::Acquire);
         let mut chain: Walk<Option<Token>> = Walk::new();
         let mut base = tokens().geometry;
         // The first ancestor is `path` itself, just found uncached: look the cache up from its parent.
@@ -622,13 +629,17 @@ impl Inner {
         result
     }
 
-    fn primvars(&self, path: &Path, own: Option<&ContainerHandle>) -> Option<DataSource> {
+    fn primvars(
+        &self,
+        path: &Path,
+        own: Option<&ContainerHandle>,
+        epoch: u64,
+    ) -> Option<DataSource> {
         if let Some(data) =
             self.cached(path, |e| e.others()?.primvars.as_ref().map(|v| v.1.clone()))
         {
             return data;
         }
-        let epoch = self.epoch.load(Ordering::Acquire);
         let mut chain: Walk<Option<PrimvarsSchema>> = Walk::new();
         let mut base: InheritedPrimvars = Arc::from(Vec::new());
         // The first ancestor is `path` itself, just found uncached: look the cache up from its parent.
@@ -681,13 +692,17 @@ impl Inner {
         result
     }
 
-    fn material_bindings(&self, path: &Path, own: Option<&ContainerHandle>) -> Option<DataSource> {
+    fn material_bindings(
+        &self,
+        path: &Path,
+        own: Option<&ContainerHandle>,
+        epoch: u64,
+    ) -> Option<DataSource> {
         if let Some(data) =
             self.cached(path, |e| e.others()?.bindings.as_ref().map(|v| v.1.clone()))
         {
             return data;
         }
-        let epoch = self.epoch.load(Ordering::Acquire);
         let mut chain: Walk<SmallVec<[Binding; 2]>> = Walk::new();
         let mut base: Arc<[Binding]> = Arc::from(Vec::new());
         // The first ancestor is `path` itself, just found uncached: look the cache up from its parent.
@@ -730,27 +745,52 @@ impl Inner {
         result
     }
 
-    /// The flattened `name` of `path`, whose input data is `own`.
+    /// The flattened `name` of `path`, computed from `own`, the input data got at `epoch`
+    /// (a result is cached only if no notice came since: `own` may be stale by then).
     fn flattened(
         &self,
         path: &Path,
         own: Option<&ContainerHandle>,
         name: Name,
+        epoch: u64,
     ) -> Option<DataSource> {
         match name {
-            Name::Xform => Some(self.xform(path, own)),
-            Name::Visibility => Some(self.visibility(path, own)),
-            Name::Purpose => Some(self.purpose(path, own)),
-            Name::Primvars => self.primvars(path, own),
-            Name::MaterialBindings => self.material_bindings(path, own),
+            Name::Xform => Some(self.xform(path, own, epoch)),
+            Name::Visibility => Some(self.visibility(path, own, epoch)),
+            Name::Purpose => Some(self.purpose(path, own, epoch)),
+            Name::Primvars => self.primvars(path, own, epoch),
+            Name::MaterialBindings => self.material_bindings(path, own, epoch),
+        }
+    }
+
+    /// The flattened `name` of `path` if it is cached: handing it out computes nothing.
+    fn cached_flattened(&self, path: &Path, name: Name) -> Option<DataSource> {
+        let cache = read(&self.cache);
+        let entry = cache.entries.get(path)?;
+        let others = entry.others();
+        match name {
+            Name::Xform => entry.xform.clone().map(|x| DataSource::Container(x)),
+            Name::Visibility => others?.visibility.as_ref().map(|v| v.1.clone()),
+            Name::Purpose => others?.purpose.as_ref().map(|v| v.1.clone()),
+            Name::Primvars => others?
+                .primvars
+                .as_ref()
+                .map(|v| v.1.clone().unwrap_or_else(empty_container)),
+            Name::MaterialBindings => others?
+                .bindings
+                .as_ref()
+                .map(|v| v.1.clone().unwrap_or_else(empty_container)),
         }
     }
 }
 
-/// A prim's data as the flattening scene index serves it.
+/// A prim's data as the flattening scene index serves it: the input data it was made from, and
+/// the epoch read *before* that data was got, so that values computed from it are cached only
+/// if no notice came since.
 struct FlattenedPrim {
     input: Option<ContainerHandle>,
     path: Path,
+    epoch: u64,
     inner: Arc<Inner>,
 }
 
@@ -758,25 +798,115 @@ impl ContainerDataSource for FlattenedPrim {
     fn names(&self) -> Names {
         let mut names: Names = self.input.as_ref().map(|c| c.names()).unwrap_or_default();
         names.retain(|name| Name::from_token(*name).is_none());
-        for name in NAMES {
-            if self
-                .inner
-                .flattened(&self.path, self.input.as_ref(), name)
-                .is_some()
-            {
-                names.push(name.token());
-            }
-        }
+        names.extend(NAMES.into_iter().map(Name::token));
         names
     }
 
     fn get(&self, name: Token) -> Option<DataSource> {
-        match Name::from_token(name) {
-            Some(flattened) => self
-                .inner
-                .flattened(&self.path, self.input.as_ref(), flattened),
-            None => self.input.as_ref()?.get(name),
+        let Some(flattened) = Name::from_token(name) else {
+            return self.input.as_ref()?.get(name);
+        };
+        if let Some(cached) = self.inner.cached_flattened(&self.path, flattened) {
+            return Some(cached);
         }
+        let deferred = Arc::new_cyclic(|me| Deferred {
+            name: flattened,
+            path: self.path.clone(),
+            own: self.input.clone(),
+            epoch: self.epoch,
+            inner: self.inner.clone(),
+            resolved: OnceLock::new(),
+            me: me.clone(),
+        });
+        Some(DataSource::Container(deferred))
+    }
+}
+
+fn empty_container() -> DataSource {
+    DataSource::Container(RetainedContainer::empty())
+}
+
+/// A flattened name not computed yet: handing it out, and handing out its fields, computes
+/// nothing. `xform`, `visibility` and `purpose` compute when a value is read; `primvars` and
+/// `materialBindings` when their names or children are asked (which primvars and bindings a
+/// prim has depends on its ancestors' values). The result is resolved once per handle.
+struct Deferred {
+    name: Name,
+    path: Path,
+    own: Option<ContainerHandle>,
+    epoch: u64,
+    inner: Arc<Inner>,
+    resolved: OnceLock<DataSource>,
+    me: Weak<Deferred>,
+}
+
+impl Deferred {
+    fn resolve(&self) -> Option<&ContainerHandle> {
+        self.resolved
+            .get_or_init(|| {
+                self.inner
+                    .flattened(&self.path, self.own.as_ref(), self.name, self.epoch)
+                    .unwrap_or_else(empty_container)
+            })
+            .as_container()
+    }
+
+    /// The one sampled field of `xform`, `visibility` or `purpose`.
+    fn field(&self) -> Option<Token> {
+        let t = tokens();
+        match self.name {
+            Name::Xform => Some(t.matrix),
+            Name::Visibility => Some(t.visibility),
+            Name::Purpose => Some(t.purpose),
+            Name::Primvars | Name::MaterialBindings => None,
+        }
+    }
+
+    fn resolved_field(&self) -> Option<SampledHandle> {
+        self.resolve()?.get(self.field()?)?.as_sampled().cloned()
+    }
+}
+
+impl ContainerDataSource for Deferred {
+    fn names(&self) -> Names {
+        match self.field() {
+            Some(field) if self.name == Name::Xform => {
+                [field, tokens().reset_xform_stack].into_iter().collect()
+            }
+            Some(field) => std::iter::once(field).collect(),
+            None => self.resolve().map(|c| c.names()).unwrap_or_default(),
+        }
+    }
+
+    fn get(&self, name: Token) -> Option<DataSource> {
+        match self.field() {
+            Some(field) if name == field => Some(DataSource::Sampled(self.me.upgrade()?)),
+            Some(_) if self.name == Name::Xform && name == tokens().reset_xform_stack => {
+                Some(TRUE.clone())
+            }
+            Some(_) => None,
+            None => self.resolve()?.get(name),
+        }
+    }
+}
+
+impl SampledDataSource for Deferred {
+    fn value(&self, shutter_offset: f32) -> Value {
+        self.resolved_field()
+            .map_or(Value::Empty, |field| field.value(shutter_offset))
+    }
+
+    fn value_kind(&self) -> Option<ValueKind> {
+        match self.name {
+            Name::Xform => Some(ValueKind::Matrix4d),
+            Name::Visibility => Some(ValueKind::Bool),
+            Name::Purpose => Some(ValueKind::Token),
+            Name::Primvars | Name::MaterialBindings => None,
+        }
+    }
+
+    fn sample_times(&self, start: f32, end: f32) -> Option<SampleTimes> {
+        self.resolved_field()?.sample_times(start, end)
     }
 }
 
@@ -830,17 +960,25 @@ impl FlatteningSceneIndex {
             .count()
     }
 
-    fn bump_epoch(&self) {
+    /// Takes the cache for an invalidation and bumps the epoch while holding it: a computation
+    /// that read the epoch before the bump cannot store, and one that reads it after finds the
+    /// invalidated cache (there is no window between the two).
+    fn invalidate(&self) -> RwLockWriteGuard<'_, Cache> {
+        let cache = write(&self.inner.cache);
         self.inner.epoch.fetch_add(1, Ordering::AcqRel);
+        cache
     }
 }
 
 impl SceneIndex for FlatteningSceneIndex {
     fn prim(&self, path: &Path) -> Prim {
+        // Read before the input: a notice between the two makes the values stale, not cached.
+        let epoch = self.inner.epoch.load(Ordering::Acquire);
         let input = self.inner.input.prim(path);
         let data = FlattenedPrim {
             input: input.data,
             path: path.clone(),
+            epoch,
             inner: self.inner.clone(),
         };
         Prim {
@@ -874,8 +1012,7 @@ impl InputNotices for FlatteningSceneIndex {
     fn input_prims_added(&self, _input: &dyn SceneIndex, entries: &[AddedEntry]) {
         let mut dirtied = Vec::new();
         {
-            self.bump_epoch();
-            let mut cache = write(&self.inner.cache);
+            let mut cache = self.invalidate();
             for entry in entries {
                 cache.invalidate_descendants(&entry.path, &NAMES, &mut dirtied);
                 if let Some(own) = cache.entries.get_mut(&entry.path) {
@@ -892,8 +1029,7 @@ impl InputNotices for FlatteningSceneIndex {
 
     fn input_prims_removed(&self, _input: &dyn SceneIndex, entries: &[RemovedEntry]) {
         {
-            self.bump_epoch();
-            let mut cache = write(&self.inner.cache);
+            let mut cache = self.invalidate();
             for entry in entries {
                 cache.remove_subtree(&entry.path);
             }
@@ -911,8 +1047,7 @@ impl InputNotices for FlatteningSceneIndex {
         }
         let mut out: Vec<DirtiedEntry> = entries.to_vec();
         {
-            self.bump_epoch();
-            let mut cache = write(&self.inner.cache);
+            let mut cache = self.invalidate();
             for entry in entries {
                 let names = touched_names(&entry.locators);
                 if names.is_empty() {

@@ -288,17 +288,21 @@ fn constant_primvars_are_inherited_unless_overridden() {
         Some(Value::Float(0.25)),
         "own wins"
     );
-    assert!(
-        scene
-            .prim(&p("/"))
-            .data
+    // The flattened names are always there (as in Hydra); what a prim inherits nothing of is
+    // an empty container, so names and get agree without computing anything to list them.
+    let names_of = |path: &str, name: Token| -> Vec<Token> {
+        let data = scene.prim(&p(path)).data.unwrap();
+        data.get(name)
             .unwrap()
-            .get(tokens().primvars)
-            .is_none()
-    );
+            .as_container()
+            .unwrap()
+            .names()
+            .to_vec()
+    };
+    assert!(names_of("/", tokens().primvars).is_empty());
     let names = scene.prim(&p("/A/C")).data.unwrap().names();
     assert!(names.contains(&tokens().primvars) && names.contains(&tokens().xform));
-    assert!(!names.contains(&tokens().material_bindings));
+    assert!(names_of("/A/C", tokens().material_bindings).is_empty());
 }
 
 #[test]
@@ -541,4 +545,63 @@ fn input_data_passes_through_and_names_agree() {
     );
     assert_eq!(scene.prim(&p("/A")).ty, t("xform"));
     assert_eq!(scene.child_prim_names(&Path::root()).as_slice(), &[t("A")]);
+}
+
+#[test]
+fn a_late_read_through_an_old_handle_caches_nothing_stale() {
+    let input = RetainedSceneIndex::new();
+    let opinions = |x: f64, visible: bool, bound: &str, constant: f32| {
+        vec![
+            xform(translate(x), false),
+            visibility(visible),
+            purpose(t(if visible { "render" } else { "proxy" })),
+            bindings(&[("", bound, false)]),
+            primvars(&[("displayOpacity", "constant", constant)]),
+        ]
+    };
+    add(&input, "/A", opinions(1.0, true, "/M1", 0.1));
+    add(&input, "/A/B", vec![]);
+    let scene = flattened(&input);
+    let early = scene.prim(&p("/A")).data.unwrap();
+    // A resync of /A, then a late read of every flattened name through the handle got before it.
+    add(&input, "/A", opinions(2.0, false, "/M2", 0.2));
+    let matrix = XformSchema::from_prim(&early).unwrap().matrix().unwrap();
+    assert_eq!(
+        matrix.value(0.0).unwrap().w_axis.x,
+        1.0,
+        "the old handle's value"
+    );
+    VisibilitySchema::from_prim(&early)
+        .unwrap()
+        .visibility()
+        .unwrap()
+        .value(0.0)
+        .unwrap();
+    PurposeSchema::from_prim(&early)
+        .unwrap()
+        .purpose()
+        .unwrap()
+        .value(0.0)
+        .unwrap();
+    MaterialBindingsSchema::from_prim(&early).unwrap().names();
+    PrimvarsSchema::from_prim(&early).unwrap().names();
+    // None of it was cached: fresh reads, of the prim and of its child, see the new opinions.
+    assert_eq!(world(&scene, "/A").w_axis.x, 2.0);
+    assert_eq!(world(&scene, "/A/B").w_axis.x, 2.0);
+    assert!(!visible(&scene, "/A") && !visible(&scene, "/A/B"));
+    assert_eq!(purpose_of(&scene, "/A/B"), t("proxy"));
+    let child = scene.prim(&p("/A/B")).data.unwrap();
+    let binding = MaterialBindingsSchema::from_prim(&child)
+        .unwrap()
+        .resolved_binding(tokens().empty)
+        .and_then(|b| b.path()?.value(0.0).ok());
+    assert_eq!(binding, Some(p("/M2")));
+    let opacity = PrimvarsSchema::from_prim(&child)
+        .unwrap()
+        .primvar(t("displayOpacity"))
+        .unwrap()
+        .primvar_value()
+        .unwrap()
+        .value(0.0);
+    assert_eq!(opacity, Value::Float(0.2));
 }
