@@ -18,7 +18,9 @@ use hydra::core::schema::{
 use hydra::core::sync::{Arc, AtomicBool, Ordering};
 use hydra::core::tokens::tokens;
 
-const PATHS: [&str; 7] = ["/R", "/R/A", "/R/A/B", "/R/A/B/C", "/R/D", "/R/D/E", "/R/A/F"];
+const PATHS: [&str; 7] = [
+    "/R", "/R/A", "/R/A/B", "/R/A/B/C", "/R/D", "/R/D/E", "/R/A/F",
+];
 
 fn opinions(seed: u64) -> ContainerHandle {
     let t = tokens();
@@ -42,7 +44,10 @@ fn opinions(seed: u64) -> ContainerHandle {
             t.material_bindings,
             DataSource::Container(
                 MaterialBindingsSchema::builder()
-                    .binding(t.empty, MaterialBindingSchema::builder().path(target).build())
+                    .binding(
+                        t.empty,
+                        MaterialBindingSchema::builder().path(target).build(),
+                    )
                     .build(),
             ),
         ),

@@ -1,5 +1,7 @@
 //! Repository hygiene, run as an ordinary test: every Rust source file opens with a `//!`
-//! module doc, and no debugging or stub macros, ignored tests or `should_panic` tests remain.
+//! module doc, and no debugging or stub macros, ignored tests or `should_panic` tests remain;
+//! the crates take their locks and atomics only from `hydra_core::sync` (so the model checker
+//! sees them all).
 
 use std::fs;
 use std::path::{Path, PathBuf};
@@ -52,5 +54,30 @@ fn sources_are_documented_and_free_of_stubs() {
             }
         }
     }
+    assert!(problems.is_empty(), "{}", problems.join("\n"));
+}
+
+#[test]
+fn locks_and_atomics_come_only_from_the_sync_module() {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let mut files = Vec::new();
+    rust_files(&root.join("crates"), &mut files);
+    let sync_module = root.join("crates/core/src/sync.rs");
+    let needle = ["std::", "sync"].concat();
+    let problems: Vec<String> = files
+        .iter()
+        .filter(|file| **file != sync_module)
+        .filter(|file| {
+            fs::read_to_string(file)
+                .expect("readable source")
+                .contains(&needle)
+        })
+        .map(|file| {
+            format!(
+                "{}: uses {needle} (take it from hydra_core::sync)",
+                file.display()
+            )
+        })
+        .collect();
     assert!(problems.is_empty(), "{}", problems.join("\n"));
 }

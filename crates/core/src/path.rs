@@ -27,7 +27,8 @@ use std::str::FromStr;
 use rustc_hash::FxHashMap;
 use smallvec::SmallVec;
 
-use crate::sync::{Arc, LazyLock, Mutex, Weak, lock};
+use crate::sync::leaf::{Mutex, lock};
+use crate::sync::{Arc, LazyLock, Weak};
 use crate::token::Token;
 
 /// Why a string or a name is not a valid prim path.
@@ -641,10 +642,10 @@ mod tests {
     fn interned_nodes_are_released_and_rebuilt() {
         let parent = p("/Interning/Parent");
         let child = parent.append_child(Token::new("Child")).unwrap();
-        assert_eq!(crate::sync::lock(&parent.0.children).len(), 1);
+        assert_eq!(crate::sync::leaf::lock(&parent.0.children).len(), 1);
         drop(child);
         assert!(
-            crate::sync::lock(&parent.0.children).is_empty(),
+            crate::sync::leaf::lock(&parent.0.children).is_empty(),
             "a dropped child leaves no entry"
         );
         let again = p("/Interning/Parent/Child");

@@ -20,6 +20,8 @@ pub mod filtering;
 pub mod flattening;
 pub mod implicit_surface;
 pub mod merging;
+#[cfg(all(test, feature = "shuttle"))]
+mod model_check;
 pub mod notice;
 pub mod notice_batching;
 pub mod observer;

@@ -1,14 +1,39 @@
 //! Every lock, atomic and shared pointer the crate uses goes through this module, so that a
-//! concurrency checker (loom, shuttle) can be swapped in at one place later.
+//! concurrency checker can be swapped in at one place: with the `shuttle` feature, the locks
+//! and atomics below are [shuttle](https://docs.rs/shuttle)'s, and the model-checked tests
+//! (`model_check` modules, run with `cargo test -p hydra-core --features shuttle --lib
+//! model_check`) explore the interleavings of the real scene-index code. Such a build works
+//! only inside a shuttle test; it is never the product.
+//!
+//! The path interner's locks ([`leaf`]) stay std's in every build: they guard one node's child
+//! table for a few instructions, take no other lock inside and are reached from statics that
+//! outlive any one shuttle execution.
 //!
 //! Poisoning is not an error condition here: a panic in an observer or a data source must not
 //! turn every later read of a scene index into a second panic, so the guards recover the data
 //! (which our code never leaves half-written across a call that can panic).
 
+#[cfg(feature = "shuttle")]
+pub use shuttle::sync::atomic::{AtomicBool, AtomicU64, Ordering};
+#[cfg(feature = "shuttle")]
+pub use shuttle::sync::{Mutex, MutexGuard, RwLock, RwLockReadGuard, RwLockWriteGuard};
+#[cfg(not(feature = "shuttle"))]
 pub use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
-pub use std::sync::{Arc, LazyLock, Mutex, MutexGuard, OnceLock, RwLock, Weak};
+pub use std::sync::{Arc, LazyLock, OnceLock, Weak};
+#[cfg(not(feature = "shuttle"))]
+pub use std::sync::{Mutex, MutexGuard, RwLock, RwLockReadGuard, RwLockWriteGuard};
 
-pub use std::sync::{RwLockReadGuard, RwLockWriteGuard};
+/// Locks outside the modelled protocol: short critical sections that take no other lock.
+pub mod leaf {
+    pub use std::sync::{Mutex, MutexGuard};
+
+    /// Locks a leaf mutex, recovering the data if another thread panicked while holding it.
+    pub fn lock<T: ?Sized>(mutex: &Mutex<T>) -> MutexGuard<'_, T> {
+        mutex
+            .lock()
+            .unwrap_or_else(|poisoned| poisoned.into_inner())
+    }
+}
 
 /// Locks a mutex, recovering the data if another thread panicked while holding it.
 pub fn lock<T: ?Sized>(mutex: &Mutex<T>) -> MutexGuard<'_, T> {

@@ -2,7 +2,7 @@
 //! through a [`SceneDelegate`](hydra_core::legacy::SceneDelegate).
 //!
 //! ```
-//! use std::sync::Arc;
+//! use hydra_core::sync::Arc;
 //! use hydra_core::legacy::DirtyBitsTranslator;
 //! use hydra_core::path::Path;
 //! use hydra_core::scene_index::{PrimEntry, RetainedSceneIndex};

@@ -336,12 +336,12 @@ fn every_bit_of_every_sprim_bprim_and_instancer_type_arrives_as_documented() {
 /// Fails the sync of `/Bad` while `fail` is set, like a render delegate with a bug.
 struct Flaky {
     inner: ReferenceRenderDelegate,
-    fail: Arc<std::sync::atomic::AtomicBool>,
+    fail: Arc<hydra_core::sync::AtomicBool>,
 }
 
 struct FlakyRprim {
     inner: Box<dyn crate::Rprim>,
-    fail: Option<Arc<std::sync::atomic::AtomicBool>>,
+    fail: Option<Arc<hydra_core::sync::AtomicBool>>,
 }
 
 impl crate::Rprim for FlakyRprim {
@@ -349,7 +349,7 @@ impl crate::Rprim for FlakyRprim {
         if self
             .fail
             .as_ref()
-            .is_some_and(|f| f.load(std::sync::atomic::Ordering::SeqCst))
+            .is_some_and(|f| f.load(hydra_core::sync::Ordering::SeqCst))
         {
             panic!("the render delegate failed to sync {id}");
         }
@@ -396,7 +396,7 @@ fn a_prim_whose_sync_panics_blocks_no_other_and_loses_no_bit() {
             .collect(),
     );
     let reference = ReferenceRenderDelegate::new();
-    let fail = Arc::new(std::sync::atomic::AtomicBool::new(true));
+    let fail = Arc::new(hydra_core::sync::AtomicBool::new(true));
     let back = RenderIndex::new(
         scene.clone(),
         Arc::new(Flaky {
@@ -430,7 +430,7 @@ fn a_prim_whose_sync_panics_blocks_no_other_and_loses_no_bit() {
         assert_eq!(back.dirty_bits(&paths[200]), Some(all));
     }
     assert!(reference.take_log().is_empty());
-    fail.store(false, std::sync::atomic::Ordering::SeqCst);
+    fail.store(false, hydra_core::sync::Ordering::SeqCst);
     let second = back.sync_all();
     let again = reference.take_log();
     assert_eq!(

@@ -3,7 +3,7 @@
 //! unchanged, as a scene index of lazy data sources.
 //!
 //! ```
-//! use std::sync::Arc;
+//! use hydra_core::sync::Arc;
 //! use glam::{DMat4, DVec3};
 //! use hydra_core::legacy::{DirtyBitsTranslator, RprimDirtyBits, SceneDelegate};
 //! use hydra_core::path::Path;
@@ -42,7 +42,7 @@
 //! through [`RenderIndex::legacy_scene_index`]), the rest with dirty bits, side by side:
 //!
 //! ```
-//! use std::sync::Arc;
+//! use hydra_core::sync::Arc;
 //! use glam::{DMat4, DVec3};
 //! use hydra_core::data_source::retained::RetainedContainer;
 //! use hydra_core::legacy::{DirtyBitsTranslator, SceneDelegate};
