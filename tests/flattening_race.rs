@@ -25,7 +25,7 @@ const PATHS: [&str; 7] = [
 fn opinions(seed: u64) -> ContainerHandle {
     let t = tokens();
     let x = (seed % 97) as f64;
-    let visible = seed % 3 != 0;
+    let visible = !seed.is_multiple_of(3);
     let target = Path::parse(&format!("/M{}", seed % 5)).unwrap();
     RetainedContainer::handle([
         (
@@ -96,12 +96,12 @@ fn readers_racing_a_writer_leave_no_stale_value() {
             for reader in 0..8u64 {
                 let (flat, done, paths) = (&flat, done.clone(), &paths);
                 scope.spawn(move || {
-                    let mut state = 0x9e37_79b9 ^ (reader + 1) * (round + 7);
+                    let mut state = 0x9e37_79b9 ^ ((reader + 1) * (round + 7));
                     let mut kept: Vec<ContainerHandle> = Vec::new();
                     while !done.load(Ordering::Acquire) {
                         let path = &paths[next(&mut state) as usize % paths.len()];
                         let data = flat.prim(path).data.unwrap();
-                        if next(&mut state) % 4 == 0 {
+                        if next(&mut state).is_multiple_of(4) {
                             kept.push(data);
                         } else {
                             read(&data);

@@ -21,8 +21,8 @@ use hydra_core::path::Path;
 use hydra_core::scene_index::{Prim, SceneIndex};
 use hydra_core::schema::{
     BasisCurvesTopologySchema, ExtentSchema, InstancedBySchema, InstancerTopologySchema,
-    MaterialBindingsSchema, MaterialSchema, MeshSchema, PrimvarsSchema, PurposeSchema,
-    VisibilitySchema, XformSchema,
+    MaterialBindingsSchema, MaterialConnectionSchema, MaterialNodeSchema, MaterialSchema,
+    MeshSchema, PrimvarsSchema, PurposeSchema, VisibilitySchema, XformSchema,
 };
 use hydra_core::sync::Arc;
 use hydra_core::token::Token;
@@ -337,7 +337,7 @@ impl SceneDelegate for SceneIndexAdapterSceneDelegate<'_> {
                     .and_then(|i| i.value(0.0).ok())
                     .unwrap_or_default(),
                 parameters,
-                connections: Vec::new(),
+                connections: input_connections(&node),
             });
         }
         let terminals = network
@@ -360,4 +360,42 @@ impl SceneDelegate for SceneIndexAdapterSceneDelegate<'_> {
             .unwrap_or_default();
         Some(MaterialNetwork { nodes, terminals })
     }
+}
+
+/// A node's input connections as the old API lists them: `(input, upstream node, output)`, in
+/// the inputs' order, each input's connections in their order.
+fn input_connections(node: &MaterialNodeSchema) -> Vec<(Token, Token, Token)> {
+    let Some(inputs) = node
+        .input_connections()
+        .and_then(|c| c.as_container().cloned())
+    else {
+        return Vec::new();
+    };
+    let mut connections = Vec::new();
+    for input in inputs.names() {
+        let Some(vector) = node.input_connection(input) else {
+            continue;
+        };
+        for index in 0..vector.len() {
+            let Some(connection) = vector
+                .element(index)
+                .and_then(|e| e.as_container().cloned())
+                .map(MaterialConnectionSchema::new)
+            else {
+                continue;
+            };
+            let Some(upstream) = connection
+                .upstream_node_path()
+                .and_then(|n| n.value(0.0).ok())
+            else {
+                continue;
+            };
+            let output = connection
+                .upstream_node_output_name()
+                .and_then(|o| o.value(0.0).ok())
+                .unwrap_or_default();
+            connections.push((input, upstream, output));
+        }
+    }
+    connections
 }

@@ -18,7 +18,7 @@ use hydra_core::data_source::ContainerHandle;
 use hydra_core::legacy::{DirtyBitsTranslator, PrimClass, RprimDirtyBits, SceneDelegate};
 use hydra_core::path::Path;
 use hydra_core::scene_index::notice_batching::NoticeBatchingSceneIndex;
-use hydra_core::scene_index::{DirtiedEntry, SceneIndexHandle};
+use hydra_core::scene_index::{DirtiedEntry, RetainedSceneIndexError, SceneIndexHandle};
 use hydra_core::sync::{Arc, RwLock, read, write};
 use hydra_core::token::Token;
 use rustc_hash::FxHashMap;
@@ -51,6 +51,9 @@ pub enum RenderIndexError {
         /// The class the prim was inserted as.
         found: PrimClass,
     },
+    /// The legacy prims' scene index refused the change (its error names the paths).
+    #[error(transparent)]
+    Scene(RetainedSceneIndexError),
 }
 
 /// The front render index; see the module docs.
@@ -201,7 +204,7 @@ impl RenderIndex {
         write(&self.prims).remove(id);
         self.legacy
             .remove_legacy_prims(vec![id.clone()])
-            .map_err(|_| RenderIndexError::NotInserted { id: id.clone() })
+            .map_err(RenderIndexError::from)
     }
 
     /// Removes an rprim (sparsely: prims below it stay).
@@ -248,7 +251,7 @@ impl RenderIndex {
                 path: id.clone(),
                 locators,
             }])
-            .map_err(|_| RenderIndexError::NotInserted { id: id.clone() })
+            .map_err(RenderIndexError::from)
     }
 
     /// Marks an rprim dirty.
@@ -294,11 +297,59 @@ impl RenderIndex {
         self.begin_batch();
         let result = self.legacy.dirty_legacy_prims(entries);
         self.end_batch();
-        result.map_err(|error| match error {
-            hydra_core::scene_index::RetainedSceneIndexError::NotFound { path } => {
+        result.map_err(RenderIndexError::from)
+    }
+}
+
+impl From<RetainedSceneIndexError> for RenderIndexError {
+    /// A legacy-prim scene index error in the render index's terms, naming the path the scene
+    /// index named.
+    fn from(error: RetainedSceneIndexError) -> RenderIndexError {
+        match error {
+            RetainedSceneIndexError::NotFound { path } => {
                 RenderIndexError::NotInserted { id: path }
             }
-            _ => RenderIndexError::NotInserted { id: Path::root() },
-        })
+            other => RenderIndexError::Scene(other),
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    struct Empty;
+
+    impl SceneDelegate for Empty {}
+
+    #[test]
+    fn every_error_names_the_real_id() {
+        let index = RenderIndex::new(Arc::new(DirtyBitsTranslator::new()));
+        let id = Path::parse("/World/Mesh").unwrap();
+        let delegate: Arc<dyn SceneDelegate> = Arc::new(Empty);
+        index
+            .insert_rprim(hydra_core::tokens::tokens().mesh, delegate, id.clone())
+            .unwrap();
+        index.remove_rprim(&id).unwrap();
+        let not_inserted = RenderIndexError::NotInserted { id: id.clone() };
+        assert_eq!(index.remove_rprim(&id), Err(not_inserted.clone()));
+        assert_eq!(
+            index.mark_rprim_dirty(&id, RprimDirtyBits::POINTS),
+            Err(not_inserted.clone())
+        );
+        // What the legacy prims' scene index reports keeps the path it named (never `/`).
+        assert_eq!(
+            RenderIndexError::from(RetainedSceneIndexError::NotFound { path: id.clone() }),
+            not_inserted
+        );
+        let other = RetainedSceneIndexError::TargetExists {
+            old: id.clone(),
+            new: Path::parse("/World/Other").unwrap(),
+        };
+        assert!(
+            RenderIndexError::from(other)
+                .to_string()
+                .contains("/World/Mesh")
+        );
     }
 }

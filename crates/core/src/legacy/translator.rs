@@ -782,7 +782,14 @@ impl DirtyBitsTranslator {
             .tables
             .get(&(class, prim_type))
             .map(|table| table.to_bits(locators));
-        self.combine_bits(class, prim_type, locators, built_in, !(1 << 1))
+        // Unknown types are all-dirty: for instancers, as for rprims, that is every bit but
+        // Varying (bit 1); for sprims and bprims bit 1 is a real bit (a camera's, light's or
+        // field's DirtyParams, render settings' DirtyActive), so every bit.
+        let all = match class {
+            PrimClass::Instancer => !(1 << 1),
+            _ => u32::MAX,
+        };
+        self.combine_bits(class, prim_type, locators, built_in, all)
     }
 
     fn combine_locators(

@@ -400,6 +400,22 @@ fn unknown_types_are_all_dirty_and_custom_types_can_register() {
             .bits_to_locators(PrimClass::Sprim, t("myShader"), 1)
             .is_universal()
     );
+    // For sprims and bprims bit 1 is a real bit (DirtyParams, DirtyActive): an unknown one is
+    // dirty in every bit, so a render delegate's first sync pulls its params. Instancers are
+    // like rprims: every bit but Varying.
+    for (class, all) in [
+        (PrimClass::Sprim, u32::MAX),
+        (PrimClass::Bprim, u32::MAX),
+        (PrimClass::Instancer, !(1 << 1)),
+    ] {
+        for ty in ["openvdbAsset", "myShader"] {
+            assert_eq!(
+                translator.locators_to_bits(class, t(ty), &LocatorSet::universal()),
+                all,
+                "{class:?} {ty}"
+            );
+        }
+    }
     assert!(
         translator
             .rprim_bits_to_locators(t("tetMesh"), RprimDirtyBits::empty())
