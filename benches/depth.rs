@@ -1,8 +1,8 @@
-//! Cost per prim against depth: a chain of legacy meshes 1k, 10k and 100k levels deep through
-//! the whole mixed pipeline (frontend, merging, flattening, dependency forwarding, backend),
-//! beside a flat scene of the same size. Each per-prim operation is O(1) or O(log n) whatever
-//! the depth, so the per-prim cost at 100k stays within 2x of the cost at 1k; the flat scene
-//! of each size separates what depth costs from what size costs (caches outgrown).
+//! Cost per prim against depth: 100k legacy meshes through the whole mixed pipeline
+//! (frontend, merging, flattening, dependency forwarding, backend) as chains 1k, 10k and 100k
+//! deep, beside a flat scene of the same 100k. Holding the prim count fixed separates what
+//! depth costs from what size costs (caches outgrown). Each per-prim operation is O(1) or
+//! O(log n) whatever the depth, so the per-prim costs across depths stay within 2x.
 //! Run: `cargo bench --bench depth` (`-- --quick` for one repeat).
 
 use std::time::{Duration, Instant};
@@ -29,23 +29,27 @@ impl SceneDelegate for Meshes {
     }
 }
 
-/// `count` prim paths, each the child of the previous one (`deep`) or of one shared parent.
-fn paths(count: usize, deep: bool) -> Vec<Path> {
+/// `count` prim paths as chains `depth` deep, side by side under `/`, each prim the child of
+/// the previous one of its chain; `depth` 1 is a flat scene (every prim a child of `/Flat`).
+fn forest(count: usize, depth: usize) -> Vec<Path> {
     let name = Token::new("m");
+    let flat = Path::parse("/Flat").expect("path");
     let mut out = Vec::with_capacity(count);
     let mut parent = Path::root();
     for i in 0..count {
-        let path = if deep {
-            parent.append_child(name).expect("name")
-        } else {
-            parent
-                .append_child(Token::new(&format!("m{i}")))
+        let path = if depth == 1 {
+            flat.append_child(Token::new(&format!("m{i}")))
                 .expect("name")
+        } else {
+            if i % depth == 0 {
+                parent = Path::root()
+                    .append_child(Token::new(&format!("c{}", i / depth)))
+                    .expect("name");
+            }
+            parent.append_child(name).expect("name")
         };
-        if deep {
+        if depth > 1 {
             parent = path.clone();
-        } else if i == 0 {
-            parent = Path::parse("/Flat").expect("path");
         }
         out.push(path);
     }
@@ -120,38 +124,48 @@ fn main() {
         "legacy meshes through the mixed pipeline, best of {repeats}, ns per prim (leaf edit: ns per edit + sync)"
     );
     println!(
-        "{:>8} {:>6} {:>10} {:>10} {:>12}",
-        "prims", "shape", "insert", "sync", "leaf edit"
+        "{:>8} {:>8} {:>10} {:>10} {:>12}",
+        "prims", "depth", "insert", "sync", "leaf edit"
     );
-    let mut deep = Vec::new();
-    let mut flat = Vec::new();
-    for count in [1_000, 10_000, 100_000] {
-        for is_deep in [false, true] {
-            let times = best(&paths(count, is_deep), repeats);
-            let (insert, sync) = (per_prim(times.insert, count), per_prim(times.sync, count));
-            println!(
-                "{count:>8} {:>6} {insert:>10.0} {sync:>10.0} {:>12.0}",
-                if is_deep { "chain" } else { "flat" },
-                times.leaf_edit.as_nanos() as f64
-            );
-            if is_deep {
-                deep.push((insert, sync));
-            } else {
-                flat.push((insert, sync));
-            }
-        }
-    }
-    for (i, count) in [1_000, 10_000, 100_000].into_iter().enumerate() {
+    let row = |count: usize, depth: usize| {
+        let times = best(&forest(count, depth), repeats);
+        let (insert, sync) = (per_prim(times.insert, count), per_prim(times.sync, count));
         println!(
-            "chain over flat at {count}: insert {:.2}, first sync {:.2}   (depth alone)",
-            deep[i].0 / flat[i].0,
-            deep[i].1 / flat[i].1
+            "{count:>8} {depth:>8} {insert:>10.0} {sync:>10.0} {:>12.0}",
+            times.leaf_edit.as_nanos() as f64
         );
-    }
-    let (first, last) = (deep[0], deep[deep.len() - 1]);
+        (insert, sync)
+    };
+    // Depth alone: the same 100k prims as one flat scene, as 100 chains 1k deep, 10 chains 10k
+    // deep and one chain 100k deep.
+    const N: usize = 100_000;
+    let flat = row(N, 1);
+    let depths: Vec<(f64, f64)> = [1_000, 10_000, 100_000]
+        .into_iter()
+        .map(|depth| row(N, depth))
+        .collect();
+    let spread = |pick: fn(&(f64, f64)) -> f64| {
+        let values: Vec<f64> = depths.iter().map(pick).collect();
+        let max = values.iter().copied().fold(f64::MIN, f64::max);
+        let min = values.iter().copied().fold(f64::MAX, f64::min);
+        max / min
+    };
     println!(
-        "chain 100k over chain 1k, per prim: insert {:.2}, first sync {:.2}   (bar: at most 2)",
-        last.0 / first.0,
-        last.1 / first.1
+        "{N} prims at depth 1k, 10k, 100k, largest over smallest per prim: insert {:.2}, first sync {:.2}   (bar: at most 2)",
+        spread(|t| t.0),
+        spread(|t| t.1)
+    );
+    let deepest = depths[depths.len() - 1];
+    println!(
+        "one chain 100k deep over a flat scene of {N}: insert {:.2}, first sync {:.2}",
+        deepest.0 / flat.0,
+        deepest.1 / flat.1
+    );
+    // Size and depth together, for scale: a chain as deep as the scene is large.
+    let small = row(1_000, 1_000);
+    println!(
+        "one chain 100k deep over one chain 1k deep, per prim: insert {:.2}, first sync {:.2}   (size and depth grow together; a flat scene's cost grows with size too)",
+        deepest.0 / small.0,
+        deepest.1 / small.1
     );
 }

@@ -19,7 +19,6 @@
 //! scene's size; each worker syncs its prims where they live in the table (each prim's state has
 //! its own lock, taken by the one worker that syncs it), so nothing per prim runs serially.
 
-use std::collections::BTreeSet;
 use std::panic::{AssertUnwindSafe, catch_unwind};
 
 use hydra_core::legacy::{DirtyBitsTranslator, PrimClass, RprimDirtyBits, SceneDelegate};
@@ -64,13 +63,23 @@ struct Entry {
     ty: Token,
     /// The prim, its class and its bits, if the render delegate supports the type.
     prim: Option<(PrimClass, Mutex<Synced>)>,
+    links: Links,
+}
+
+/// An entry's place among the known paths: its children as a list threaded through their own
+/// entries, so a subtree is found from its root, and a path joins or leaves its parent's list
+/// in O(1) whatever the depth or the number of siblings. Every known path's parent is known
+/// (an ancestor no notice announced gets a typeless entry).
+#[derive(Default)]
+struct Links {
+    first_child: Option<Path>,
+    previous: Option<Path>,
+    next: Option<Path>,
 }
 
 #[derive(Default)]
 struct Table {
     entries: FxHashMap<Path, Entry>,
-    /// Every known path, sorted: a subtree is a contiguous range.
-    paths: BTreeSet<Path>,
     /// Per sync pass, the paths whose bits went from clean to dirty since the last sync (a path
     /// may repeat after a type change; a removed or already synced one is skipped): a sync
     /// costs what is dirty, not the scene's size.
@@ -180,10 +189,13 @@ impl Inner {
                         table.dirty[synced.prim.pass()].push(entry.path.clone());
                     }
                     let prim = prim.map(|(class, synced)| (class, Mutex::new(synced)));
-                    table
-                        .entries
-                        .insert(entry.path.clone(), Entry { ty: entry.ty, prim });
-                    table.paths.insert(entry.path.clone());
+                    match table.entries.get_mut(&entry.path) {
+                        Some(known) => {
+                            known.ty = entry.ty;
+                            known.prim = prim;
+                        }
+                        None => table.insert_new(&entry.path, entry.ty, prim),
+                    }
                 }
             }
         }
@@ -196,16 +208,7 @@ impl Inner {
                 *table = Table::default();
                 continue;
             }
-            let doomed: Vec<Path> = table
-                .paths
-                .range(entry.path.clone()..)
-                .take_while(|p| p.has_prefix(&entry.path))
-                .cloned()
-                .collect();
-            for path in doomed {
-                table.paths.remove(&path);
-                table.entries.remove(&path);
-            }
+            table.remove_subtree(&entry.path);
         }
     }
 
@@ -215,6 +218,7 @@ impl Inner {
             let Some(Entry {
                 ty,
                 prim: Some((class, _)),
+                ..
             }) = table.entries.get(&entry.path)
             else {
                 continue;
@@ -228,6 +232,70 @@ impl Inner {
 }
 
 impl Table {
+    /// Adds an entry for a path not known yet, with typeless entries for its unknown
+    /// ancestors, each linked into its parent's child list.
+    fn insert_new(&mut self, path: &Path, ty: Token, prim: Option<(PrimClass, Mutex<Synced>)>) {
+        let mut missing = vec![path.clone()];
+        while let Some(parent) = missing.last().and_then(Path::parent)
+            && !self.entries.contains_key(&parent)
+        {
+            missing.push(parent);
+        }
+        let mut prim = Some((ty, prim));
+        for new in missing.into_iter().rev() {
+            let (ty, prim) = if new == *path {
+                prim.take().unwrap_or((Token::empty(), None))
+            } else {
+                (Token::empty(), None)
+            };
+            let mut links = Links::default();
+            if let Some(parent) = new.parent().and_then(|p| self.entries.get_mut(&p)) {
+                links.next = parent.links.first_child.replace(new.clone());
+            }
+            if let Some(next) = links.next.as_ref().and_then(|n| self.entries.get_mut(n)) {
+                next.links.previous = Some(new.clone());
+            }
+            self.entries.insert(new, Entry { ty, prim, links });
+        }
+    }
+
+    /// Drops the entry at `path` and every entry below it: O(subtree).
+    fn remove_subtree(&mut self, path: &Path) {
+        let Some(top) = self.entries.remove(path) else {
+            return;
+        };
+        let Links { previous, next, .. } = &top.links;
+        match previous.as_ref().and_then(|p| self.entries.get_mut(p)) {
+            Some(previous) => previous.links.next = next.clone(),
+            None => {
+                if let Some(parent) = path.parent().and_then(|p| self.entries.get_mut(&p)) {
+                    parent.links.first_child = next.clone();
+                }
+            }
+        }
+        if let Some(next) = next.as_ref().and_then(|n| self.entries.get_mut(n)) {
+            next.links.previous = previous.clone();
+        }
+        let mut child = top.links.first_child;
+        let mut stack: Vec<Path> = Vec::new();
+        loop {
+            while let Some(current) = child {
+                child = self
+                    .entries
+                    .get(&current)
+                    .and_then(|e| e.links.next.clone());
+                stack.push(current);
+            }
+            let Some(below) = stack.pop() else {
+                break;
+            };
+            child = self
+                .entries
+                .remove(&below)
+                .and_then(|e| e.links.first_child);
+        }
+    }
+
     /// Adds `bits` to the prim at `path`, queueing it for the next sync if it was clean.
     fn mark(&mut self, path: &Path, bits: u32) {
         if bits == 0 {
@@ -425,5 +493,82 @@ fn sync_one(scene: &dyn SceneIndex, table: &Table, id: &Path, pass: usize) -> Ou
             bits,
             message: panic_message(panic.as_ref()),
         }),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use std::collections::BTreeSet;
+
+    use proptest::prelude::*;
+
+    use super::*;
+
+    /// Paths of a small tree, three levels below `/`, two names a level.
+    fn path(index: u8) -> Path {
+        let mut path = Path::root();
+        for level in 0..=(index % 3) {
+            let name = if (index >> (level + 2)) & 1 == 0 {
+                "a"
+            } else {
+                "b"
+            };
+            path = path.append_child(Token::new(name)).unwrap();
+        }
+        path
+    }
+
+    fn known(table: &Table) -> BTreeSet<Path> {
+        table.entries.keys().cloned().collect()
+    }
+
+    /// Every path reachable from `/`'s (or each top entry's) child lists.
+    fn linked(table: &Table) -> BTreeSet<Path> {
+        let mut out = BTreeSet::new();
+        let mut stack: Vec<Path> = table
+            .entries
+            .keys()
+            .filter(|p| {
+                p.parent()
+                    .is_none_or(|parent| !table.entries.contains_key(&parent))
+            })
+            .cloned()
+            .collect();
+        while let Some(current) = stack.pop() {
+            let mut child = table.entries[&current].links.first_child.clone();
+            out.insert(current);
+            while let Some(c) = child {
+                child = table.entries[&c].links.next.clone();
+                stack.push(c);
+            }
+        }
+        out
+    }
+
+    proptest! {
+        /// Random inserts and subtree removals against a naive model: the known paths are the
+        /// inserted ones and their ancestors, less removed subtrees, and the child lists reach
+        /// exactly them.
+        #[test]
+        fn subtree_links_agree_with_a_naive_model(
+            edits in proptest::collection::vec((any::<bool>(), 0u8..32), 1..60)
+        ) {
+            let mut table = Table::default();
+            let mut model: BTreeSet<Path> = BTreeSet::new();
+            for (insert, index) in edits {
+                let target = path(index);
+                if insert {
+                    if !table.entries.contains_key(&target) {
+                        table.insert_new(&target, Token::new("mesh"), None);
+                    }
+                    model.extend(target.ancestors());
+                } else {
+                    table.remove_subtree(&target);
+                    model.retain(|p| !p.has_prefix(&target));
+                }
+                prop_assert_eq!(known(&table), model.clone());
+                prop_assert_eq!(linked(&table), model.clone());
+            }
+        }
     }
 }
