@@ -28,7 +28,7 @@ use std::sync::atomic::{AtomicBool, AtomicIsize, AtomicUsize, Ordering};
 use std::time::{Duration, Instant};
 
 use glam::{DMat4, DVec3, Vec3};
-use hydra::backend::{ReferenceRenderDelegate, RenderDelegate, RenderIndex as BackIndex};
+use hydra::backend::{BackRenderIndex as BackIndex, ReferenceRenderDelegate, RenderDelegate};
 use hydra::core::legacy::{
     DirtyBitsTranslator, MeshTopology, PrimvarDescriptor, RprimDirtyBits, SceneDelegate,
 };
@@ -37,7 +37,7 @@ use hydra::core::sync::Arc;
 use hydra::core::token::Token;
 use hydra::core::tokens::tokens;
 use hydra::core::value::Value;
-use hydra::frontend::RenderIndex as FrontIndex;
+use hydra::frontend::FrontRenderIndex as FrontIndex;
 use rayon::prelude::*;
 use rustc_hash::FxHashMap;
 

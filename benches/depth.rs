@@ -13,7 +13,7 @@ use hydra::core::path::Path;
 use hydra::core::sync::Arc;
 use hydra::core::token::Token;
 use hydra::core::tokens::tokens;
-use hydra::pipeline::MixedPipeline;
+use hydra::testing::ReferencePipeline;
 
 struct Meshes {
     topology: MeshTopology,
@@ -70,16 +70,16 @@ fn run(paths: &[Path]) -> Times {
             ..MeshTopology::default()
         },
     });
-    let pipeline = MixedPipeline::new();
+    let pipeline = ReferencePipeline::new();
     let start = Instant::now();
-    pipeline.front.begin_batch();
+    pipeline.front().begin_batch();
     for path in paths {
         pipeline
-            .front
+            .front()
             .insert_rprim(tokens().mesh, delegate.clone(), path.clone())
             .expect("new id");
     }
-    pipeline.front.end_batch();
+    pipeline.front().end_batch();
     let insert = start.elapsed();
     let start = Instant::now();
     let stats = pipeline.sync();
@@ -89,7 +89,7 @@ fn run(paths: &[Path]) -> Times {
     let start = Instant::now();
     for _ in 0..100 {
         pipeline
-            .front
+            .front()
             .mark_rprim_dirty(leaf, RprimDirtyBits::TRANSFORM)
             .expect("inserted");
         pipeline.sync();

@@ -11,7 +11,7 @@ use hydra::core::scene_index::SceneIndexObserver;
 use hydra::core::scene_index::recording::RecordingObserver;
 use hydra::core::sync::Arc;
 use hydra::core::tokens::tokens;
-use hydra::frontend::RenderIndex;
+use hydra::frontend::FrontRenderIndex;
 
 struct Empty;
 
@@ -26,7 +26,7 @@ fn main() {
     let mut insert_best = Duration::MAX;
     let mut mark_best = Duration::MAX;
     for _ in 0..5 {
-        let index = RenderIndex::new(Arc::new(DirtyBitsTranslator::new()));
+        let index = FrontRenderIndex::new(Arc::new(DirtyBitsTranslator::new()));
         let recorder = RecordingObserver::new();
         let observer: Arc<dyn SceneIndexObserver> = recorder.clone();
         index.scene_index().add_observer(&observer);

@@ -17,6 +17,7 @@
 //! ```
 
 pub mod pipeline;
+pub mod testing;
 
 /// Tokens, paths, values, data sources, locators, schemas and the scene index API.
 pub use hydra_core as core;

@@ -9,7 +9,7 @@ use hydra::core::path::Path;
 use hydra::core::sync::Arc;
 use hydra::core::token::Token;
 use hydra::core::tokens::tokens;
-use hydra::pipeline::MixedPipeline;
+use hydra::testing::ReferencePipeline;
 
 struct Chain;
 
@@ -30,45 +30,45 @@ impl SceneDelegate for Chain {
 #[test]
 fn a_chain_of_100000_legacy_meshes_runs_through_the_pipeline() {
     const DEPTH: usize = 100_000;
-    let pipeline = MixedPipeline::new();
+    let pipeline = ReferencePipeline::new();
     let delegate: Arc<dyn SceneDelegate> = Arc::new(Chain);
     let name = Token::new("m");
     let mut path = Path::root();
-    pipeline.front.begin_batch();
+    pipeline.front().begin_batch();
     for _ in 0..DEPTH {
         path = path.append_child(name).unwrap();
         pipeline
-            .front
+            .front()
             .insert_rprim(tokens().mesh, delegate.clone(), path.clone())
             .unwrap();
     }
-    pipeline.front.end_batch();
+    pipeline.front().end_batch();
     let stats = pipeline.sync();
     assert_eq!(stats.rprims, DEPTH);
-    assert_eq!(pipeline.delegate.snapshot().geometry.len(), DEPTH);
+    assert_eq!(pipeline.reference.snapshot().geometry.len(), DEPTH);
 
     let leaf = path.clone();
     pipeline
-        .front
+        .front()
         .mark_rprim_dirty(&leaf, RprimDirtyBits::TRANSFORM)
         .unwrap();
-    pipeline.delegate.take_log();
+    pipeline.reference.take_log();
     pipeline.sync();
     assert_eq!(
-        pipeline.delegate.take_log(),
+        pipeline.reference.take_log(),
         vec![(leaf.clone(), RprimDirtyBits::TRANSFORM.bits())]
     );
-    let world = pipeline.delegate.snapshot().geometry[&leaf].transform;
+    let world = pipeline.reference.snapshot().geometry[&leaf].transform;
     assert_eq!(world, Chain.transform(&leaf));
 
     // Removing an rprim is sparse (prims below it stay): removing every prim of the chain, in
     // one batch, empties the render delegate.
-    pipeline.front.begin_batch();
+    pipeline.front().begin_batch();
     for prim in leaf.ancestors().filter(|p| !p.is_root()) {
-        pipeline.front.remove_rprim(&prim).unwrap();
+        pipeline.front().remove_rprim(&prim).unwrap();
     }
-    pipeline.front.end_batch();
+    pipeline.front().end_batch();
     pipeline.sync();
-    assert!(pipeline.delegate.snapshot().geometry.is_empty());
-    assert_eq!(pipeline.back.prim_count(), 0);
+    assert!(pipeline.reference.snapshot().geometry.is_empty());
+    assert_eq!(pipeline.back().prim_count(), 0);
 }

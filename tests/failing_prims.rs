@@ -9,7 +9,7 @@ use hydra::core::sync::{Arc, AtomicBool, Ordering};
 use hydra::core::token::Token;
 use hydra::core::tokens::tokens;
 use hydra::core::value::Value;
-use hydra::pipeline::MixedPipeline;
+use hydra::testing::ReferencePipeline;
 
 struct BrokenCamera {
     broken: AtomicBool,
@@ -27,20 +27,20 @@ impl SceneDelegate for BrokenCamera {
 
 #[test]
 fn a_camera_that_always_panics_blocks_no_mesh() {
-    let pipeline = MixedPipeline::new();
+    let pipeline = ReferencePipeline::new();
     let delegate = Arc::new(BrokenCamera {
         broken: AtomicBool::new(true),
     });
     let handle: Arc<dyn SceneDelegate> = delegate.clone();
     let camera = Path::parse("/Cameras/Main").unwrap();
     pipeline
-        .front
+        .front()
         .insert_sprim(tokens().camera, handle.clone(), camera.clone())
         .unwrap();
     for i in 0..300 {
         let id = Path::parse(&format!("/World/M{i}")).unwrap();
         pipeline
-            .front
+            .front()
             .insert_rprim(tokens().mesh, handle.clone(), id)
             .unwrap();
     }
@@ -51,7 +51,7 @@ fn a_camera_that_always_panics_blocks_no_mesh() {
         assert!(stats.failed[0].message.contains("has no parameters"));
         assert_ne!(stats.failed[0].bits & CameraDirtyBits::PARAMS.bits(), 0);
     }
-    let scene = pipeline.delegate.snapshot();
+    let scene = pipeline.reference.snapshot();
     assert_eq!(scene.geometry.len(), 300, "every mesh synced");
     assert_eq!(
         scene.log.iter().filter(|(id, _)| *id != camera).count(),
@@ -63,8 +63,8 @@ fn a_camera_that_always_panics_blocks_no_mesh() {
     assert!(stats.failed.is_empty());
     assert_eq!((stats.sprims, stats.rprims), (1, 0));
     assert_eq!(
-        pipeline.delegate.snapshot().states[&camera].parameter,
+        pipeline.reference.snapshot().states[&camera].parameter,
         Value::Float(35.0)
     );
-    assert_eq!(pipeline.back.dirty_bits(&camera), Some(0));
+    assert_eq!(pipeline.back().dirty_bits(&camera), Some(0));
 }

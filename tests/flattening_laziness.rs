@@ -11,7 +11,7 @@ use hydra::core::scene_index::flattening::FlatteningSceneIndex;
 use hydra::core::sync::{Arc, Mutex, lock};
 use hydra::core::token::Token;
 use hydra::core::tokens::tokens;
-use hydra::frontend::RenderIndex;
+use hydra::frontend::FrontRenderIndex;
 
 #[derive(Default)]
 struct Counting {
@@ -57,7 +57,7 @@ fn container(data: &DataSource) -> &hydra::core::data_source::ContainerHandle {
 
 #[test]
 fn flattened_handles_and_names_call_no_delegate_method() {
-    let index = RenderIndex::new(Arc::new(DirtyBitsTranslator::new()));
+    let index = FrontRenderIndex::new(Arc::new(DirtyBitsTranslator::new()));
     let delegate = Arc::new(Counting::default());
     let handle: Arc<dyn SceneDelegate> = delegate.clone();
     let id = Path::parse("/World/Mesh").unwrap();

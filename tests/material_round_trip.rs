@@ -8,7 +8,7 @@ use hydra::core::sync::Arc;
 use hydra::core::token::Token;
 use hydra::core::tokens::tokens;
 use hydra::core::value::Value;
-use hydra::pipeline::MixedPipeline;
+use hydra::testing::ReferencePipeline;
 
 fn t(text: &str) -> Token {
     Token::new(text)
@@ -53,15 +53,15 @@ impl SceneDelegate for Looks {
 
 #[test]
 fn material_connections_survive_emulation() {
-    let pipeline = MixedPipeline::new();
+    let pipeline = ReferencePipeline::new();
     let id = Path::parse("/Looks/Wood").unwrap();
     let delegate: Arc<dyn SceneDelegate> = Arc::new(Looks);
     pipeline
-        .front
+        .front()
         .insert_sprim(tokens().material, delegate, id.clone())
         .unwrap();
     let emulated = pipeline
-        .back
+        .back()
         .scene_delegate()
         .material_resource(&id)
         .unwrap();

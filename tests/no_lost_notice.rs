@@ -6,7 +6,7 @@
 //! rename, re-parent to the other of two transformed groups, a group's transform, and an edit
 //! of a material that native meshes depend on through `__dependencies`), with and without
 //! notice batching, each followed by a sync of the mixed pipeline
-//! (`hydra::pipeline::MixedPipeline`). After every sync:
+//! (`hydra::testing::ReferencePipeline`). After every sync:
 //! - what the reference render delegate holds equals what a fresh pipeline, built from the same
 //!   final scene and fully synced, holds;
 //! - no prim was synced with empty bits;
@@ -33,7 +33,7 @@ use hydra::core::sync::{Arc, Mutex, lock};
 use hydra::core::token::Token;
 use hydra::core::tokens::tokens;
 use hydra::core::value::{Value, ValueKind};
-use hydra::pipeline::MixedPipeline;
+use hydra::testing::ReferencePipeline;
 use proptest::prelude::*;
 
 #[derive(Clone, Debug, PartialEq)]
@@ -242,7 +242,7 @@ fn group_path(g: usize) -> Path {
 
 /// Adds the two transformed native groups and the two materials, as every pipeline of the test
 /// starts (the groups' matrices are shared cells, returned for edits).
-fn add_fixtures(pipeline: &MixedPipeline, groups: [f64; 2]) -> [Arc<GroupMatrix>; 2] {
+fn add_fixtures(pipeline: &ReferencePipeline, groups: [f64; 2]) -> [Arc<GroupMatrix>; 2] {
     let t = tokens();
     let cells = groups.map(|x| Arc::new(GroupMatrix(Mutex::new(x))));
     let mut entries: Vec<PrimEntry> = cells
@@ -381,7 +381,7 @@ impl Model {
 
 /// The pipeline under test, its legacy delegate and the groups' matrices.
 struct Subject {
-    pipeline: MixedPipeline,
+    pipeline: ReferencePipeline,
     delegate: Arc<Scripted>,
     groups: [Arc<GroupMatrix>; 2],
 }
@@ -398,7 +398,7 @@ fn apply(subject: &Subject, model: &mut Model, op: &Op) -> Vec<Path> {
             lock(&delegate.prims).insert(id.clone(), data.clone());
             model.legacy.insert(id.clone(), data.clone());
             pipeline
-                .front
+                .front()
                 .insert_rprim(tokens().mesh, delegate.clone(), id.clone())
                 .unwrap();
             vec![id]
@@ -408,7 +408,7 @@ fn apply(subject: &Subject, model: &mut Model, op: &Op) -> Vec<Path> {
             if model.legacy.remove(&id).is_none() {
                 return Vec::new();
             }
-            pipeline.front.remove_rprim(&id).unwrap();
+            pipeline.front().remove_rprim(&id).unwrap();
             lock(&delegate.prims).remove(&id);
             vec![id]
         }
@@ -444,7 +444,7 @@ fn apply(subject: &Subject, model: &mut Model, op: &Op) -> Vec<Path> {
                 }
             };
             lock(&delegate.prims).insert(id.clone(), data.clone());
-            pipeline.front.mark_rprim_dirty(&id, bits).unwrap();
+            pipeline.front().mark_rprim_dirty(&id, bits).unwrap();
             vec![id]
         }
         Op::NativeAdd(k, data) => {
@@ -529,13 +529,13 @@ fn apply(subject: &Subject, model: &mut Model, op: &Op) -> Vec<Path> {
 }
 
 fn build(model: &Model) -> Subject {
-    let pipeline = MixedPipeline::new();
+    let pipeline = ReferencePipeline::new();
     let groups = add_fixtures(&pipeline, model.groups);
     let delegate = Arc::new(Scripted::default());
     for (id, data) in &model.legacy {
         lock(&delegate.prims).insert(id.clone(), data.clone());
         pipeline
-            .front
+            .front()
             .insert_rprim(tokens().mesh, delegate.clone(), id.clone())
             .unwrap();
     }
@@ -561,10 +561,10 @@ proptest! {
         let mut model = Model::default();
         let subject = build(&model);
         subject.pipeline.sync();
-        subject.pipeline.delegate.take_log();
+        subject.pipeline.reference.take_log();
         for (ops, batched) in &steps {
             if *batched {
-                subject.pipeline.front.begin_batch();
+                subject.pipeline.front().begin_batch();
             }
             let mut touched: BTreeSet<Path> = BTreeSet::new();
             let mut edited_materials = BTreeSet::new();
@@ -575,10 +575,10 @@ proptest! {
                 }
             }
             if *batched {
-                subject.pipeline.front.end_batch();
+                subject.pipeline.front().end_batch();
             }
             subject.pipeline.sync();
-            let log = subject.pipeline.delegate.take_log();
+            let log = subject.pipeline.reference.take_log();
             for (id, bits) in &log {
                 prop_assert!(*bits != 0, "{id} synced with empty bits");
                 prop_assert!(touched.contains(id), "{id} re-synced though nothing touched it (touched: {touched:?})");
@@ -591,8 +591,8 @@ proptest! {
             }
             let fresh = build(&model);
             fresh.pipeline.sync();
-            let expected = fresh.pipeline.delegate.snapshot().geometry;
-            let held = subject.pipeline.delegate.snapshot().geometry;
+            let expected = fresh.pipeline.reference.snapshot().geometry;
+            let held = subject.pipeline.reference.snapshot().geometry;
             prop_assert_eq!(held, expected, "after {:?}", ops);
         }
     }

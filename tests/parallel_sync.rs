@@ -4,7 +4,7 @@
 //! and each is synced by one thread holding `&mut` to it), so the test checks the result.
 
 use glam::{DMat4, DVec3};
-use hydra::backend::{ReferenceRenderDelegate, RenderIndex};
+use hydra::backend::{BackRenderIndex, ReferenceRenderDelegate};
 use hydra::core::data_source::retained::RetainedContainer;
 use hydra::core::legacy::DirtyBitsTranslator;
 use hydra::core::path::Path;
@@ -36,12 +36,12 @@ fn parallel_sync_of_100k_prims_matches_a_sequential_one_while_another_thread_rea
     let translator = Arc::new(DirtyBitsTranslator::new());
     let parallel = ReferenceRenderDelegate::new();
     let sequential = ReferenceRenderDelegate::new();
-    let a = RenderIndex::new(
+    let a = BackRenderIndex::new(
         scene.clone(),
         Arc::new(parallel.clone()),
         translator.clone(),
     );
-    let b = RenderIndex::new(scene.clone(), Arc::new(sequential.clone()), translator);
+    let b = BackRenderIndex::new(scene.clone(), Arc::new(sequential.clone()), translator);
     let done = AtomicBool::new(false);
     std::thread::scope(|threads| {
         let reader = threads.spawn(|| {

@@ -7,11 +7,11 @@
 //! use hydra_core::path::Path;
 //! use hydra_core::scene_index::{PrimEntry, RetainedSceneIndex};
 //! use hydra_core::tokens::tokens;
-//! use hydra_legacy_backend::{ReferenceRenderDelegate, RenderIndex};
+//! use hydra_legacy_backend::{ReferenceRenderDelegate, BackRenderIndex};
 //!
 //! let scene = RetainedSceneIndex::new();
 //! let delegate = ReferenceRenderDelegate::new();
-//! let index = RenderIndex::new(scene.clone(), Arc::new(delegate.clone()), Arc::new(DirtyBitsTranslator::new()));
+//! let index = BackRenderIndex::new(scene.clone(), Arc::new(delegate.clone()), Arc::new(DirtyBitsTranslator::new()));
 //! scene.add_prims(vec![PrimEntry::new(Path::parse("/Cube")?, tokens().mesh, None)]);
 //! let stats = index.sync_all();
 //! assert_eq!(stats.rprims, 1);
@@ -22,7 +22,7 @@
 //! | module | what |
 //! |---|---|
 //! | [`adapter`] | `SceneIndexAdapterSceneDelegate`: the `SceneDelegate` API over schemas |
-//! | [`render_index`] | the back `RenderIndex`: notices → prims and dirty bits; parallel `sync_all` |
+//! | [`render_index`] | the back `BackRenderIndex`: notices → prims and dirty bits; parallel `sync_all` |
 //! | [`render_delegate`] | the `RenderDelegate`, `Rprim`, `Sprim`, `Bprim` traits |
 //! | [`reference`](mod@reference) | a reference render delegate that keeps what it is given and logs syncs |
 
@@ -34,14 +34,14 @@ pub mod render_index;
 pub use adapter::SceneIndexAdapterSceneDelegate;
 pub use reference::{ReferenceRenderDelegate, ReferenceScene};
 pub use render_delegate::{Bprim, RenderDelegate, Rprim, Sprim};
-pub use render_index::{RenderIndex, SyncFailure, SyncStats};
+pub use render_index::{BackRenderIndex, SyncFailure, SyncStats};
 
 #[cfg(test)]
 mod tests;
 
 const _: () = {
     const fn send_sync<T: Send + Sync + ?Sized>() {}
-    send_sync::<RenderIndex>();
+    send_sync::<BackRenderIndex>();
     send_sync::<SceneIndexAdapterSceneDelegate<'static>>();
     send_sync::<ReferenceRenderDelegate>();
     send_sync::<dyn RenderDelegate>();

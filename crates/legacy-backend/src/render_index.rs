@@ -12,7 +12,12 @@
 //!   class and type) and accumulate until the next sync; empty translations are skipped.
 //! - **Renamed**: handled as Removed then Added.
 //!
-//! [`RenderIndex::sync_all`] syncs every dirty prim on the rayon pool it is called from: sprims
+//! With emulation off, a front render index feeds [`BackRenderIndex::direct_sink`] instead: its
+//! prims are created, marked and (sparsely) removed as the legacy calls say, and each syncs
+//! from its own legacy `SceneDelegate` rather than through the adapter; the render delegate,
+//! the sync passes and the failure handling are the same.
+//!
+//! [`BackRenderIndex::sync_all`] syncs every dirty prim on the rayon pool it is called from: sprims
 //! (cameras, lights, materials, instancers) first, then bprims, then rprims, as Hydra does, each
 //! through a [`SceneIndexAdapterSceneDelegate`] made for that prim; bits are cleared after sync.
 //! The index keeps a queue of dirty paths per pass, so a sync costs what is dirty, not the
@@ -21,7 +26,9 @@
 
 use std::panic::{AssertUnwindSafe, catch_unwind};
 
-use hydra_core::legacy::{DirtyBitsTranslator, PrimClass, RprimDirtyBits, SceneDelegate};
+use hydra_core::legacy::{
+    DirectSink, DirtyBitsTranslator, PrimClass, RprimDirtyBits, SceneDelegate,
+};
 use hydra_core::locator_set::LocatorSet;
 use hydra_core::path::Path;
 use hydra_core::scene_index::{
@@ -63,6 +70,9 @@ struct Entry {
     ty: Token,
     /// The prim, its class and its bits, if the render delegate supports the type.
     prim: Option<(PrimClass, Mutex<Synced>)>,
+    /// The legacy delegate a prim inserted directly (emulation off) syncs from; `None` for
+    /// prims of the observed scene index, which sync through the adapter.
+    source: Option<Arc<dyn SceneDelegate>>,
     links: Links,
 }
 
@@ -94,7 +104,7 @@ struct Inner {
     table: Mutex<Table>,
 }
 
-/// What one [`RenderIndex::sync_all`] did.
+/// What one [`BackRenderIndex::sync_all`] did.
 #[derive(Clone, Debug, Default, PartialEq, Eq)]
 pub struct SyncStats {
     /// Rprims synced.
@@ -135,8 +145,30 @@ fn panic_message(panic: &(dyn std::any::Any + Send)) -> String {
         .unwrap_or_default()
 }
 
+/// The back render index's direct input: what a front render index with emulation off feeds
+/// ([`BackRenderIndex::direct_sink`]).
+struct DirectInput {
+    inner: Arc<Inner>,
+}
+
+impl DirectSink for DirectInput {
+    fn insert(&self, _class: PrimClass, ty: Token, id: &Path, delegate: Arc<dyn SceneDelegate>) {
+        // The render delegate's supported types decide the class, as for the scene's prims.
+        let mut table = lock(&self.inner.table);
+        self.inner.put(&mut table, id, ty, Some(delegate));
+    }
+
+    fn remove(&self, id: &Path) {
+        lock(&self.inner.table).remove_one(id);
+    }
+
+    fn mark_dirty(&self, id: &Path, bits: u32) {
+        lock(&self.inner.table).mark(id, bits);
+    }
+}
+
 /// The back render index; see the module docs.
-pub struct RenderIndex {
+pub struct BackRenderIndex {
     inner: Arc<Inner>,
     observer: Arc<dyn SceneIndexObserver>,
 }
@@ -181,23 +213,33 @@ impl Inner {
                 // Same unsupported type: still nothing to sync.
                 Some(None) => {}
                 // A new path, or another type: a new prim (replacing the old one, if any).
-                None => {
-                    let prim = self.create(entry.ty, &entry.path);
-                    if let Some((_, synced)) = &prim
-                        && synced.dirty != 0
-                    {
-                        table.dirty[synced.prim.pass()].push(entry.path.clone());
-                    }
-                    let prim = prim.map(|(class, synced)| (class, Mutex::new(synced)));
-                    match table.entries.get_mut(&entry.path) {
-                        Some(known) => {
-                            known.ty = entry.ty;
-                            known.prim = prim;
-                        }
-                        None => table.insert_new(&entry.path, entry.ty, prim),
-                    }
-                }
+                None => self.put(&mut table, &entry.path, entry.ty, None),
             }
+        }
+    }
+
+    /// Puts a new prim of type `ty` at `path` (all dirty, queued), replacing what was there.
+    fn put(
+        &self,
+        table: &mut Table,
+        path: &Path,
+        ty: Token,
+        source: Option<Arc<dyn SceneDelegate>>,
+    ) {
+        let prim = self.create(ty, path);
+        if let Some((_, synced)) = &prim
+            && synced.dirty != 0
+        {
+            table.dirty[synced.prim.pass()].push(path.clone());
+        }
+        let prim = prim.map(|(class, synced)| (class, Mutex::new(synced)));
+        if !table.entries.contains_key(path) {
+            table.insert_new(path);
+        }
+        if let Some(known) = table.entries.get_mut(path) {
+            known.ty = ty;
+            known.prim = prim;
+            known.source = source;
         }
     }
 
@@ -232,22 +274,16 @@ impl Inner {
 }
 
 impl Table {
-    /// Adds an entry for a path not known yet, with typeless entries for its unknown
-    /// ancestors, each linked into its parent's child list.
-    fn insert_new(&mut self, path: &Path, ty: Token, prim: Option<(PrimClass, Mutex<Synced>)>) {
+    /// Adds a typeless entry for a path not known yet, and for its unknown ancestors, each
+    /// linked into its parent's child list.
+    fn insert_new(&mut self, path: &Path) {
         let mut missing = vec![path.clone()];
         while let Some(parent) = missing.last().and_then(Path::parent)
             && !self.entries.contains_key(&parent)
         {
             missing.push(parent);
         }
-        let mut prim = Some((ty, prim));
         for new in missing.into_iter().rev() {
-            let (ty, prim) = if new == *path {
-                prim.take().unwrap_or((Token::empty(), None))
-            } else {
-                (Token::empty(), None)
-            };
             let mut links = Links::default();
             if let Some(parent) = new.parent().and_then(|p| self.entries.get_mut(&p)) {
                 links.next = parent.links.first_child.replace(new.clone());
@@ -255,7 +291,26 @@ impl Table {
             if let Some(next) = links.next.as_ref().and_then(|n| self.entries.get_mut(n)) {
                 next.links.previous = Some(new.clone());
             }
-            self.entries.insert(new, Entry { ty, prim, links });
+            let entry = Entry {
+                ty: Token::empty(),
+                prim: None,
+                source: None,
+                links,
+            };
+            self.entries.insert(new, entry);
+        }
+    }
+
+    /// Drops the prim at `path` alone: an entry with children stays, typeless, for them.
+    fn remove_one(&mut self, path: &Path) {
+        match self.entries.get_mut(path) {
+            Some(entry) if entry.links.first_child.is_some() => {
+                entry.ty = Token::empty();
+                entry.prim = None;
+                entry.source = None;
+            }
+            Some(_) => self.remove_subtree(path),
+            None => {}
         }
     }
 
@@ -336,14 +391,14 @@ impl SceneIndexObserver for Observer {
     }
 }
 
-impl RenderIndex {
+impl BackRenderIndex {
     /// Observes `scene` (the terminal scene index of a pipeline) for `delegate`; prims the scene
     /// already holds are inserted now.
     pub fn new(
         scene: SceneIndexHandle,
         delegate: Arc<dyn RenderDelegate>,
         translator: Arc<DirtyBitsTranslator>,
-    ) -> RenderIndex {
+    ) -> BackRenderIndex {
         let mut classes = FxHashMap::default();
         for ty in delegate.supported_rprim_types() {
             classes.insert(ty, PrimClass::Rprim);
@@ -378,13 +433,22 @@ impl RenderIndex {
                 })
                 .collect();
         inner.added(&existing);
-        RenderIndex { inner, observer }
+        BackRenderIndex { inner, observer }
     }
 
     /// A scene delegate over the observed scene index, as prims sync from (they get one made
     /// for their own prim: [`SceneIndexAdapterSceneDelegate::for_prim`]).
     pub fn scene_delegate(&self) -> SceneIndexAdapterSceneDelegate<'_> {
         SceneIndexAdapterSceneDelegate::new(self.inner.scene.as_ref())
+    }
+
+    /// The input for prims inserted with emulation off (see [`DirectSink`]): a front render
+    /// index built on it hands its prims and bits straight here, and each such prim syncs from
+    /// its own legacy `SceneDelegate`, beside the prims of the observed scene index.
+    pub fn direct_sink(&self) -> Arc<dyn DirectSink> {
+        Arc::new(DirectInput {
+            inner: self.inner.clone(),
+        })
     }
 
     /// The observer registered on the scene index (kept alive by the index).
@@ -462,15 +526,24 @@ impl RenderIndex {
 /// pass (a queued path may have been removed, retyped, or queued twice). A panic in the render
 /// delegate is caught: the prim keeps its bits.
 fn sync_one(scene: &dyn SceneIndex, table: &Table, id: &Path, pass: usize) -> Outcome {
-    let Some((_, state)) = table.entries.get(id).and_then(|e| e.prim.as_ref()) else {
+    let Some(entry) = table.entries.get(id) else {
+        return Outcome::Skipped;
+    };
+    let Some((_, state)) = &entry.prim else {
         return Outcome::Skipped;
     };
     let mut state = lock(state);
     if state.dirty == 0 || state.prim.pass() != pass {
         return Outcome::Skipped;
     }
-    let scoped = SceneIndexAdapterSceneDelegate::for_prim(scene, id);
-    let delegate: &dyn SceneDelegate = &scoped;
+    let scoped;
+    let delegate: &dyn SceneDelegate = match &entry.source {
+        Some(direct) => direct.as_ref(),
+        None => {
+            scoped = SceneIndexAdapterSceneDelegate::for_prim(scene, id);
+            &scoped
+        }
+    };
     let bits = state.dirty;
     // The render delegate may clear the bits it handled; what it leaves is not kept, as in
     // Hydra (a sync cleans the prim), so it works on a copy.
@@ -559,7 +632,7 @@ mod tests {
                 let target = path(index);
                 if insert {
                     if !table.entries.contains_key(&target) {
-                        table.insert_new(&target, Token::new("mesh"), None);
+                        table.insert_new(&target);
                     }
                     model.extend(target.ancestors());
                 } else {

@@ -16,9 +16,9 @@ use hydra_core::sync::Arc;
 use hydra_core::token::Token;
 use hydra_core::tokens::tokens;
 use hydra_core::value::Value;
-use hydra_legacy_frontend::RenderIndex as FrontIndex;
+use hydra_legacy_frontend::FrontRenderIndex as FrontIndex;
 
-use crate::{ReferenceRenderDelegate, RenderIndex};
+use crate::{BackRenderIndex, ReferenceRenderDelegate};
 
 struct Cube;
 
@@ -61,13 +61,13 @@ impl SceneDelegate for Cube {
 }
 
 /// Legacy delegate → frontend → flattening → dependency forwarding → backend.
-fn pipeline() -> (FrontIndex, RenderIndex, ReferenceRenderDelegate) {
+fn pipeline() -> (FrontIndex, BackRenderIndex, ReferenceRenderDelegate) {
     let translator = Arc::new(DirtyBitsTranslator::new());
     let front = FrontIndex::new(translator.clone());
     let flattened: SceneIndexHandle = FlatteningSceneIndex::new(front.scene_index());
     let forwarded: SceneIndexHandle = DependencyForwardingSceneIndex::new(flattened);
     let delegate = ReferenceRenderDelegate::new();
-    let back = RenderIndex::new(forwarded, Arc::new(delegate.clone()), translator);
+    let back = BackRenderIndex::new(forwarded, Arc::new(delegate.clone()), translator);
     (front, back, delegate)
 }
 
@@ -147,11 +147,11 @@ fn the_reference_delegate_holds_the_legacy_scene() {
 fn retained_backend() -> (
     Arc<RetainedSceneIndex>,
     ReferenceRenderDelegate,
-    RenderIndex,
+    BackRenderIndex,
 ) {
     let scene = RetainedSceneIndex::new();
     let delegate = ReferenceRenderDelegate::new();
-    let back = RenderIndex::new(
+    let back = BackRenderIndex::new(
         scene.clone(),
         Arc::new(delegate.clone()),
         Arc::new(DirtyBitsTranslator::new()),
@@ -239,12 +239,12 @@ fn parallel_sync_of_many_prims_equals_a_sequential_sync() {
     let parallel = ReferenceRenderDelegate::new();
     let sequential = ReferenceRenderDelegate::new();
     let translator = Arc::new(DirtyBitsTranslator::new());
-    let a = RenderIndex::new(
+    let a = BackRenderIndex::new(
         scene.clone(),
         Arc::new(parallel.clone()),
         translator.clone(),
     );
-    let b = RenderIndex::new(scene.clone(), Arc::new(sequential.clone()), translator);
+    let b = BackRenderIndex::new(scene.clone(), Arc::new(sequential.clone()), translator);
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(8)
         .build()
@@ -397,7 +397,7 @@ fn a_prim_whose_sync_panics_blocks_no_other_and_loses_no_bit() {
     );
     let reference = ReferenceRenderDelegate::new();
     let fail = Arc::new(hydra_core::sync::AtomicBool::new(true));
-    let back = RenderIndex::new(
+    let back = BackRenderIndex::new(
         scene.clone(),
         Arc::new(Flaky {
             inner: reference.clone(),

@@ -10,6 +10,7 @@
 use hydra_core::data_source::overlay::OverlayContainer;
 use hydra_core::data_source::{ContainerHandle, Names};
 use hydra_core::legacy::{PrimClass, SceneDelegate};
+use hydra_core::locator_set::LocatorSet;
 use hydra_core::path::Path;
 use hydra_core::scene_index::{
     DirtiedEntry, Prim, PrimEntry, RetainedSceneIndex, RetainedSceneIndexError, SceneIndex,
@@ -114,6 +115,28 @@ impl LegacyPrimSceneIndex {
             }
         }
         self.retained.dirty_prims(entries)
+    }
+
+    /// Replaces the ported (native) data of the legacy prim at `id` (`None`: nothing ported
+    /// any more, the delegate serves everything) and dirties only `locators`: editing a
+    /// ported field re-syncs that field, not the prim. The legacy caches the locators cover
+    /// are dropped too, since a field the native data no longer serves falls back to them.
+    pub fn set_ported_data(
+        &self,
+        id: &Path,
+        native: Option<ContainerHandle>,
+        locators: LocatorSet,
+    ) -> Result<(), RetainedSceneIndexError> {
+        let Some(data) = read(&self.legacy).get(id).cloned() else {
+            return Err(RetainedSceneIndexError::NotFound { path: id.clone() });
+        };
+        data.invalidate(&locators);
+        let as_container: ContainerHandle = data;
+        let container = match native {
+            Some(native) => OverlayContainer::handle([native, as_container]),
+            None => as_container,
+        };
+        self.retained.set_prim_data(id, Some(container), locators)
     }
 
     /// True if a legacy prim is at `id`.

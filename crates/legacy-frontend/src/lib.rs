@@ -10,7 +10,7 @@
 //! use hydra_core::scene_index::SceneIndex;
 //! use hydra_core::schema::XformSchema;
 //! use hydra_core::tokens::tokens;
-//! use hydra_legacy_frontend::RenderIndex;
+//! use hydra_legacy_frontend::FrontRenderIndex;
 //!
 //! /// An old-style delegate: it answers `transform` and nothing else.
 //! struct Moving;
@@ -20,7 +20,7 @@
 //!     }
 //! }
 //!
-//! let index = RenderIndex::new(Arc::new(DirtyBitsTranslator::new()));
+//! let index = FrontRenderIndex::new(Arc::new(DirtyBitsTranslator::new()));
 //! let cube = Path::parse("/World/Cube")?;
 //! index.insert_rprim(tokens().mesh, Arc::new(Moving), cube.clone())?;
 //! index.mark_rprim_dirty(&cube, RprimDirtyBits::TRANSFORM)?;
@@ -36,10 +36,10 @@
 //! # Incremental porting
 //!
 //! A delegate can port one field at a time. Insert the prim with
-//! [`RenderIndex::insert_rprim_with_data`] and a native container of what is already ported: it
+//! [`FrontRenderIndex::insert_rprim_with_data`] and a native container of what is already ported: it
 //! is laid over the legacy data source, so it wins where it has data and everything else still
 //! comes from the `SceneDelegate` methods. Ported data is dirtied the new way (its own locator,
-//! through [`RenderIndex::legacy_scene_index`]), the rest with dirty bits, side by side:
+//! through [`FrontRenderIndex::legacy_scene_index`]), the rest with dirty bits, side by side:
 //!
 //! ```
 //! use hydra_core::sync::Arc;
@@ -50,7 +50,7 @@
 //! use hydra_core::scene_index::SceneIndex;
 //! use hydra_core::schema::{VisibilitySchema, XformSchema};
 //! use hydra_core::tokens::tokens;
-//! use hydra_legacy_frontend::RenderIndex;
+//! use hydra_legacy_frontend::FrontRenderIndex;
 //!
 //! struct Old;
 //! impl SceneDelegate for Old {
@@ -60,7 +60,7 @@
 //!
 //! let ported_xform = XformSchema::builder().matrix(DMat4::from_scale(DVec3::splat(2.0))).reset_xform_stack(true).build();
 //! let native = RetainedContainer::handle([(tokens().xform, ported_xform.into())]);
-//! let index = RenderIndex::new(Arc::new(DirtyBitsTranslator::new()));
+//! let index = FrontRenderIndex::new(Arc::new(DirtyBitsTranslator::new()));
 //! let id = Path::parse("/Ported")?;
 //! index.insert_rprim_with_data(tokens().mesh, Arc::new(Old), id.clone(), native)?;
 //!
@@ -74,7 +74,7 @@
 //!
 //! | module | what |
 //! |---|---|
-//! | [`render_index`] | the front `RenderIndex`: insert / remove / mark dirty, batching, typed errors |
+//! | [`render_index`] | the front `FrontRenderIndex`: insert / remove / mark dirty, batching, typed errors |
 //! | [`legacy_prim_scene_index`] | the scene index of legacy prims (sparse removal, cache invalidation, native overlays) |
 //! | [`data_source`] | the lazy data sources that call the delegate, per prim type |
 //!
@@ -88,14 +88,14 @@ pub mod legacy_prim_scene_index;
 pub mod render_index;
 
 pub use legacy_prim_scene_index::{LegacyPrim, LegacyPrimSceneIndex};
-pub use render_index::{RenderIndex, RenderIndexError};
+pub use render_index::{FrontRenderIndex, RenderIndexError};
 
 #[cfg(test)]
 mod tests;
 
 const _: () = {
     const fn send_sync<T: Send + Sync + ?Sized>() {}
-    send_sync::<RenderIndex>();
+    send_sync::<FrontRenderIndex>();
     send_sync::<RenderIndexError>();
     send_sync::<LegacyPrimSceneIndex>();
     send_sync::<data_source::LegacyPrimDataSource>();

@@ -3,8 +3,8 @@
 //! `insert_rprim(type, delegate, id)` adds a prim to the [`LegacyPrimSceneIndex`] (nothing is
 //! asked of the delegate); `mark_rprim_dirty(id, bits)` translates the bits to locators with the
 //! shared [`DirtyBitsTranslator`] and sends them as a Dirtied notice. The scene index to consume
-//! is [`RenderIndex::scene_index`]: a notice batching scene index over the legacy prims, so that
-//! [`begin_batch`](RenderIndex::begin_batch) / [`end_batch`](RenderIndex::end_batch) (nested)
+//! is [`FrontRenderIndex::scene_index`]: a notice batching scene index over the legacy prims, so that
+//! [`begin_batch`](FrontRenderIndex::begin_batch) / [`end_batch`](FrontRenderIndex::end_batch) (nested)
 //! turn bulk edits into consolidated batches.
 //!
 //! Bits with no schema locator (InitRepr, Varying, PrimID, ComputationPrimvarDesc, NewRepr and
@@ -15,7 +15,10 @@
 //! class is refused with [`RenderIndexError`], never dropped silently.
 
 use hydra_core::data_source::ContainerHandle;
-use hydra_core::legacy::{DirtyBitsTranslator, PrimClass, RprimDirtyBits, SceneDelegate};
+use hydra_core::legacy::{
+    DirectSink, DirtyBitsTranslator, PrimClass, RprimDirtyBits, SceneDelegate,
+};
+use hydra_core::locator_set::LocatorSet;
 use hydra_core::path::Path;
 use hydra_core::scene_index::notice_batching::NoticeBatchingSceneIndex;
 use hydra_core::scene_index::{DirtiedEntry, RetainedSceneIndexError, SceneIndexHandle};
@@ -51,31 +54,61 @@ pub enum RenderIndexError {
         /// The class the prim was inserted as.
         found: PrimClass,
     },
+    /// The call needs scene index emulation (ported data is native data: with emulation off
+    /// there is no scene index for it to join).
+    #[error("{id}: ported data needs scene index emulation, which this render index has off")]
+    NeedsEmulation {
+        /// The id.
+        id: Path,
+    },
     /// The legacy prims' scene index refused the change (its error names the paths).
     #[error(transparent)]
     Scene(RetainedSceneIndexError),
 }
 
 /// The front render index; see the module docs.
-pub struct RenderIndex {
+pub struct FrontRenderIndex {
     legacy: Arc<LegacyPrimSceneIndex>,
     batching: Arc<NoticeBatchingSceneIndex>,
     translator: Arc<DirtyBitsTranslator>,
     prims: RwLock<FxHashMap<Path, (PrimClass, Token)>>,
+    /// With emulation off, where prims and bits go instead of the legacy scene index.
+    direct: Option<Arc<dyn DirectSink>>,
 }
 
-impl RenderIndex {
+impl FrontRenderIndex {
     /// A render index using `translator` (share it with the backend).
-    pub fn new(translator: Arc<DirtyBitsTranslator>) -> RenderIndex {
+    pub fn new(translator: Arc<DirtyBitsTranslator>) -> FrontRenderIndex {
         let legacy = LegacyPrimSceneIndex::new();
         let input: SceneIndexHandle = legacy.clone();
         let batching = NoticeBatchingSceneIndex::new(input);
-        RenderIndex {
+        FrontRenderIndex {
             legacy,
             batching,
             translator,
             prims: RwLock::default(),
+            direct: None,
         }
+    }
+
+    /// A render index with **scene index emulation off**: prims and dirty bits go straight to
+    /// `sink` (a back render index's `direct_sink()`), which syncs them from their own
+    /// delegates; the scene index of [`scene_index`](Self::scene_index) stays empty. The same
+    /// calls, checks and errors as with emulation on, so legacy code runs unchanged either
+    /// way; ported (native) data needs emulation.
+    pub fn without_emulation(
+        translator: Arc<DirtyBitsTranslator>,
+        sink: Arc<dyn DirectSink>,
+    ) -> FrontRenderIndex {
+        FrontRenderIndex {
+            direct: Some(sink),
+            ..FrontRenderIndex::new(translator)
+        }
+    }
+
+    /// True unless built [`without_emulation`](Self::without_emulation).
+    pub fn is_emulated(&self) -> bool {
+        self.direct.is_none()
     }
 
     /// The scene index presenting the inserted prims.
@@ -126,12 +159,19 @@ impl RenderIndex {
         id: Path,
         native: Option<ContainerHandle>,
     ) -> Result<(), RenderIndexError> {
+        if native.is_some() && self.direct.is_some() {
+            return Err(RenderIndexError::NeedsEmulation { id });
+        }
         {
             let mut prims = write(&self.prims);
             if prims.contains_key(&id) {
                 return Err(RenderIndexError::AlreadyInserted { id });
             }
             prims.insert(id.clone(), (class, ty));
+        }
+        if let Some(sink) = &self.direct {
+            sink.insert(class, ty, &id, delegate);
+            return Ok(());
         }
         self.legacy.add_legacy_prims(vec![LegacyPrim {
             id,
@@ -202,6 +242,10 @@ impl RenderIndex {
     fn remove(&self, class: PrimClass, id: &Path) -> Result<(), RenderIndexError> {
         self.check(class, id)?;
         write(&self.prims).remove(id);
+        if let Some(sink) = &self.direct {
+            sink.remove(id);
+            return Ok(());
+        }
         self.legacy
             .remove_legacy_prims(vec![id.clone()])
             .map_err(RenderIndexError::from)
@@ -242,6 +286,10 @@ impl RenderIndex {
 
     fn mark(&self, class: PrimClass, id: &Path, bits: u32) -> Result<(), RenderIndexError> {
         let ty = self.check(class, id)?;
+        if let Some(sink) = &self.direct {
+            sink.mark_dirty(id, bits);
+            return Ok(());
+        }
         let locators = self.translator.bits_to_locators(class, ty, bits);
         if locators.is_empty() {
             return Ok(());
@@ -286,6 +334,12 @@ impl RenderIndex {
             .filter(|(_, (class, _))| *class == PrimClass::Rprim)
             .map(|(id, (_, ty))| (id.clone(), *ty))
             .collect();
+        if let Some(sink) = &self.direct {
+            for (id, _) in &rprims {
+                sink.mark_dirty(id, bits.bits());
+            }
+            return Ok(());
+        }
         let entries: Vec<DirtiedEntry> = rprims
             .into_iter()
             .map(|(path, ty)| DirtiedEntry {
@@ -298,6 +352,28 @@ impl RenderIndex {
         let result = self.legacy.dirty_legacy_prims(entries);
         self.end_batch();
         result.map_err(RenderIndexError::from)
+    }
+}
+
+impl FrontRenderIndex {
+    /// Replaces the ported (native) data of the prim at `id` and dirties only `locators`, so
+    /// editing a ported field re-syncs exactly that field (`None` hands every field back to
+    /// the delegate). Works for prims inserted with or without ported data.
+    pub fn set_ported_data(
+        &self,
+        id: &Path,
+        native: Option<ContainerHandle>,
+        locators: LocatorSet,
+    ) -> Result<(), RenderIndexError> {
+        if self.direct.is_some() {
+            return Err(RenderIndexError::NeedsEmulation { id: id.clone() });
+        }
+        if self.prim_type(id).is_none() {
+            return Err(RenderIndexError::NotInserted { id: id.clone() });
+        }
+        self.legacy
+            .set_ported_data(id, native, locators)
+            .map_err(RenderIndexError::from)
     }
 }
 
@@ -324,7 +400,7 @@ mod tests {
 
     #[test]
     fn every_error_names_the_real_id() {
-        let index = RenderIndex::new(Arc::new(DirtyBitsTranslator::new()));
+        let index = FrontRenderIndex::new(Arc::new(DirtyBitsTranslator::new()));
         let id = Path::parse("/World/Mesh").unwrap();
         let delegate: Arc<dyn SceneDelegate> = Arc::new(Empty);
         index

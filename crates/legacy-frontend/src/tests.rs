@@ -19,7 +19,7 @@ use hydra_core::tokens::tokens;
 use hydra_core::value::Value;
 use rustc_hash::FxHashMap;
 
-use crate::{RenderIndex, RenderIndexError};
+use crate::{FrontRenderIndex, RenderIndexError};
 
 /// Counts every call, by method name.
 #[derive(Default)]
@@ -89,11 +89,11 @@ fn p(text: &str) -> Path {
     Path::parse(text).unwrap()
 }
 
-fn index() -> RenderIndex {
-    RenderIndex::new(Arc::new(DirtyBitsTranslator::new()))
+fn index() -> FrontRenderIndex {
+    FrontRenderIndex::new(Arc::new(DirtyBitsTranslator::new()))
 }
 
-fn observe(index: &RenderIndex) -> (Arc<RecordingObserver>, Arc<dyn SceneIndexObserver>) {
+fn observe(index: &FrontRenderIndex) -> (Arc<RecordingObserver>, Arc<dyn SceneIndexObserver>) {
     let recorder = RecordingObserver::new();
     let observer: Arc<dyn SceneIndexObserver> = recorder.clone();
     index.scene_index().add_observer(&observer);

@@ -9,6 +9,8 @@
 //! new instances, so two renderers never share a filter.
 
 use super::SceneIndexHandle;
+use super::dependency_forwarding::DependencyForwardingSceneIndex;
+use super::flattening::FlatteningSceneIndex;
 use crate::sync::{Arc, RwLock, read, write};
 
 /// Where an entry goes within its phase and group.
@@ -41,6 +43,28 @@ impl SceneIndexRegistry {
     /// An empty registry.
     pub fn new() -> SceneIndexRegistry {
         SceneIndexRegistry::default()
+    }
+
+    /// The standard chain for every renderer: flattening (phase 0), then dependency
+    /// forwarding (phase 1), so a renderer reads world transforms and inherited attributes and
+    /// hears about the prims that depend on an edited one.
+    pub fn standard() -> SceneIndexRegistry {
+        let registry = SceneIndexRegistry::new();
+        registry.register(
+            "flattening",
+            None,
+            0,
+            InsertionPosition::AtEnd,
+            Arc::new(|input| FlatteningSceneIndex::new(input)),
+        );
+        registry.register(
+            "dependencyForwarding",
+            None,
+            1,
+            InsertionPosition::AtEnd,
+            Arc::new(|input| DependencyForwardingSceneIndex::new(input)),
+        );
+        registry
     }
 
     /// Registers `factory` under `name` for `renderer` (`None` = every renderer) in `phase`.

@@ -34,6 +34,7 @@ use super::notice::{self, AddedEntry, DirtiedEntry, RemovedEntry, RenamedEntry};
 use super::observer::deliver_all;
 use super::{NoticeSender, Prim, SceneIndex, SceneIndexObserver};
 use crate::data_source::{ContainerHandle, Names};
+use crate::locator_set::LocatorSet;
 use crate::path::Path;
 use crate::sync::{Arc, RwLock, read, write};
 use crate::token::Token;
@@ -281,6 +282,35 @@ impl RetainedSceneIndex {
         entries.retain(|entry| !entry.locators.is_empty());
         notice::merge_dirtied(&mut entries);
         self.sender.send_dirtied(self, &entries);
+        Ok(())
+    }
+
+    /// Replaces the data of the prim at `path` (its type stays) and announces only `locators`
+    /// as changed: the caller states what the new data changes, so a consumer re-reads exactly
+    /// that instead of resyncing the prim. Fails, changing and sending nothing, if the path is
+    /// not held.
+    pub fn set_prim_data(
+        &self,
+        path: &Path,
+        data: Option<ContainerHandle>,
+        locators: LocatorSet,
+    ) -> Result<(), RetainedSceneIndexError> {
+        {
+            let mut table = write(&self.table);
+            let Some(node) = table.nodes.get_mut(path) else {
+                return Err(RetainedSceneIndexError::NotFound { path: path.clone() });
+            };
+            node.data = data;
+        }
+        if !locators.is_empty() {
+            self.sender.send_dirtied(
+                self,
+                &[DirtiedEntry {
+                    path: path.clone(),
+                    locators,
+                }],
+            );
+        }
         Ok(())
     }
 
