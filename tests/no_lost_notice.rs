@@ -529,7 +529,11 @@ fn apply(subject: &Subject, model: &mut Model, op: &Op) -> Vec<Path> {
 }
 
 fn build(model: &Model) -> Subject {
-    let pipeline = ReferencePipeline::new();
+    build_with_emulation(model, true)
+}
+
+fn build_with_emulation(model: &Model, emulation: bool) -> Subject {
+    let pipeline = ReferencePipeline::with_emulation(emulation);
     let groups = add_fixtures(&pipeline, model.groups);
     let delegate = Arc::new(Scripted::default());
     for (id, data) in &model.legacy {
@@ -594,6 +598,50 @@ proptest! {
             let expected = fresh.pipeline.reference.snapshot().geometry;
             let held = subject.pipeline.reference.snapshot().geometry;
             prop_assert_eq!(held, expected, "after {:?}", ops);
+        }
+    }
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 128, ..ProptestConfig::default() })]
+
+    /// The emulation switch: the same legacy calls (and the same native edits), once through
+    /// scene index emulation and once with it off, sync the same state into the same kind of
+    /// render delegate after every step, and neither re-syncs a prim nothing touched.
+    #[test]
+    fn emulation_on_and_off_sync_the_same_state(steps in prop::collection::vec((prop::collection::vec(op_strategy(), 1..4), any::<bool>()), 1..12)) {
+        let mut on_model = Model::default();
+        let mut off_model = Model::default();
+        let on = build_with_emulation(&on_model, true);
+        let off = build_with_emulation(&off_model, false);
+        prop_assert!(on.pipeline.is_emulated() && !off.pipeline.is_emulated());
+        for subject in [&on, &off] {
+            subject.pipeline.sync();
+            subject.pipeline.reference.take_log();
+        }
+        for (ops, batched) in &steps {
+            for (subject, model) in [(&on, &mut on_model), (&off, &mut off_model)] {
+                if *batched {
+                    subject.pipeline.front().begin_batch();
+                }
+                let mut touched: BTreeSet<Path> = BTreeSet::new();
+                for op in ops {
+                    touched.extend(apply(subject, model, op));
+                }
+                if *batched {
+                    subject.pipeline.front().end_batch();
+                }
+                subject.pipeline.sync();
+                for (id, bits) in subject.pipeline.reference.take_log() {
+                    prop_assert!(bits != 0, "{id} synced with empty bits");
+                    prop_assert!(touched.contains(&id), "{id} re-synced though nothing touched it");
+                }
+            }
+            prop_assert_eq!(
+                off.pipeline.reference.snapshot().geometry,
+                on.pipeline.reference.snapshot().geometry,
+                "after {:?}", ops
+            );
         }
     }
 }
