@@ -63,7 +63,7 @@ use rustc_hash::FxHashMap;
 
 use super::dirty_bits::{
     CameraDirtyBits, CoordSysDirtyBits, InstancerDirtyBits, LightDirtyBits, MaterialDirtyBits,
-    RenderBufferDirtyBits, RenderSettingsDirtyBits, RprimDirtyBits,
+    RPRIM_BIT_NAMES, RenderBufferDirtyBits, RenderSettingsDirtyBits, RprimDirtyBits,
 };
 use crate::locator::Locator;
 use crate::locator_set::LocatorSet;
@@ -656,6 +656,49 @@ static BUILT_IN: LazyLock<BuiltIn> = LazyLock::new(|| {
     }
 });
 
+/// The single-bit flags a `bitflags` type names, as Hydra spells them (`TRANSFORM` →
+/// `DirtyTransform`).
+fn hydra_names<F: bitflags::Flags<Bits = u32>>() -> Vec<(u32, String)> {
+    F::FLAGS
+        .iter()
+        .filter(|flag| flag.value().bits().count_ones() == 1 && !flag.name().is_empty())
+        .map(|flag| {
+            let pascal: String = flag
+                .name()
+                .split('_')
+                .map(|word| {
+                    let mut chars = word.chars();
+                    chars.next().map_or_else(String::new, |first| {
+                        first.to_string() + &chars.as_str().to_lowercase()
+                    })
+                })
+                .collect();
+            (flag.value().bits(), format!("Dirty{pascal}"))
+        })
+        .collect()
+}
+
+/// The named bits of a class and type (rprims by Hydra's own table, with its irregular names).
+fn named_bits(class: PrimClass, prim_type: Token) -> Vec<(u32, String)> {
+    let t = tokens();
+    match class {
+        PrimClass::Rprim => RPRIM_BIT_NAMES
+            .iter()
+            .map(|(bit, name)| (bit.bits(), (*name).to_owned()))
+            .collect(),
+        PrimClass::Instancer => hydra_names::<InstancerDirtyBits>(),
+        PrimClass::Sprim if prim_type == t.camera => hydra_names::<CameraDirtyBits>(),
+        PrimClass::Sprim if light_types().contains(&prim_type) => hydra_names::<LightDirtyBits>(),
+        PrimClass::Sprim if prim_type == t.material => hydra_names::<MaterialDirtyBits>(),
+        PrimClass::Sprim if prim_type == t.coord_sys => hydra_names::<CoordSysDirtyBits>(),
+        PrimClass::Bprim if prim_type == t.render_buffer => hydra_names::<RenderBufferDirtyBits>(),
+        PrimClass::Bprim if prim_type == t.render_settings => {
+            hydra_names::<RenderSettingsDirtyBits>()
+        }
+        PrimClass::Sprim | PrimClass::Bprim => Vec::new(),
+    }
+}
+
 /// The rprim types with built-in rules.
 pub fn rprim_types() -> [Token; 9] {
     let t = tokens();
@@ -725,6 +768,52 @@ impl DirtyBitsTranslator {
             _ => BUILT_IN.tables.contains_key(&(class, prim_type)),
         };
         built_in || self.custom(class, prim_type).is_some()
+    }
+
+    /// The class of a prim type: built in (the nine rprims, camera, the lights, material,
+    /// coordSys, instancer, renderBuffer, renderSettings) or registered; `None` if unknown.
+    pub fn class_of(&self, prim_type: Token) -> Option<PrimClass> {
+        if BUILT_IN.rprims.contains_key(&prim_type) {
+            return Some(PrimClass::Rprim);
+        }
+        let built_in = [PrimClass::Sprim, PrimClass::Instancer, PrimClass::Bprim]
+            .into_iter()
+            .find(|class| BUILT_IN.tables.contains_key(&(*class, prim_type)));
+        built_in.or_else(|| {
+            read(&self.custom)
+                .keys()
+                .find(|(_, ty)| *ty == prim_type)
+                .map(|(class, _)| *class)
+        })
+    }
+
+    /// Hydra's names of the bits of `class` and `prim_type` (`DirtyPoints`, `DirtyParams`),
+    /// lowest bit first; each bit the type does not name is `Custom(1<<N)`.
+    pub fn bit_names(&self, class: PrimClass, prim_type: Token, bits: u32) -> Vec<String> {
+        let named = named_bits(class, prim_type);
+        (0..32)
+            .map(|n| 1u32 << n)
+            .filter(|bit| bits & bit != 0)
+            .map(|bit| match named.iter().find(|(b, _)| *b == bit) {
+                Some((_, name)) => name.clone(),
+                None => format!("Custom(1<<{})", bit.trailing_zeros()),
+            })
+            .collect()
+    }
+
+    /// The bit Hydra calls `name` for `class` and `prim_type` (`Custom(1<<N)` too), if any.
+    pub fn bit_from_name(&self, class: PrimClass, prim_type: Token, name: &str) -> Option<u32> {
+        if let Some(n) = name
+            .strip_prefix("Custom(1<<")
+            .and_then(|rest| rest.strip_suffix(')'))
+            .and_then(|n| n.parse::<u32>().ok())
+        {
+            return (n < 32).then(|| 1 << n);
+        }
+        named_bits(class, prim_type)
+            .into_iter()
+            .find(|(_, known)| known == name)
+            .map(|(bit, _)| bit)
     }
 
     /// Rprim bits → locators.

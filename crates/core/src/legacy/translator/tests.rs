@@ -570,3 +570,65 @@ proptest! {
         prop_assert_eq!(back, expected);
     }
 }
+
+#[test]
+fn classes_and_bit_names_of_every_class() {
+    let translator = DirtyBitsTranslator::new();
+    let tk = tokens();
+    for (ty, class) in [
+        (tk.mesh, Some(PrimClass::Rprim)),
+        (tk.capsule, Some(PrimClass::Rprim)),
+        (tk.camera, Some(PrimClass::Sprim)),
+        (tk.dome_light, Some(PrimClass::Sprim)),
+        (tk.material, Some(PrimClass::Sprim)),
+        (tk.instancer, Some(PrimClass::Instancer)),
+        (tk.render_settings, Some(PrimClass::Bprim)),
+        (t("openvdbAsset"), None),
+    ] {
+        assert_eq!(translator.class_of(ty), class, "{ty}");
+    }
+    assert_eq!(
+        translator.bit_names(
+            PrimClass::Sprim,
+            tk.camera,
+            CameraDirtyBits::PARAMS.bits() | (1 << 20)
+        ),
+        ["DirtyParams", "Custom(1<<20)"]
+    );
+    assert_eq!(
+        translator.bit_names(PrimClass::Rprim, tk.mesh, RprimDirtyBits::PRIM_ID.bits()),
+        ["DirtyPrimID"]
+    );
+    assert_eq!(
+        translator.bit_names(
+            PrimClass::Bprim,
+            tk.render_settings,
+            RenderSettingsDirtyBits::ACTIVE.bits()
+        ),
+        ["DirtyActive"]
+    );
+    // Every bit of every class and type comes back from its name.
+    for (class, ty) in [
+        (PrimClass::Rprim, tk.mesh),
+        (PrimClass::Sprim, tk.camera),
+        (PrimClass::Sprim, tk.rect_light),
+        (PrimClass::Sprim, tk.material),
+        (PrimClass::Sprim, tk.coord_sys),
+        (PrimClass::Instancer, tk.instancer),
+        (PrimClass::Bprim, tk.render_buffer),
+        (PrimClass::Bprim, tk.render_settings),
+        (PrimClass::Sprim, t("myShader")),
+    ] {
+        for n in 0..32 {
+            let names = translator.bit_names(class, ty, 1 << n);
+            assert_eq!(names.len(), 1);
+            assert_eq!(
+                translator.bit_from_name(class, ty, &names[0]),
+                Some(1 << n),
+                "{class:?} {ty} {}",
+                names[0]
+            );
+        }
+    }
+    assert_eq!(translator.bit_from_name(PrimClass::Rprim, tk.mesh, "DirtyNothing"), None);
+}
