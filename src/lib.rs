@@ -16,7 +16,9 @@
 //! # Ok::<(), hydra::core::path::PathError>(())
 //! ```
 
+pub mod conformance;
 pub mod pipeline;
+pub mod prelude;
 pub mod testing;
 
 /// Tokens, paths, values, data sources, locators, schemas and the scene index API.

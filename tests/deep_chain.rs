@@ -72,3 +72,15 @@ fn a_chain_of_100000_legacy_meshes_runs_through_the_pipeline() {
     assert!(pipeline.reference.snapshot().geometry.is_empty());
     assert_eq!(pipeline.back().prim_count(), 0);
 }
+
+#[test]
+fn the_fidelity_law_holds_for_the_chain_delegate() {
+    use hydra::conformance::{PrimToCheck, check};
+    use hydra::core::legacy::PrimClass;
+    let prims: Vec<PrimToCheck> = ["/m", "/m/m", "/m/m/m"]
+        .into_iter()
+        .map(|p| PrimToCheck::new(PrimClass::Rprim, tokens().mesh, Path::parse(p).unwrap()))
+        .collect();
+    let report = check(Arc::new(Chain), &prims).unwrap();
+    assert!(report.is_faithful(), "{:?}", report.findings);
+}

@@ -75,3 +75,17 @@ fn material_connections_survive_emulation() {
     };
     assert_eq!(sorted(emulated), sorted(network()));
 }
+
+#[test]
+fn the_fidelity_law_holds_for_this_delegate() {
+    use hydra::conformance::{PrimToCheck, check};
+    use hydra::core::legacy::PrimClass;
+    let id = Path::parse("/Looks/Wood").unwrap();
+    let report = check(
+        Arc::new(Looks),
+        &[PrimToCheck::new(PrimClass::Sprim, tokens().material, id)],
+    )
+    .unwrap();
+    assert!(report.is_faithful(), "{:?}", report.findings);
+    assert_eq!(report.compared, 1);
+}

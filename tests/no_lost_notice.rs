@@ -645,3 +645,24 @@ proptest! {
         }
     }
 }
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 64, ..ProptestConfig::default() })]
+
+    /// The scripted delegate this suite edits obeys the fidelity law: emulation answers every
+    /// call a render delegate makes as the delegate does.
+    #[test]
+    fn the_scripted_delegate_obeys_the_fidelity_law(prims in prop::collection::vec(data_strategy(), 1..5)) {
+        use hydra::conformance::{PrimToCheck, check};
+        use hydra::core::legacy::PrimClass;
+        let delegate = Arc::new(Scripted::default());
+        let mut ids = Vec::new();
+        for (k, data) in prims.into_iter().enumerate() {
+            let id = legacy_path(k as u8);
+            lock(&delegate.prims).insert(id.clone(), data);
+            ids.push(PrimToCheck::new(PrimClass::Rprim, tokens().mesh, id));
+        }
+        let report = check(delegate, &ids).unwrap();
+        prop_assert!(report.is_faithful(), "{:?}", report.findings);
+    }
+}

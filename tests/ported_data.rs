@@ -41,7 +41,12 @@ fn editing_a_ported_field_resyncs_exactly_that_field() {
     let delegate: Arc<dyn SceneDelegate> = Arc::new(Legacy);
     pipeline
         .front()
-        .insert_rprim_with_data(tokens().mesh, delegate.clone(), id.clone(), ported_xform(5.0))
+        .insert_rprim_with_data(
+            tokens().mesh,
+            delegate.clone(),
+            id.clone(),
+            ported_xform(5.0),
+        )
         .unwrap();
     pipeline
         .front()
@@ -49,7 +54,12 @@ fn editing_a_ported_field_resyncs_exactly_that_field() {
         .unwrap();
     pipeline.sync();
     pipeline.reference.take_log();
-    let x = |path: &Path| pipeline.reference.snapshot().geometry[path].transform.w_axis.x;
+    let x = |path: &Path| {
+        pipeline.reference.snapshot().geometry[path]
+            .transform
+            .w_axis
+            .x
+    };
     assert_eq!(x(&id), 5.0, "the ported transform wins over the delegate's");
 
     let xform = LocatorSet::from(XformSchema::default_locator());
@@ -84,15 +94,20 @@ fn editing_a_ported_field_resyncs_exactly_that_field() {
 
     let missing = Path::parse("/World/Missing").unwrap();
     assert_eq!(
-        pipeline.front().set_ported_data(&missing, None, xform.clone()),
+        pipeline
+            .front()
+            .set_ported_data(&missing, None, xform.clone()),
         Err(RenderIndexError::NotInserted { id: missing })
     );
     // Ported data is native data: with emulation off there is no scene index for it.
     let direct = ReferencePipeline::with_emulation(false);
     assert_eq!(
-        direct
-            .front()
-            .insert_rprim_with_data(tokens().mesh, delegate, id.clone(), ported_xform(1.0)),
+        direct.front().insert_rprim_with_data(
+            tokens().mesh,
+            delegate,
+            id.clone(),
+            ported_xform(1.0)
+        ),
         Err(RenderIndexError::NeedsEmulation { id })
     );
 }

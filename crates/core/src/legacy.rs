@@ -9,8 +9,9 @@ pub mod translator;
 
 pub use direct::DirectSink;
 pub use dirty_bits::{
-    CameraDirtyBits, CoordSysDirtyBits, InstancerDirtyBits, LightDirtyBits, MaterialDirtyBits,
-    RenderBufferDirtyBits, RenderSettingsDirtyBits, RprimDirtyBits,
+    BprimDirtyBits, CameraDirtyBits, CoordSysDirtyBits, InstancerDirtyBits, LightDirtyBits,
+    MaterialDirtyBits, RenderBufferDirtyBits, RenderSettingsDirtyBits, RprimDirtyBits,
+    SprimDirtyBits,
 };
 pub use scene_delegate::{
     BasisCurvesTopology, MaterialNetwork, MaterialNode, MeshTopology, PrimvarDescriptor,

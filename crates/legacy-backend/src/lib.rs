@@ -33,7 +33,7 @@ pub mod render_index;
 
 pub use adapter::SceneIndexAdapterSceneDelegate;
 pub use reference::{ReferenceRenderDelegate, ReferenceScene};
-pub use render_delegate::{Bprim, RenderDelegate, Rprim, Sprim};
+pub use render_delegate::{Bprim, IgnoredPrim, RenderDelegate, Rprim, Sprim};
 pub use render_index::{BackRenderIndex, SyncFailure, SyncStats};
 
 #[cfg(test)]

@@ -13,7 +13,8 @@ use rustc_hash::FxHashMap;
 use glam::DMat4;
 use hydra_core::legacy::translator::{light_types, rprim_types};
 use hydra_core::legacy::{
-    CameraDirtyBits, LightDirtyBits, MaterialDirtyBits, RprimDirtyBits, SceneDelegate,
+    BprimDirtyBits, CameraDirtyBits, LightDirtyBits, MaterialDirtyBits, RprimDirtyBits,
+    SceneDelegate, SprimDirtyBits,
 };
 use hydra_core::path::Path;
 use hydra_core::sync::{Arc, Mutex, lock};
@@ -204,32 +205,32 @@ impl Rprim for Registered<GeometryState> {
 }
 
 impl Sprim for Registered<StateState> {
-    fn sync(&mut self, delegate: &dyn SceneDelegate, id: &Path, bits: &mut u32) {
+    fn sync(&mut self, delegate: &dyn SceneDelegate, id: &Path, bits: &mut SprimDirtyBits) {
         let t = tokens();
         let mut state = lock(&self.state);
         state.ty = self.ty;
         if self.ty == t.camera {
-            if *bits & CameraDirtyBits::TRANSFORM.bits() != 0 {
+            if bits.camera().intersects(CameraDirtyBits::TRANSFORM) {
                 state.transform = delegate.transform(id);
             }
-            if *bits & CameraDirtyBits::PARAMS.bits() != 0 {
+            if bits.camera().intersects(CameraDirtyBits::PARAMS) {
                 state.parameter = delegate.camera_param(id, t.focal_length);
             }
         } else if light_types().contains(&self.ty) {
-            if *bits & LightDirtyBits::TRANSFORM.bits() != 0 {
+            if bits.light().intersects(LightDirtyBits::TRANSFORM) {
                 state.transform = delegate.transform(id);
             }
-            if *bits & LightDirtyBits::PARAMS.bits() != 0 {
+            if bits.light().intersects(LightDirtyBits::PARAMS) {
                 state.parameter = delegate.light_param(id, t.intensity);
             }
-        } else if self.ty == t.material && *bits & MaterialDirtyBits::RESOURCE.bits() != 0 {
+        } else if self.ty == t.material && bits.material().intersects(MaterialDirtyBits::RESOURCE) {
             let terminals = delegate
                 .material_resource(id)
                 .map_or(0, |network| network.terminals.len());
             state.parameter = Value::Int64(terminals as i64);
         }
         drop(state);
-        lock(&self.registry.log).push((id.clone(), *bits));
+        lock(&self.registry.log).push((id.clone(), bits.bits()));
     }
 }
 
@@ -238,8 +239,8 @@ struct Buffer {
 }
 
 impl Bprim for Buffer {
-    fn sync(&mut self, _delegate: &dyn SceneDelegate, id: &Path, bits: &mut u32) {
-        lock(&self.registry.log).push((id.clone(), *bits));
+    fn sync(&mut self, _delegate: &dyn SceneDelegate, id: &Path, bits: &mut BprimDirtyBits) {
+        lock(&self.registry.log).push((id.clone(), bits.bits()));
     }
 }
 

@@ -27,7 +27,8 @@
 use std::panic::{AssertUnwindSafe, catch_unwind};
 
 use hydra_core::legacy::{
-    DirectSink, DirtyBitsTranslator, PrimClass, RprimDirtyBits, SceneDelegate,
+    BprimDirtyBits, DirectSink, DirtyBitsTranslator, PrimClass, RprimDirtyBits, SceneDelegate,
+    SprimDirtyBits,
 };
 use hydra_core::locator_set::LocatorSet;
 use hydra_core::path::Path;
@@ -487,6 +488,7 @@ impl BackRenderIndex {
     /// in and out of it, so the only serial work is clearing the queues. A prim whose sync
     /// panics is reported in [`SyncStats::failed`], keeps its bits and stays queued; it blocks
     /// nothing: the rest of its pass and the later passes sync as usual.
+    #[doc(alias = "SyncAll")]
     pub fn sync_all(&self) -> SyncStats {
         let scene = self.inner.scene.as_ref();
         let mut table = lock(&self.inner.table);
@@ -547,14 +549,18 @@ fn sync_one(scene: &dyn SceneIndex, table: &Table, id: &Path, pass: usize) -> Ou
     let bits = state.dirty;
     // The render delegate may clear the bits it handled; what it leaves is not kept, as in
     // Hydra (a sync cleans the prim), so it works on a copy.
-    let mut scratch = bits;
+    let scratch = bits;
     let result = catch_unwind(AssertUnwindSafe(|| match &mut state.prim {
         BackPrim::Rprim(prim) => {
             let mut rprim_bits = RprimDirtyBits::from_bits_retain(scratch);
             prim.sync(delegate, id, &mut rprim_bits);
         }
-        BackPrim::Sprim(prim) => prim.sync(delegate, id, &mut scratch),
-        BackPrim::Bprim(prim) => prim.sync(delegate, id, &mut scratch),
+        BackPrim::Sprim(prim) => {
+            prim.sync(delegate, id, &mut SprimDirtyBits::from_bits_retain(scratch));
+        }
+        BackPrim::Bprim(prim) => {
+            prim.sync(delegate, id, &mut BprimDirtyBits::from_bits_retain(scratch));
+        }
     }));
     match result {
         Ok(()) => {

@@ -5,4 +5,4 @@ mod mesh;
 mod sampled;
 mod view;
 
-pub use legacy_prim::LegacyPrimDataSource;
+pub use legacy_prim::{LegacyPrimDataSource, camera_param_names, light_param_names};

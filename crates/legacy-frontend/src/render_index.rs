@@ -67,6 +67,7 @@ pub enum RenderIndexError {
 }
 
 /// The front render index; see the module docs.
+#[doc(alias = "HdRenderIndex")]
 pub struct FrontRenderIndex {
     legacy: Arc<LegacyPrimSceneIndex>,
     batching: Arc<NoticeBatchingSceneIndex>,
@@ -184,6 +185,7 @@ impl FrontRenderIndex {
     }
 
     /// Inserts an rprim of type `ty` (`mesh`, `basisCurves`, ...) served by `delegate`.
+    #[doc(alias = "InsertRprim")]
     pub fn insert_rprim(
         &self,
         ty: Token,
@@ -205,6 +207,7 @@ impl FrontRenderIndex {
     }
 
     /// Inserts an sprim (camera, light, material, coordSys, ...).
+    #[doc(alias = "InsertSprim")]
     pub fn insert_sprim(
         &self,
         ty: Token,
@@ -215,6 +218,7 @@ impl FrontRenderIndex {
     }
 
     /// Inserts a bprim (renderBuffer, renderSettings, ...).
+    #[doc(alias = "InsertBprim")]
     pub fn insert_bprim(
         &self,
         ty: Token,
@@ -225,6 +229,7 @@ impl FrontRenderIndex {
     }
 
     /// Inserts an instancer.
+    #[doc(alias = "InsertInstancer")]
     pub fn insert_instancer(
         &self,
         delegate: Arc<dyn SceneDelegate>,
@@ -252,22 +257,26 @@ impl FrontRenderIndex {
     }
 
     /// Removes an rprim (sparsely: prims below it stay).
+    #[doc(alias = "RemoveRprim")]
     pub fn remove_rprim(&self, id: &Path) -> Result<(), RenderIndexError> {
         self.remove(PrimClass::Rprim, id)
     }
 
     /// Removes an sprim.
+    #[doc(alias = "RemoveSprim")]
     pub fn remove_sprim(&self, id: &Path) -> Result<(), RenderIndexError> {
         self.remove(PrimClass::Sprim, id)
     }
 
     /// Removes a bprim.
+    #[doc(alias = "RemoveBprim")]
     pub fn remove_bprim(&self, id: &Path) -> Result<(), RenderIndexError> {
         self.remove(PrimClass::Bprim, id)
     }
 
     /// Removes an instancer (sparsely too; Hydra removes an instancer's whole subtree, which
     /// the other classes do not).
+    #[doc(alias = "RemoveInstancer")]
     pub fn remove_instancer(&self, id: &Path) -> Result<(), RenderIndexError> {
         self.remove(PrimClass::Instancer, id)
     }
@@ -303,6 +312,7 @@ impl FrontRenderIndex {
     }
 
     /// Marks an rprim dirty.
+    #[doc(alias = "MarkRprimDirty")]
     pub fn mark_rprim_dirty(
         &self,
         id: &Path,
@@ -312,22 +322,26 @@ impl FrontRenderIndex {
     }
 
     /// Marks an sprim dirty with its class's bits (camera, light, material, ... bits).
+    #[doc(alias = "MarkSprimDirty")]
     pub fn mark_sprim_dirty(&self, id: &Path, bits: u32) -> Result<(), RenderIndexError> {
         self.mark(PrimClass::Sprim, id, bits)
     }
 
     /// Marks a bprim dirty.
+    #[doc(alias = "MarkBprimDirty")]
     pub fn mark_bprim_dirty(&self, id: &Path, bits: u32) -> Result<(), RenderIndexError> {
         self.mark(PrimClass::Bprim, id, bits)
     }
 
     /// Marks an instancer dirty.
+    #[doc(alias = "MarkInstancerDirty")]
     pub fn mark_instancer_dirty(&self, id: &Path, bits: u32) -> Result<(), RenderIndexError> {
         self.mark(PrimClass::Instancer, id, bits)
     }
 
     /// Marks every inserted rprim dirty, in one batch (Hydra's emulation misses prims that
     /// did not come from a legacy delegate; here every inserted rprim is one).
+    #[doc(alias = "MarkAllRprimsDirty")]
     pub fn mark_all_rprims_dirty(&self, bits: RprimDirtyBits) -> Result<(), RenderIndexError> {
         let rprims: Vec<(Path, Token)> = read(&self.prims)
             .iter()

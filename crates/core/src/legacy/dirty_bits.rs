@@ -195,6 +195,66 @@ bitflags! {
     }
 }
 
+/// The bits an sprim is synced with: those of its type's class, read through the typed view
+/// of that class ([`camera`](Self::camera), [`light`](Self::light), ...). Bits the view does
+/// not name are kept.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Default)]
+pub struct SprimDirtyBits(u32);
+
+impl SprimDirtyBits {
+    /// The bits as they are.
+    pub const fn from_bits_retain(bits: u32) -> SprimDirtyBits {
+        SprimDirtyBits(bits)
+    }
+    /// The raw bits.
+    pub const fn bits(self) -> u32 {
+        self.0
+    }
+    /// As camera bits.
+    pub const fn camera(self) -> CameraDirtyBits {
+        CameraDirtyBits::from_bits_retain(self.0)
+    }
+    /// As light bits (every light type, light filters included).
+    pub const fn light(self) -> LightDirtyBits {
+        LightDirtyBits::from_bits_retain(self.0)
+    }
+    /// As material bits.
+    pub const fn material(self) -> MaterialDirtyBits {
+        MaterialDirtyBits::from_bits_retain(self.0)
+    }
+    /// As coordinate-system bits.
+    pub const fn coord_sys(self) -> CoordSysDirtyBits {
+        CoordSysDirtyBits::from_bits_retain(self.0)
+    }
+    /// As instancer bits.
+    pub const fn instancer(self) -> InstancerDirtyBits {
+        InstancerDirtyBits::from_bits_retain(self.0)
+    }
+}
+
+/// The bits a bprim is synced with, read through the typed view of its class.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Default)]
+pub struct BprimDirtyBits(u32);
+
+impl BprimDirtyBits {
+    /// The bits as they are.
+    pub const fn from_bits_retain(bits: u32) -> BprimDirtyBits {
+        BprimDirtyBits(bits)
+    }
+    /// The raw bits.
+    pub const fn bits(self) -> u32 {
+        self.0
+    }
+    /// As render buffer bits.
+    pub const fn render_buffer(self) -> RenderBufferDirtyBits {
+        RenderBufferDirtyBits::from_bits_retain(self.0)
+    }
+    /// As render settings bits.
+    pub const fn render_settings(self) -> RenderSettingsDirtyBits {
+        RenderSettingsDirtyBits::from_bits_retain(self.0)
+    }
+}
+
 /// Hydra's names of the rprim bits, lowest bit first (`DirtyPoints`, ...).
 pub const RPRIM_BIT_NAMES: [(RprimDirtyBits, &str); 24] = [
     (RprimDirtyBits::INIT_REPR, "InitRepr"),

@@ -82,98 +82,124 @@ pub struct MaterialNetwork {
 }
 
 /// The old pull API; see the module docs.
+#[doc(alias = "HdSceneDelegate")]
 pub trait SceneDelegate: Send + Sync {
     /// World transform of `id` at the current time.
+    #[doc(alias = "GetTransform")]
     fn transform(&self, _id: &Path) -> DMat4 {
         DMat4::IDENTITY
     }
 
     /// Transform samples over the shutter; defaults to one sample of [`transform`](Self::transform).
+    #[doc(alias = "SampleTransform")]
     fn sample_transform(&self, id: &Path) -> Vec<(f32, DMat4)> {
         vec![(0.0, self.transform(id))]
     }
 
     /// Mesh topology.
+    #[doc(alias = "GetMeshTopology")]
     fn mesh_topology(&self, _id: &Path) -> MeshTopology {
         MeshTopology::default()
     }
 
     /// Curve topology.
+    #[doc(alias = "GetBasisCurvesTopology")]
     fn basis_curves_topology(&self, _id: &Path) -> BasisCurvesTopology {
         BasisCurvesTopology::default()
     }
 
     /// Local bounds, if known.
+    #[doc(alias = "GetExtent")]
     fn extent(&self, _id: &Path) -> Option<(DVec3, DVec3)> {
         None
     }
 
     /// Visibility.
+    #[doc(alias = "GetVisible")]
     fn visible(&self, _id: &Path) -> bool {
         true
     }
 
     /// Double-sidedness.
+    #[doc(alias = "GetDoubleSided")]
     fn double_sided(&self, _id: &Path) -> bool {
         false
     }
 
     /// Render tag (purpose): `geometry`, `render`, `proxy`, `guide`.
+    #[doc(alias = "GetRenderTag")]
     fn render_tag(&self, _id: &Path) -> Token {
         tokens().geometry
     }
 
     /// The bound material.
+    #[doc(alias = "GetMaterialId")]
     fn material_id(&self, _id: &Path) -> Option<Path> {
         None
     }
 
     /// The instancer instancing `id`.
+    #[doc(alias = "GetInstancerId")]
     fn instancer_id(&self, _id: &Path) -> Option<Path> {
         None
     }
 
     /// The prototypes of instancer `id`.
+    #[doc(alias = "GetInstancerPrototypes")]
     fn instancer_prototypes(&self, _id: &Path) -> Vec<Path> {
         Vec::new()
     }
 
     /// The instances of `prototype` drawn by instancer `id`.
+    #[doc(alias = "GetInstanceIndices")]
     fn instance_indices(&self, _id: &Path, _prototype: &Path) -> Arc<[i32]> {
         Arc::from(Vec::new())
     }
 
-    /// A named value: primvars, or anything else the delegate serves.
+    /// A named value: primvars, or anything else the delegate serves. For an indexed primvar,
+    /// its flattened values (as UsdImaging's delegate answers), with the indices applied.
+    ///
+    /// **Primvars go through the descriptors:** emulation serves (and a scene index shows)
+    /// only the primvars [`primvar_descriptors`](Self::primvar_descriptors) lists, as in
+    /// Hydra; one the delegate answers here but does not describe does not exist downstream.
+    /// `hydra::conformance::check` reports such a primvar.
+    #[doc(alias = "Get")]
     fn get(&self, _id: &Path, _key: Token) -> Value {
         Value::Empty
     }
 
     /// Samples of a primvar over the shutter; defaults to one sample of [`get`](Self::get).
+    #[doc(alias = "SamplePrimvar")]
     fn sample_primvar(&self, id: &Path, key: Token) -> Vec<(f32, Value)> {
         vec![(0.0, self.get(id, key))]
     }
 
     /// An indexed primvar's unique values and indices.
+    #[doc(alias = "GetIndexedPrimvar")]
     fn indexed_primvar(&self, _id: &Path, _key: Token) -> Option<(Value, Arc<[i32]>)> {
         None
     }
 
     /// The primvars of `id` with the given interpolation.
+    #[doc(alias = "GetPrimvarDescriptors")]
     fn primvar_descriptors(&self, _id: &Path, _interpolation: Token) -> Vec<PrimvarDescriptor> {
         Vec::new()
     }
 
     /// A camera parameter (`focalLength`, `projection`, `clippingRange`, ...).
+    #[doc(alias = "GetCameraParamValue")]
     fn camera_param(&self, _id: &Path, _name: Token) -> Value {
         Value::Empty
     }
 
     /// A light parameter (`intensity`, `color`, ...).
+    #[doc(alias = "GetLightParamValue")]
     fn light_param(&self, _id: &Path, _name: Token) -> Value {
         Value::Empty
     }
 
     /// The material network of material `id`.
+    #[doc(alias = "GetMaterialResource")]
     fn material_resource(&self, _id: &Path) -> Option<MaterialNetwork> {
         None
     }

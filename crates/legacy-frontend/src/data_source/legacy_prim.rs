@@ -149,10 +149,12 @@ impl LegacyPrimDataSource {
             Name::Primvars => container::<Primvars>(prim),
             Name::Mesh => Mesh::data_source(prim),
             Name::BasisCurves => basis_curves(prim),
-            Name::Camera => params(prim, camera_fields(), |d, id, name| {
+            Name::Camera => params(prim, camera_param_names(), |d, id, name| {
                 d.camera_param(id, name)
             }),
-            Name::Light => params(prim, light_fields(), |d, id, name| d.light_param(id, name)),
+            Name::Light => params(prim, light_param_names(), |d, id, name| {
+                d.light_param(id, name)
+            }),
             Name::Material => lazy(move || material(prim.delegate.material_resource(&prim.id))),
             Name::InstancerTopology => {
                 lazy(move || instancer_topology(&prim.id, prim.delegate.as_ref()))
@@ -380,7 +382,9 @@ fn params(prim: PrimHandle, fields: Vec<Token>, getter: ParamGetter) -> DataSour
     }))
 }
 
-fn camera_fields() -> Vec<Token> {
+/// The camera parameters a legacy camera serves (`camera_param` names); others do not reach a
+/// scene index.
+pub fn camera_param_names() -> Vec<Token> {
     let t = tokens();
     vec![
         t.projection,
@@ -398,7 +402,9 @@ fn camera_fields() -> Vec<Token> {
     ]
 }
 
-fn light_fields() -> Vec<Token> {
+/// The light parameters a legacy light serves (`light_param` names); others do not reach a
+/// scene index.
+pub fn light_param_names() -> Vec<Token> {
     let t = tokens();
     vec![
         t.intensity,

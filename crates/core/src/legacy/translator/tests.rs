@@ -630,5 +630,8 @@ fn classes_and_bit_names_of_every_class() {
             );
         }
     }
-    assert_eq!(translator.bit_from_name(PrimClass::Rprim, tk.mesh, "DirtyNothing"), None);
+    assert_eq!(
+        translator.bit_from_name(PrimClass::Rprim, tk.mesh, "DirtyNothing"),
+        None
+    );
 }
