@@ -111,3 +111,36 @@ fn editing_a_ported_field_resyncs_exactly_that_field() {
         Err(RenderIndexError::NeedsEmulation { id })
     );
 }
+
+#[test]
+fn a_native_input_placed_above_the_legacy_one_wins_its_fields() {
+    use hydra::backend::ReferenceRenderDelegate;
+    use hydra::core::scene_index::{PrimEntry, RetainedSceneIndex};
+    use hydra::pipeline::Pipeline;
+    let id = Path::parse("/World/Mesh").unwrap();
+    let run = |native_first: bool| {
+        let renderer = ReferenceRenderDelegate::new();
+        let native = RetainedSceneIndex::new();
+        let builder = Pipeline::builder().render_delegate(Arc::new(renderer.clone()));
+        let builder = if native_first {
+            builder.native(native.clone()).legacy()
+        } else {
+            builder.native(native.clone())
+        };
+        let pipeline = builder.build();
+        pipeline
+            .front()
+            .insert_rprim(tokens().mesh, Arc::new(Legacy), id.clone())
+            .unwrap();
+        // The ported field: only the transform, on a typeless prim over the legacy mesh.
+        native.add_prims(vec![PrimEntry::new(
+            id.clone(),
+            hydra::core::token::Token::empty(),
+            Some(ported_xform(3.0)),
+        )]);
+        pipeline.sync();
+        renderer.snapshot().geometry[&id].transform.w_axis.x
+    };
+    assert_eq!(run(true), 3.0, "the native input is stronger");
+    assert_eq!(run(false), 1.0, "the legacy input is stronger by default");
+}
