@@ -2,10 +2,13 @@
 //! (`peer-cpp-hydra.md`): N cubes of 8 points and 6 quads (catmullClark) with two constant
 //! primvars plus points, a render delegate that keeps topology, points and transform.
 //!
-//! - direct: the reference render delegate's prims created and synced straight from the legacy
-//!   delegate (no scene index), in parallel as the back render index does;
 //! - emulated: the frontend render index, then the backend render index over its scene index
-//!   (the minimal emulation chain, as the peer measured), synced with `sync_all`.
+//!   (the minimal emulation chain, as the peer measured), synced with `sync_all`;
+//! - emulation off (the like-for-like baseline): the same front and back render indices with
+//!   the emulation switch off, the front handing prims and bits straight to the back, each
+//!   prim synced by `sync_all` from the legacy delegate itself;
+//! - bare loop: the reference render delegate's prims created and synced straight from the
+//!   legacy delegate with no render index at all, in parallel (the floor, not a peer).
 //!
 //! Phases: (a) populate, (b) first sync, (d) one transform edit and sync at 10k and at 1M prims
 //! (best of three alternating runs of each).
@@ -33,6 +36,7 @@ use hydra::core::legacy::{
     DirtyBitsTranslator, MeshTopology, PrimvarDescriptor, RprimDirtyBits, SceneDelegate,
 };
 use hydra::core::path::Path;
+use hydra::core::scene_index::{RetainedSceneIndex, SceneIndexHandle};
 use hydra::core::sync::Arc;
 use hydra::core::token::Token;
 use hydra::core::tokens::tokens;
@@ -238,11 +242,28 @@ fn direct(paths: &[Path], delegate: &Arc<Cubes>) -> Phases {
 }
 
 fn emulated(paths: &[Path], delegate: &Arc<Cubes>) -> (Phases, FrontIndex, BackIndex) {
+    through_render_indices(paths, delegate, true)
+}
+
+/// The front and back render indices with scene index emulation on or off.
+fn through_render_indices(
+    paths: &[Path],
+    delegate: &Arc<Cubes>,
+    emulation: bool,
+) -> (Phases, FrontIndex, BackIndex) {
     let before = live();
     let translator = Arc::new(DirtyBitsTranslator::new());
-    let front = FrontIndex::new(translator.clone());
-    let render = ReferenceRenderDelegate::new();
-    let back = BackIndex::new(front.scene_index(), Arc::new(render), translator);
+    let render = Arc::new(ReferenceRenderDelegate::new());
+    let (front, back) = if emulation {
+        let front = FrontIndex::new(translator.clone());
+        let back = BackIndex::new(front.scene_index(), render, translator);
+        (front, back)
+    } else {
+        let nothing: SceneIndexHandle = RetainedSceneIndex::new();
+        let back = BackIndex::new(nothing, render, translator.clone());
+        let front = FrontIndex::without_emulation(translator, back.direct_sink());
+        (front, back)
+    };
     let start = Instant::now();
     front.begin_batch();
     let legacy: Arc<dyn SceneDelegate> = delegate.clone();
@@ -390,27 +411,23 @@ fn main() {
     edit_report(quick, large);
 }
 
-/// The best of three first syncs of each path (kept with its populate time).
-fn best_of_three(ids: &[Path], delegate: &Arc<Cubes>) -> (Phases, Phases) {
-    let mut best_direct: Option<Phases> = None;
-    let mut best_emulated: Option<Phases> = None;
+/// The best of three runs of each path: bare loop, emulation off, emulated (first sync and
+/// populate each the best of its own).
+fn best_of_three(ids: &[Path], delegate: &Arc<Cubes>) -> [Phases; 3] {
+    let keep_best = |best: &mut Option<Phases>, next: Phases| match best {
+        Some(b) => {
+            b.first_sync = b.first_sync.min(next.first_sync);
+            b.populate = b.populate.min(next.populate);
+        }
+        None => *best = Some(next),
+    };
+    let mut best: [Option<Phases>; 3] = [None, None, None];
     for _ in 0..3 {
-        let d = direct(ids, delegate);
-        let (e, _front, _back) = emulated(ids, delegate);
-        if best_direct
-            .as_ref()
-            .is_none_or(|b| d.first_sync < b.first_sync)
-        {
-            best_direct = Some(d);
-        }
-        if best_emulated
-            .as_ref()
-            .is_none_or(|b| e.first_sync < b.first_sync)
-        {
-            best_emulated = Some(e);
-        }
+        keep_best(&mut best[0], direct(ids, delegate));
+        keep_best(&mut best[1], through_render_indices(ids, delegate, false).0);
+        keep_best(&mut best[2], through_render_indices(ids, delegate, true).0);
     }
-    (best_direct.expect("ran"), best_emulated.expect("ran"))
+    best.map(|b| b.expect("ran"))
 }
 
 fn sync_report(small: usize) {
@@ -420,18 +437,55 @@ fn sync_report(small: usize) {
     // (these and the edits) with counting off, so that the instrument taxes neither path (it
     // costs per allocation, and the emulated path allocates more).
     let direct_bytes = direct(&ids, &delegate).bytes;
+    let off_bytes = through_render_indices(&ids, &delegate, false).0.bytes;
     let emulated_bytes = emulated(&ids, &delegate).0.bytes;
     COUNTING.store(false, Ordering::Relaxed);
-    let (d, e) = best_of_three(&ids, &delegate);
+    let [d, off, e] = best_of_three(&ids, &delegate);
     let one_thread = rayon::ThreadPoolBuilder::new()
         .num_threads(1)
         .build()
         .expect("a one-thread pool");
-    let (d1, e1) = one_thread.install(|| best_of_three(&ids, &delegate));
+    let [d1, off1, e1] = one_thread.install(|| best_of_three(&ids, &delegate));
     println!(
-        "{small} cubes, direct legacy path vs emulated (frontend + backend), best of 3, {} sync threads:",
+        "{small} cubes, emulated (frontend + backend) vs emulation off (same render indices, the like-for-like baseline), best of 3, {} sync threads:",
         rayon::current_num_threads()
     );
+    let per = |t: Duration| t.as_nanos() as f64 / small as f64;
+    let switched = |label: &str, off: Duration, emulated: Duration, bar: &str| {
+        println!(
+            "  {label:<15} off    {:8.1} ms ({:6.0} ns/prim)   emulated {:8.1} ms ({:6.0} ns/prim)   ratio {:.2}{bar}",
+            off.as_secs_f64() * 1e3,
+            per(off),
+            emulated.as_secs_f64() * 1e3,
+            per(emulated),
+            emulated.as_secs_f64() / off.as_secs_f64()
+        );
+    };
+    switched(
+        "(a) populate:",
+        off.populate,
+        e.populate,
+        "   (bar: at most 1.5)",
+    );
+    switched(
+        "(b) first sync:",
+        off.first_sync,
+        e.first_sync,
+        "   (bar: at most 2, aim 1.2)",
+    );
+    switched(
+        "    one thread:",
+        off1.first_sync,
+        e1.first_sync,
+        "   (bar: at most 2, aim 1.2)",
+    );
+    println!(
+        "  live bytes after first sync: emulation off {} B/prim, emulated {} B/prim, emulation adds {} B/prim",
+        off_bytes / small as isize,
+        emulated_bytes / small as isize,
+        (emulated_bytes - off_bytes) / small as isize
+    );
+    println!("against the bare loop (no render index; the floor):");
     let line = |label: &str, direct: Duration, emulated: Duration, bar: &str| {
         let per = |t: Duration| t.as_nanos() as f64 / small as f64;
         println!(
