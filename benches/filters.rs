@@ -18,12 +18,12 @@ use std::time::{Duration, Instant};
 use glam::{DMat4, DVec3};
 use hydra::core::data_source::retained::RetainedContainer;
 use hydra::core::data_source::{ContainerHandle, DataSource};
+use hydra::core::filters::dependency_forwarding::DependencyForwardingSceneIndex;
+use hydra::core::filters::flattening::{FlatteningSceneIndex, Precision};
+use hydra::core::filters::notice_batching::NoticeBatchingSceneIndex;
 use hydra::core::locator::Locator;
 use hydra::core::locator_set::LocatorSet;
 use hydra::core::path::Path;
-use hydra::core::scene_index::dependency_forwarding::DependencyForwardingSceneIndex;
-use hydra::core::scene_index::flattening::{FlatteningSceneIndex, Precision};
-use hydra::core::scene_index::notice_batching::NoticeBatchingSceneIndex;
 use hydra::core::scene_index::{
     AddedEntry, DirtiedEntry, NoticeSender, Prim, PrimEntry, RemovedEntry, RetainedSceneIndex,
     SceneIndex, SceneIndexHandle, SceneIndexObserver,

@@ -5,9 +5,9 @@
 //! Run: `cargo run --example mixed_pipeline`.
 
 use hydra::core::data_source::retained::RetainedContainer;
-use hydra::core::scene_index::implicit_surface::ImplicitSurfaceSceneIndex;
+use hydra::core::filters::implicit_surface::ImplicitSurfaceSceneIndex;
+use hydra::core::filters::registry::{InsertionPosition, SceneIndexRegistry};
 use hydra::core::scene_index::recording::{Notice, RecordingObserver};
-use hydra::core::scene_index::registry::{InsertionPosition, SceneIndexRegistry};
 use hydra::core::schema::XformSchema;
 use hydra::prelude::*;
 

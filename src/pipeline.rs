@@ -47,10 +47,10 @@
 //! # Ok::<(), Box<dyn std::error::Error>>(())
 //! ```
 
+use hydra_core::filters::merging::MergingSceneIndex;
+use hydra_core::filters::registry::SceneIndexRegistry;
 use hydra_core::legacy::DirtyBitsTranslator;
 use hydra_core::path::Path;
-use hydra_core::scene_index::merging::MergingSceneIndex;
-use hydra_core::scene_index::registry::SceneIndexRegistry;
 use hydra_core::scene_index::{SceneIndexHandle, SceneIndexObserver};
 use hydra_core::sync::Arc;
 use hydra_legacy_backend::{BackRenderIndex, ReferenceRenderDelegate, RenderDelegate, SyncStats};

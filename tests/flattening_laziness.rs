@@ -4,10 +4,10 @@
 
 use glam::{DMat4, DVec3};
 use hydra::core::data_source::DataSource;
+use hydra::core::filters::flattening::FlatteningSceneIndex;
 use hydra::core::legacy::{DirtyBitsTranslator, SceneDelegate};
 use hydra::core::path::Path;
 use hydra::core::scene_index::SceneIndex;
-use hydra::core::scene_index::flattening::FlatteningSceneIndex;
 use hydra::core::sync::{Arc, Mutex, lock};
 use hydra::core::token::Token;
 use hydra::core::tokens::tokens;

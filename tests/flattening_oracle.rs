@@ -15,8 +15,8 @@ use std::fs;
 use glam::DMat4;
 use hydra::core::data_source::retained::{RetainedContainer, RetainedMultiSampled};
 use hydra::core::data_source::{DataSource, SampledHandle};
+use hydra::core::filters::flattening::{FlatteningSceneIndex, Precision};
 use hydra::core::path::Path;
-use hydra::core::scene_index::flattening::{FlatteningSceneIndex, Precision};
 use hydra::core::scene_index::{PrimEntry, RetainedSceneIndex, SceneIndex, SceneIndexHandle};
 use hydra::core::schema::{
     MaterialBindingSchema, MaterialBindingsSchema, PurposeSchema, VisibilitySchema, XformSchema,

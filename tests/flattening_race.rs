@@ -9,8 +9,8 @@ use std::thread;
 use glam::{DMat4, DVec3};
 use hydra::core::data_source::retained::RetainedContainer;
 use hydra::core::data_source::{ContainerHandle, DataSource};
+use hydra::core::filters::flattening::FlatteningSceneIndex;
 use hydra::core::path::Path;
-use hydra::core::scene_index::flattening::FlatteningSceneIndex;
 use hydra::core::scene_index::{PrimEntry, RetainedSceneIndex, SceneIndex, SceneIndexHandle};
 use hydra::core::schema::{
     MaterialBindingSchema, MaterialBindingsSchema, VisibilitySchema, XformSchema,

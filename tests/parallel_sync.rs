@@ -6,9 +6,9 @@
 use glam::{DMat4, DVec3};
 use hydra::backend::{BackRenderIndex, ReferenceRenderDelegate};
 use hydra::core::data_source::retained::RetainedContainer;
+use hydra::core::filters::flattening::FlatteningSceneIndex;
 use hydra::core::legacy::DirtyBitsTranslator;
 use hydra::core::path::Path;
-use hydra::core::scene_index::flattening::FlatteningSceneIndex;
 use hydra::core::scene_index::{PrimEntry, PrimView, RetainedSceneIndex, SceneIndexHandle};
 use hydra::core::schema::XformSchema;
 use hydra::core::sync::{Arc, AtomicBool, Ordering};

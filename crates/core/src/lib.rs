@@ -53,15 +53,19 @@
 //! | [`locator`], [`locator_set`] | addresses below a prim and sets of them |
 //! | [`schema`] | typed views: xform, mesh, primvars, material bindings, ... |
 //! | [`scene_index`] | the scene index trait, notices, observers, the retained scene index, traversal |
+//! | [`filters`] | the standard filtering scene indices and the per-renderer registry |
 //! | [`dump`] | text dumps |
 //! | [`legacy`] | dirty bits, the dirty-bits ↔ locators translator, the `SceneDelegate` trait |
 //! | [`sync`] | the one place locks and atomics come from |
 
 pub mod data_source;
 pub mod dump;
+pub mod filters;
 pub mod legacy;
 pub mod locator;
 pub mod locator_set;
+#[cfg(all(test, feature = "shuttle"))]
+mod model_check;
 pub mod path;
 pub mod scene_index;
 pub mod schema;
@@ -139,11 +143,11 @@ const _: () = {
     send_sync::<legacy::RprimDirtyBits>();
     send_sync::<dyn legacy::SceneDelegate>();
     send_sync::<legacy::MeshTopology>();
-    send_sync::<scene_index::flattening::FlatteningSceneIndex>();
-    send_sync::<scene_index::dependency_forwarding::DependencyForwardingSceneIndex>();
-    send_sync::<scene_index::merging::MergingSceneIndex>();
-    send_sync::<scene_index::prefixing::PrefixingSceneIndex>();
-    send_sync::<scene_index::notice_batching::NoticeBatchingSceneIndex>();
-    send_sync::<scene_index::implicit_surface::ImplicitSurfaceSceneIndex>();
-    send_sync::<scene_index::registry::SceneIndexRegistry>();
+    send_sync::<filters::flattening::FlatteningSceneIndex>();
+    send_sync::<filters::dependency_forwarding::DependencyForwardingSceneIndex>();
+    send_sync::<filters::merging::MergingSceneIndex>();
+    send_sync::<filters::prefixing::PrefixingSceneIndex>();
+    send_sync::<filters::notice_batching::NoticeBatchingSceneIndex>();
+    send_sync::<filters::implicit_surface::ImplicitSurfaceSceneIndex>();
+    send_sync::<filters::registry::SceneIndexRegistry>();
 };

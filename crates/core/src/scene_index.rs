@@ -15,20 +15,11 @@
 //!
 //! The notice vocabulary and its order rules are in [`notice`].
 
-pub mod dependency_forwarding;
 pub mod filtering;
-pub mod flattening;
-pub mod implicit_surface;
-pub mod merging;
-#[cfg(all(test, feature = "shuttle"))]
-mod model_check;
 pub mod notice;
-pub mod notice_batching;
 pub mod observer;
-pub mod prefixing;
 pub mod prim_view;
 pub mod recording;
-pub mod registry;
 pub mod retained;
 
 use crate::data_source::{ContainerHandle, DataSource, Names, locate};

@@ -4,13 +4,13 @@
 use std::fmt::Write;
 
 use glam::{DMat4, DVec3, Vec3};
+use hydra_core::filters::dependency_forwarding::DependencyForwardingSceneIndex;
+use hydra_core::filters::flattening::FlatteningSceneIndex;
 use hydra_core::legacy::translator::rprim_types;
 use hydra_core::legacy::{
     DirtyBitsTranslator, MeshTopology, RprimDirtyBits, SceneDelegate, dirty_bits,
 };
 use hydra_core::path::Path;
-use hydra_core::scene_index::dependency_forwarding::DependencyForwardingSceneIndex;
-use hydra_core::scene_index::flattening::FlatteningSceneIndex;
 use hydra_core::scene_index::{PrimEntry, RetainedSceneIndex, SceneIndexHandle};
 use hydra_core::sync::Arc;
 use hydra_core::token::Token;

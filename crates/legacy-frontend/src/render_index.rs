@@ -15,12 +15,12 @@
 //! class is refused with [`RenderIndexError`], never dropped silently.
 
 use hydra_core::data_source::ContainerHandle;
+use hydra_core::filters::notice_batching::NoticeBatchingSceneIndex;
 use hydra_core::legacy::{
     DirectSink, DirtyBitsTranslator, PrimClass, RprimDirtyBits, SceneDelegate,
 };
 use hydra_core::locator_set::LocatorSet;
 use hydra_core::path::Path;
-use hydra_core::scene_index::notice_batching::NoticeBatchingSceneIndex;
 use hydra_core::scene_index::{DirtiedEntry, RetainedSceneIndexError, SceneIndexHandle};
 use hydra_core::sync::{Arc, RwLock, read, write};
 use hydra_core::token::Token;

@@ -212,10 +212,10 @@ mod tests {
 
     use super::*;
     use crate::data_source::retained::RetainedContainer;
+    use crate::filters::flattening::FlatteningSceneIndex;
+    use crate::filters::notice_batching::NoticeBatchingSceneIndex;
     use crate::locator_set::LocatorSet;
     use crate::path::Path;
-    use crate::scene_index::flattening::FlatteningSceneIndex;
-    use crate::scene_index::notice_batching::NoticeBatchingSceneIndex;
     use crate::scene_index::recording::RecordingObserver;
     use crate::scene_index::{PrimEntry, RetainedSceneIndex, SceneIndexHandle};
     use crate::schema::XformSchema;

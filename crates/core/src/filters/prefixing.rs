@@ -8,14 +8,14 @@
 //! Added (empty type) for the prefix and its ancestors, so observers learn the path to the
 //! input's root; removal of the input's `/` is forwarded as removal of the prefix.
 
-use super::filtering::{InputNotices, observe_input};
-use super::notice::{AddedEntry, DirtiedEntry, RemovedEntry, RenamedEntry};
-use super::{NoticeSender, Prim, SceneIndex, SceneIndexHandle, SceneIndexObserver};
 use crate::data_source::{
     ContainerDataSource, ContainerHandle, DataSource, Names, SampleTimes, SampledDataSource,
     SampledHandle, VectorDataSource, VectorHandle,
 };
 use crate::path::Path;
+use crate::scene_index::filtering::{InputNotices, observe_input};
+use crate::scene_index::notice::{AddedEntry, DirtiedEntry, RemovedEntry, RenamedEntry};
+use crate::scene_index::{NoticeSender, Prim, SceneIndex, SceneIndexHandle, SceneIndexObserver};
 use crate::sync::{Arc, AtomicBool, OnceLock, Ordering};
 use crate::token::Token;
 use crate::value::{Value, ValueKind};
@@ -194,7 +194,7 @@ impl InputNotices for PrefixingSceneIndex {
             path: self.to_output(&e.path),
             ty: e.ty,
         }));
-        super::notice::order_added(&mut out);
+        crate::scene_index::notice::order_added(&mut out);
         self.sender.send_added(self, &out);
     }
 

@@ -8,9 +8,9 @@
 //! later `AtStart` runs earlier), as in Hydra's `HdSceneIndexPluginRegistry`. Every call builds
 //! new instances, so two renderers never share a filter.
 
-use super::SceneIndexHandle;
 use super::dependency_forwarding::DependencyForwardingSceneIndex;
 use super::flattening::FlatteningSceneIndex;
+use crate::scene_index::SceneIndexHandle;
 use crate::sync::{Arc, RwLock, read, write};
 
 /// Where an entry goes within its phase and group.
@@ -127,10 +127,10 @@ impl SceneIndexRegistry {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::filters::flattening::FlatteningSceneIndex;
+    use crate::filters::prefixing::PrefixingSceneIndex;
     use crate::path::Path;
     use crate::scene_index::RetainedSceneIndex;
-    use crate::scene_index::flattening::FlatteningSceneIndex;
-    use crate::scene_index::prefixing::PrefixingSceneIndex;
     use crate::sync::Arc;
 
     fn pass_through() -> FilterFactory {
@@ -206,8 +206,8 @@ mod tests {
 
     #[test]
     fn a_mesh_only_renderer_adds_implicit_surface_tessellation() {
+        use crate::filters::implicit_surface::ImplicitSurfaceSceneIndex;
         use crate::scene_index::PrimEntry;
-        use crate::scene_index::implicit_surface::ImplicitSurfaceSceneIndex;
         use crate::tokens::tokens;
         let registry = SceneIndexRegistry::new();
         registry.register(

@@ -52,9 +52,6 @@ use glam::DMat4;
 use rustc_hash::FxHashMap;
 use smallvec::SmallVec;
 
-use super::filtering::{InputNotices, observe_input};
-use super::notice::{self, AddedEntry, DirtiedEntry, RemovedEntry};
-use super::{NoticeSender, Prim, SceneIndex, SceneIndexHandle, SceneIndexObserver};
 use crate::data_source::overlay::OverlayContainer;
 use crate::data_source::retained::{RetainedContainer, RetainedSampled};
 use crate::data_source::{
@@ -64,6 +61,9 @@ use crate::data_source::{
 use crate::locator::Locator;
 use crate::locator_set::LocatorSet;
 use crate::path::Path;
+use crate::scene_index::filtering::{InputNotices, observe_input};
+use crate::scene_index::notice::{self, AddedEntry, DirtiedEntry, RemovedEntry};
+use crate::scene_index::{NoticeSender, Prim, SceneIndex, SceneIndexHandle, SceneIndexObserver};
 use crate::schema::{
     MaterialBindingSchema, MaterialBindingsSchema, PrimvarsSchema, PurposeSchema, VisibilitySchema,
     XformSchema,

@@ -27,13 +27,13 @@ use std::collections::{BTreeMap, BTreeSet, VecDeque};
 use rustc_hash::FxHashMap;
 use smallvec::SmallVec;
 
-use super::filtering::{InputNotices, observe_input};
-use super::notice::{AddedEntry, DirtiedEntry, RemovedEntry};
-use super::{NoticeSender, Prim, SceneIndex, SceneIndexHandle, SceneIndexObserver};
 use crate::data_source::Names;
 use crate::locator::Locator;
 use crate::locator_set::LocatorSet;
 use crate::path::Path;
+use crate::scene_index::filtering::{InputNotices, observe_input};
+use crate::scene_index::notice::{AddedEntry, DirtiedEntry, RemovedEntry};
+use crate::scene_index::{NoticeSender, Prim, SceneIndex, SceneIndexHandle, SceneIndexObserver};
 use crate::schema::DependenciesSchema;
 use crate::sync::{Arc, Mutex, OnceLock, lock};
 use crate::tokens::tokens;
@@ -248,7 +248,7 @@ impl DependencyForwardingSceneIndex {
         });
         {
             let mut table = lock(&scene.table);
-            for path in super::PrimView::new(input.as_ref(), Path::root()) {
+            for path in crate::scene_index::PrimView::new(input.as_ref(), Path::root()) {
                 let dependencies = read_dependencies(input.as_ref(), &path);
                 if !dependencies.is_empty() {
                     table.set_dependencies(&path, dependencies);

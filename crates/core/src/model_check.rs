@@ -6,12 +6,14 @@
 use glam::{DMat4, DVec3};
 use shuttle::thread;
 
-use super::flattening::FlatteningSceneIndex;
-use super::recording::RecordingObserver;
-use super::{PrimEntry, RetainedSceneIndex, SceneIndex, SceneIndexHandle, SceneIndexObserver};
 use crate::data_source::ContainerHandle;
 use crate::data_source::retained::RetainedContainer;
+use crate::filters::flattening::FlatteningSceneIndex;
 use crate::path::Path;
+use crate::scene_index::recording::RecordingObserver;
+use crate::scene_index::{
+    PrimEntry, RetainedSceneIndex, SceneIndex, SceneIndexHandle, SceneIndexObserver,
+};
 use crate::schema::XformSchema;
 use crate::sync::Arc;
 use crate::tokens::tokens;

@@ -25,13 +25,15 @@ use std::collections::BTreeSet;
 
 use rustc_hash::FxHashMap;
 
-use super::filtering::{InputNotices, observe_input};
-use super::notice::{self, AddedEntry, DirtiedEntry, RemovedEntry, renamed_to_removed_and_added};
-use super::observer::deliver_all;
-use super::{NoticeSender, Prim, SceneIndex, SceneIndexHandle, SceneIndexObserver};
 use crate::data_source::Names;
 use crate::locator_set::LocatorSet;
 use crate::path::Path;
+use crate::scene_index::filtering::{InputNotices, observe_input};
+use crate::scene_index::notice::{
+    self, AddedEntry, DirtiedEntry, RemovedEntry, renamed_to_removed_and_added,
+};
+use crate::scene_index::observer::deliver_all;
+use crate::scene_index::{NoticeSender, Prim, SceneIndex, SceneIndexHandle, SceneIndexObserver};
 use crate::sync::{Arc, Mutex, OnceLock, lock};
 use crate::token::Token;
 
@@ -236,7 +238,11 @@ impl InputNotices for NoticeBatchingSceneIndex {
         }
     }
 
-    fn input_prims_renamed(&self, input: &dyn SceneIndex, entries: &[super::RenamedEntry]) {
+    fn input_prims_renamed(
+        &self,
+        input: &dyn SceneIndex,
+        entries: &[crate::scene_index::RenamedEntry],
+    ) {
         let (removed, added) = renamed_to_removed_and_added(input, entries);
         self.input_prims_removed(input, &removed);
         self.input_prims_added(input, &added);

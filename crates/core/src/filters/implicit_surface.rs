@@ -21,15 +21,15 @@
 
 use glam::{DVec3, Vec3};
 
-use super::filtering::{InputNotices, observe_input};
-use super::notice::{AddedEntry, DirtiedEntry, RemovedEntry};
-use super::{NoticeSender, Prim, SceneIndex, SceneIndexHandle, SceneIndexObserver};
 use crate::data_source::lazy::LazyContainer;
 use crate::data_source::overlay::OverlayContainer;
 use crate::data_source::retained::RetainedContainer;
 use crate::data_source::{ContainerHandle, DataSource, Names, locate};
 use crate::locator::Locator;
 use crate::path::Path;
+use crate::scene_index::filtering::{InputNotices, observe_input};
+use crate::scene_index::notice::{AddedEntry, DirtiedEntry, RemovedEntry};
+use crate::scene_index::{NoticeSender, Prim, SceneIndex, SceneIndexHandle, SceneIndexObserver};
 use crate::schema::{MeshSchema, MeshTopologySchema, PrimvarSchema, PrimvarsSchema};
 use crate::sync::{Arc, OnceLock};
 use crate::token::Token;

@@ -21,14 +21,16 @@
 use rustc_hash::FxHashSet;
 use smallvec::SmallVec;
 
-use super::notice::{
-    self, AddedEntry, DirtiedEntry, RemovedEntry, RenamedEntry, renamed_to_removed_and_added,
-};
-use super::observer::deliver_all;
-use super::{NoticeSender, Prim, PrimView, SceneIndex, SceneIndexHandle, SceneIndexObserver};
 use crate::data_source::overlay::OverlayContainer;
 use crate::data_source::{ContainerHandle, Names};
 use crate::path::Path;
+use crate::scene_index::notice::{
+    self, AddedEntry, DirtiedEntry, RemovedEntry, RenamedEntry, renamed_to_removed_and_added,
+};
+use crate::scene_index::observer::deliver_all;
+use crate::scene_index::{
+    NoticeSender, Prim, PrimView, SceneIndex, SceneIndexHandle, SceneIndexObserver,
+};
 use crate::sync::{Arc, RwLock, Weak, read, write};
 use crate::token::Token;
 
