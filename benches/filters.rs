@@ -248,11 +248,8 @@ impl SceneIndex for Source {
     fn child_prim_names(&self, _: &Path) -> hydra::core::data_source::Names {
         Default::default()
     }
-    fn add_observer(&self, observer: &Arc<dyn SceneIndexObserver>) {
-        self.sender.add(observer);
-    }
-    fn remove_observer(&self, observer: &Arc<dyn SceneIndexObserver>) {
-        self.sender.remove(observer);
+    fn notice_sender(&self) -> &NoticeSender {
+        &self.sender
     }
 }
 

@@ -15,7 +15,7 @@
 //!
 //! The notice vocabulary and its order rules are in [`notice`].
 
-pub mod filtering;
+pub mod filter_input;
 pub mod notice;
 pub mod observer;
 pub mod prim_view;
@@ -77,11 +77,20 @@ pub trait SceneIndex: Send + Sync {
         locate(&self.prim(path).data?, locator)
     }
 
+    /// The sender this scene index's notices leave through (its observer list): the only way
+    /// out, so the order rules and the panic isolation of [`NoticeSender`] hold for every
+    /// scene index.
+    fn notice_sender(&self) -> &NoticeSender;
+
     /// Registers `observer` (held weakly).
-    fn add_observer(&self, observer: &Arc<dyn SceneIndexObserver>);
+    fn add_observer(&self, observer: &Arc<dyn SceneIndexObserver>) {
+        self.notice_sender().add(observer);
+    }
 
     /// Unregisters `observer`; safe to call from inside a notice.
-    fn remove_observer(&self, observer: &Arc<dyn SceneIndexObserver>);
+    fn remove_observer(&self, observer: &Arc<dyn SceneIndexObserver>) {
+        self.notice_sender().remove(observer);
+    }
 }
 
 /// Shared handle to a scene index.

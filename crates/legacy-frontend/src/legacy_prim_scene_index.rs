@@ -13,8 +13,8 @@ use hydra_core::legacy::{PrimClass, SceneDelegate};
 use hydra_core::locator_set::LocatorSet;
 use hydra_core::path::Path;
 use hydra_core::scene_index::{
-    DirtiedEntry, Prim, PrimEntry, RetainedSceneIndex, RetainedSceneIndexError, SceneIndex,
-    SceneIndexObserver,
+    DirtiedEntry, NoticeSender, Prim, PrimEntry, RetainedSceneIndex, RetainedSceneIndexError,
+    SceneIndex,
 };
 use hydra_core::sync::{Arc, RwLock, read, write};
 use hydra_core::token::Token;
@@ -161,11 +161,7 @@ impl SceneIndex for LegacyPrimSceneIndex {
         self.retained.child_prim_names(path)
     }
 
-    fn add_observer(&self, observer: &Arc<dyn SceneIndexObserver>) {
-        self.retained.add_observer(observer);
-    }
-
-    fn remove_observer(&self, observer: &Arc<dyn SceneIndexObserver>) {
-        self.retained.remove_observer(observer);
+    fn notice_sender(&self) -> &NoticeSender {
+        self.retained.notice_sender()
     }
 }

@@ -31,11 +31,11 @@ use crate::data_source::Names;
 use crate::locator::Locator;
 use crate::locator_set::LocatorSet;
 use crate::path::Path;
-use crate::scene_index::filtering::{InputNotices, observe_input};
+use crate::scene_index::filter_input::FilterInput;
 use crate::scene_index::notice::{AddedEntry, DirtiedEntry, RemovedEntry};
 use crate::scene_index::{NoticeSender, Prim, SceneIndex, SceneIndexHandle, SceneIndexObserver};
 use crate::schema::DependenciesSchema;
-use crate::sync::{Arc, Mutex, OnceLock, lock};
+use crate::sync::{Arc, Mutex, lock};
 use crate::tokens::tokens;
 
 /// One declared dependency of a prim.
@@ -231,20 +231,18 @@ fn read_dependencies(input: &dyn SceneIndex, path: &Path) -> Vec<Dependency> {
 
 /// Forwards dirtiness along declared dependencies; see the module docs.
 pub struct DependencyForwardingSceneIndex {
-    input: SceneIndexHandle,
+    input: FilterInput,
     table: Mutex<Table>,
     sender: NoticeSender,
-    observer: OnceLock<Arc<dyn SceneIndexObserver>>,
 }
 
 impl DependencyForwardingSceneIndex {
     /// Observes `input` and learns the dependencies of the prims it already holds.
     pub fn new(input: SceneIndexHandle) -> Arc<DependencyForwardingSceneIndex> {
-        let scene = Arc::new(DependencyForwardingSceneIndex {
-            input: input.clone(),
+        let scene = Arc::new_cyclic(|me| DependencyForwardingSceneIndex {
+            input: FilterInput::new(input.clone(), me.clone()),
             table: Mutex::new(Table::default()),
             sender: NoticeSender::new(),
-            observer: OnceLock::new(),
         });
         {
             let mut table = lock(&scene.table);
@@ -255,9 +253,6 @@ impl DependencyForwardingSceneIndex {
                 }
             }
         }
-        let _ = scene
-            .observer
-            .set(observe_input(&input, Arc::downgrade(&scene)));
         scene
     }
 
@@ -307,7 +302,7 @@ impl DependencyForwardingSceneIndex {
             if entry.locators.intersects(&dependencies_locator) {
                 table.set_dependencies(
                     &entry.path,
-                    read_dependencies(self.input.as_ref(), &entry.path),
+                    read_dependencies(self.input.scene().as_ref(), &entry.path),
                 );
             }
         }
@@ -317,24 +312,20 @@ impl DependencyForwardingSceneIndex {
 
 impl SceneIndex for DependencyForwardingSceneIndex {
     fn prim(&self, path: &Path) -> Prim {
-        self.input.prim(path)
+        self.input.scene().prim(path)
     }
 
     fn child_prim_names(&self, path: &Path) -> Names {
-        self.input.child_prim_names(path)
+        self.input.scene().child_prim_names(path)
     }
 
-    fn add_observer(&self, observer: &Arc<dyn SceneIndexObserver>) {
-        self.sender.add(observer);
-    }
-
-    fn remove_observer(&self, observer: &Arc<dyn SceneIndexObserver>) {
-        self.sender.remove(observer);
+    fn notice_sender(&self) -> &NoticeSender {
+        &self.sender
     }
 }
 
-impl InputNotices for DependencyForwardingSceneIndex {
-    fn input_prims_added(&self, input: &dyn SceneIndex, entries: &[AddedEntry]) {
+impl SceneIndexObserver for DependencyForwardingSceneIndex {
+    fn prims_added(&self, input: &dyn SceneIndex, entries: &[AddedEntry]) {
         let dirtied = {
             let mut table = lock(&self.table);
             for entry in entries {
@@ -357,7 +348,7 @@ impl InputNotices for DependencyForwardingSceneIndex {
         self.sender.send_dirtied(self, &dirtied);
     }
 
-    fn input_prims_removed(&self, _input: &dyn SceneIndex, entries: &[RemovedEntry]) {
+    fn prims_removed(&self, _input: &dyn SceneIndex, entries: &[RemovedEntry]) {
         let dirtied = {
             let mut table = lock(&self.table);
             let mut seeds = Vec::new();
@@ -381,7 +372,7 @@ impl InputNotices for DependencyForwardingSceneIndex {
         self.sender.send_dirtied(self, &dirtied);
     }
 
-    fn input_prims_dirtied(&self, _input: &dyn SceneIndex, entries: &[DirtiedEntry]) {
+    fn prims_dirtied(&self, _input: &dyn SceneIndex, entries: &[DirtiedEntry]) {
         let dependencies_locator = Locator::from_token(tokens().dependencies);
         let mut table = lock(&self.table);
         let reaches_anything = entries.iter().any(|entry| {

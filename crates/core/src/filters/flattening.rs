@@ -61,7 +61,7 @@ use crate::data_source::{
 use crate::locator::Locator;
 use crate::locator_set::LocatorSet;
 use crate::path::Path;
-use crate::scene_index::filtering::{InputNotices, observe_input};
+use crate::scene_index::filter_input::FilterInput;
 use crate::scene_index::notice::{self, AddedEntry, DirtiedEntry, RemovedEntry};
 use crate::scene_index::{NoticeSender, Prim, SceneIndex, SceneIndexHandle, SceneIndexObserver};
 use crate::schema::{
@@ -915,7 +915,7 @@ impl SampledDataSource for Deferred {
 pub struct FlatteningSceneIndex {
     inner: Arc<Inner>,
     sender: NoticeSender,
-    observer: OnceLock<Arc<dyn SceneIndexObserver>>,
+    input: FilterInput,
 }
 
 impl FlatteningSceneIndex {
@@ -935,20 +935,16 @@ impl FlatteningSceneIndex {
             cache: RwLock::default(),
             epoch: AtomicU64::new(0),
         });
-        let scene = Arc::new(FlatteningSceneIndex {
+        Arc::new_cyclic(|me| FlatteningSceneIndex {
             inner,
             sender: NoticeSender::new(),
-            observer: OnceLock::new(),
-        });
-        let _ = scene
-            .observer
-            .set(observe_input(&input, Arc::downgrade(&scene)));
-        scene
+            input: FilterInput::new(input, me.clone()),
+        })
     }
 
     /// The input scene index.
     pub fn input(&self) -> &SceneIndexHandle {
-        &self.inner.input
+        self.input.scene()
     }
 
     /// Number of prims with at least one cached flattened value (for tests and benchmarks).
@@ -991,12 +987,8 @@ impl SceneIndex for FlatteningSceneIndex {
         self.inner.input.child_prim_names(path)
     }
 
-    fn add_observer(&self, observer: &Arc<dyn SceneIndexObserver>) {
-        self.sender.add(observer);
-    }
-
-    fn remove_observer(&self, observer: &Arc<dyn SceneIndexObserver>) {
-        self.sender.remove(observer);
+    fn notice_sender(&self) -> &NoticeSender {
+        &self.sender
     }
 }
 
@@ -1008,8 +1000,8 @@ fn touched_names(locators: &LocatorSet) -> SmallVec<[Name; 5]> {
         .collect()
 }
 
-impl InputNotices for FlatteningSceneIndex {
-    fn input_prims_added(&self, _input: &dyn SceneIndex, entries: &[AddedEntry]) {
+impl SceneIndexObserver for FlatteningSceneIndex {
+    fn prims_added(&self, _input: &dyn SceneIndex, entries: &[AddedEntry]) {
         let mut dirtied = Vec::new();
         {
             let mut cache = self.invalidate();
@@ -1027,7 +1019,7 @@ impl InputNotices for FlatteningSceneIndex {
         self.sender.send_dirtied(self, &dirtied);
     }
 
-    fn input_prims_removed(&self, _input: &dyn SceneIndex, entries: &[RemovedEntry]) {
+    fn prims_removed(&self, _input: &dyn SceneIndex, entries: &[RemovedEntry]) {
         {
             let mut cache = self.invalidate();
             for entry in entries {
@@ -1037,7 +1029,7 @@ impl InputNotices for FlatteningSceneIndex {
         self.sender.send_removed(self, entries);
     }
 
-    fn input_prims_dirtied(&self, _input: &dyn SceneIndex, entries: &[DirtiedEntry]) {
+    fn prims_dirtied(&self, _input: &dyn SceneIndex, entries: &[DirtiedEntry]) {
         if entries
             .iter()
             .all(|entry| touched_names(&entry.locators).is_empty())

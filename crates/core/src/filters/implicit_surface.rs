@@ -27,11 +27,11 @@ use crate::data_source::retained::RetainedContainer;
 use crate::data_source::{ContainerHandle, DataSource, Names, locate};
 use crate::locator::Locator;
 use crate::path::Path;
-use crate::scene_index::filtering::{InputNotices, observe_input};
+use crate::scene_index::filter_input::FilterInput;
 use crate::scene_index::notice::{AddedEntry, DirtiedEntry, RemovedEntry};
 use crate::scene_index::{NoticeSender, Prim, SceneIndex, SceneIndexHandle, SceneIndexObserver};
 use crate::schema::{MeshSchema, MeshTopologySchema, PrimvarSchema, PrimvarsSchema};
-use crate::sync::{Arc, OnceLock};
+use crate::sync::Arc;
 use crate::token::Token;
 use crate::tokens::tokens;
 use crate::value::Value;
@@ -232,29 +232,23 @@ fn generated(shape: Token, data: Option<ContainerHandle>) -> ContainerHandle {
 
 /// Turns implicit surfaces into meshes; see the module docs.
 pub struct ImplicitSurfaceSceneIndex {
-    input: SceneIndexHandle,
+    input: FilterInput,
     sender: NoticeSender,
-    observer: OnceLock<Arc<dyn SceneIndexObserver>>,
 }
 
 impl ImplicitSurfaceSceneIndex {
     /// Tessellates the shapes of `input`.
     pub fn new(input: SceneIndexHandle) -> Arc<ImplicitSurfaceSceneIndex> {
-        let scene = Arc::new(ImplicitSurfaceSceneIndex {
-            input: input.clone(),
+        Arc::new_cyclic(|me| ImplicitSurfaceSceneIndex {
+            input: FilterInput::new(input, me.clone()),
             sender: NoticeSender::new(),
-            observer: OnceLock::new(),
-        });
-        let _ = scene
-            .observer
-            .set(observe_input(&input, Arc::downgrade(&scene)));
-        scene
+        })
     }
 }
 
 impl SceneIndex for ImplicitSurfaceSceneIndex {
     fn prim(&self, path: &Path) -> Prim {
-        let prim = self.input.prim(path);
+        let prim = self.input.scene().prim(path);
         if !is_shape(prim.ty) {
             return prim;
         }
@@ -270,15 +264,11 @@ impl SceneIndex for ImplicitSurfaceSceneIndex {
     }
 
     fn child_prim_names(&self, path: &Path) -> Names {
-        self.input.child_prim_names(path)
+        self.input.scene().child_prim_names(path)
     }
 
-    fn add_observer(&self, observer: &Arc<dyn SceneIndexObserver>) {
-        self.sender.add(observer);
-    }
-
-    fn remove_observer(&self, observer: &Arc<dyn SceneIndexObserver>) {
-        self.sender.remove(observer);
+    fn notice_sender(&self) -> &NoticeSender {
+        &self.sender
     }
 }
 
@@ -287,8 +277,8 @@ fn shape_locators() -> [Locator; 5] {
     [t.cube, t.sphere, t.cylinder, t.cone, t.capsule].map(Locator::from_token)
 }
 
-impl InputNotices for ImplicitSurfaceSceneIndex {
-    fn input_prims_added(&self, _input: &dyn SceneIndex, entries: &[AddedEntry]) {
+impl SceneIndexObserver for ImplicitSurfaceSceneIndex {
+    fn prims_added(&self, _input: &dyn SceneIndex, entries: &[AddedEntry]) {
         if !entries.iter().any(|e| is_shape(e.ty)) {
             return self.sender.send_added(self, entries);
         }
@@ -302,11 +292,11 @@ impl InputNotices for ImplicitSurfaceSceneIndex {
         self.sender.send_added(self, &out);
     }
 
-    fn input_prims_removed(&self, _input: &dyn SceneIndex, entries: &[RemovedEntry]) {
+    fn prims_removed(&self, _input: &dyn SceneIndex, entries: &[RemovedEntry]) {
         self.sender.send_removed(self, entries);
     }
 
-    fn input_prims_dirtied(&self, input: &dyn SceneIndex, entries: &[DirtiedEntry]) {
+    fn prims_dirtied(&self, input: &dyn SceneIndex, entries: &[DirtiedEntry]) {
         let shapes = shape_locators();
         let touches = |e: &DirtiedEntry| {
             shapes.iter().any(|s| e.locators.intersects(s)) && is_shape(input.prim(&e.path).ty)

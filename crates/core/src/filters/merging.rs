@@ -24,6 +24,7 @@ use smallvec::SmallVec;
 use crate::data_source::overlay::OverlayContainer;
 use crate::data_source::{ContainerHandle, Names};
 use crate::path::Path;
+use crate::scene_index::filter_input::FilterInput;
 use crate::scene_index::notice::{
     self, AddedEntry, DirtiedEntry, RemovedEntry, RenamedEntry, renamed_to_removed_and_added,
 };
@@ -35,13 +36,8 @@ use crate::sync::{Arc, RwLock, Weak, read, write};
 use crate::token::Token;
 
 struct Input {
-    scene: SceneIndexHandle,
+    input: FilterInput,
     root: Path,
-    observer: Arc<dyn SceneIndexObserver>,
-}
-
-fn same_scene(a: &dyn SceneIndex, b: &dyn SceneIndex) -> bool {
-    std::ptr::addr_eq(a as *const dyn SceneIndex, b as *const dyn SceneIndex)
 }
 
 /// Merges inputs, strongest first; see the module docs.
@@ -49,38 +45,6 @@ pub struct MergingSceneIndex {
     inputs: RwLock<Vec<Input>>,
     sender: NoticeSender,
     me: Weak<MergingSceneIndex>,
-}
-
-struct MergingObserver {
-    owner: Weak<MergingSceneIndex>,
-}
-
-impl SceneIndexObserver for MergingObserver {
-    fn prims_added(&self, sender: &dyn SceneIndex, entries: &[AddedEntry]) {
-        if let Some(owner) = self.owner.upgrade() {
-            owner.input_added(sender, entries);
-        }
-    }
-
-    fn prims_removed(&self, sender: &dyn SceneIndex, entries: &[RemovedEntry]) {
-        if let Some(owner) = self.owner.upgrade() {
-            owner.input_removed(sender, entries);
-        }
-    }
-
-    fn prims_dirtied(&self, sender: &dyn SceneIndex, entries: &[DirtiedEntry]) {
-        if let Some(owner) = self.owner.upgrade() {
-            owner.input_dirtied(sender, entries);
-        }
-    }
-
-    fn prims_renamed(&self, sender: &dyn SceneIndex, entries: &[RenamedEntry]) {
-        if let Some(owner) = self.owner.upgrade() {
-            let (removed, added) = renamed_to_removed_and_added(sender, entries);
-            owner.input_removed(sender, &removed);
-            owner.input_added(sender, &added);
-        }
-    }
 }
 
 impl MergingSceneIndex {
@@ -95,14 +59,9 @@ impl MergingSceneIndex {
 
     /// Adds `scene` as the weakest input, contributing the prims at and below `root`.
     pub fn add_input(&self, scene: SceneIndexHandle, root: Path) {
-        let observer: Arc<dyn SceneIndexObserver> = Arc::new(MergingObserver {
-            owner: self.me.clone(),
-        });
-        scene.add_observer(&observer);
         write(&self.inputs).push(Input {
-            scene: scene.clone(),
+            input: FilterInput::new(scene.clone(), self.me.clone()),
             root: root.clone(),
-            observer,
         });
         if !self.sender.is_observed() {
             return;
@@ -132,20 +91,16 @@ impl MergingSceneIndex {
     pub fn remove_input(&self, scene: &SceneIndexHandle) -> bool {
         let removed = {
             let mut inputs = write(&self.inputs);
-            let Some(position) = inputs
-                .iter()
-                .position(|i| same_scene(i.scene.as_ref(), scene.as_ref()))
-            else {
+            let Some(position) = inputs.iter().position(|i| i.input.is(scene.as_ref())) else {
                 return false;
             };
             inputs.remove(position)
         };
-        removed.scene.remove_observer(&removed.observer);
+        let scene = removed.input.scene().clone();
+        // Dropping the input unregisters the merge from it.
+        drop(removed.input);
         if self.sender.is_observed() {
-            self.resync_or_remove(
-                std::slice::from_ref(&removed.root),
-                Some(removed.scene.as_ref()),
-            );
+            self.resync_or_remove(std::slice::from_ref(&removed.root), Some(scene.as_ref()));
         }
         true
     }
@@ -160,7 +115,7 @@ impl MergingSceneIndex {
         read(&self.inputs)
             .iter()
             .filter(|i| path.has_prefix(&i.root))
-            .map(|i| i.scene.clone())
+            .map(|i| i.input.scene().clone())
             .collect()
     }
 
@@ -168,7 +123,7 @@ impl MergingSceneIndex {
     fn roots_of(&self, input: &dyn SceneIndex) -> SmallVec<[Path; 1]> {
         read(&self.inputs)
             .iter()
-            .filter(|i| same_scene(i.scene.as_ref(), input))
+            .filter(|i| i.input.is(input))
             .map(|i| i.root.clone())
             .collect()
     }
@@ -226,8 +181,8 @@ impl MergingSceneIndex {
     fn resync_or_remove(&self, paths: &[Path], gone: Option<&dyn SceneIndex>) {
         let inputs: Vec<(SceneIndexHandle, Path)> = read(&self.inputs)
             .iter()
-            .filter(|i| gone.is_none_or(|g| !same_scene(i.scene.as_ref(), g)))
-            .map(|i| (i.scene.clone(), i.root.clone()))
+            .filter(|i| gone.is_none_or(|g| !i.input.is(g)))
+            .map(|i| (i.input.scene().clone(), i.root.clone()))
             .collect();
         let mut removed: Vec<RemovedEntry> = paths
             .iter()
@@ -266,6 +221,26 @@ fn contributes(roots: &[Path], path: &Path) -> bool {
     roots.iter().any(|root| path.has_prefix(root))
 }
 
+impl SceneIndexObserver for MergingSceneIndex {
+    fn prims_added(&self, sender: &dyn SceneIndex, entries: &[AddedEntry]) {
+        self.input_added(sender, entries);
+    }
+
+    fn prims_removed(&self, sender: &dyn SceneIndex, entries: &[RemovedEntry]) {
+        self.input_removed(sender, entries);
+    }
+
+    fn prims_dirtied(&self, sender: &dyn SceneIndex, entries: &[DirtiedEntry]) {
+        self.input_dirtied(sender, entries);
+    }
+
+    fn prims_renamed(&self, sender: &dyn SceneIndex, entries: &[RenamedEntry]) {
+        let (removed, added) = renamed_to_removed_and_added(sender, entries);
+        self.input_removed(sender, &removed);
+        self.input_added(sender, &added);
+    }
+}
+
 impl SceneIndex for MergingSceneIndex {
     fn prim(&self, path: &Path) -> Prim {
         let inputs = self.contributing(path);
@@ -291,7 +266,7 @@ impl SceneIndex for MergingSceneIndex {
     fn child_prim_names(&self, path: &Path) -> Names {
         let inputs: Vec<(SceneIndexHandle, Path)> = read(&self.inputs)
             .iter()
-            .map(|i| (i.scene.clone(), i.root.clone()))
+            .map(|i| (i.input.scene().clone(), i.root.clone()))
             .collect();
         let mut seen: FxHashSet<Token> = FxHashSet::default();
         let mut names = Names::new();
@@ -314,12 +289,8 @@ impl SceneIndex for MergingSceneIndex {
         names
     }
 
-    fn add_observer(&self, observer: &Arc<dyn SceneIndexObserver>) {
-        self.sender.add(observer);
-    }
-
-    fn remove_observer(&self, observer: &Arc<dyn SceneIndexObserver>) {
-        self.sender.remove(observer);
+    fn notice_sender(&self) -> &NoticeSender {
+        &self.sender
     }
 }
 

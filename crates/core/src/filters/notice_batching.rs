@@ -4,7 +4,7 @@
 //! [`begin_batch`](NoticeBatchingSceneIndex::begin_batch) and the matching
 //! [`end_batch`](NoticeBatchingSceneIndex::end_batch) (batches nest; the outermost end flushes)
 //! notices are queued and consolidated, so the flush follows the order rules of
-//! [`super::notice`]:
+//! [`crate::scene_index::notice`]:
 //!
 //! - one Removed batch first: every removed subtree root, none under another;
 //! - then one Added batch, parents first, one entry per path with its last type; an Added queued
@@ -28,13 +28,13 @@ use rustc_hash::FxHashMap;
 use crate::data_source::Names;
 use crate::locator_set::LocatorSet;
 use crate::path::Path;
-use crate::scene_index::filtering::{InputNotices, observe_input};
+use crate::scene_index::filter_input::FilterInput;
 use crate::scene_index::notice::{
     self, AddedEntry, DirtiedEntry, RemovedEntry, renamed_to_removed_and_added,
 };
 use crate::scene_index::observer::deliver_all;
 use crate::scene_index::{NoticeSender, Prim, SceneIndex, SceneIndexHandle, SceneIndexObserver};
-use crate::sync::{Arc, Mutex, OnceLock, lock};
+use crate::sync::{Arc, Mutex, lock};
 use crate::token::Token;
 
 #[derive(Default)]
@@ -110,25 +110,19 @@ impl Queue {
 
 /// Queues and consolidates notices between begin and end; see the module docs.
 pub struct NoticeBatchingSceneIndex {
-    input: SceneIndexHandle,
+    input: FilterInput,
     queue: Mutex<Queue>,
     sender: NoticeSender,
-    observer: OnceLock<Arc<dyn SceneIndexObserver>>,
 }
 
 impl NoticeBatchingSceneIndex {
     /// Wraps `input`; no batch is open.
     pub fn new(input: SceneIndexHandle) -> Arc<NoticeBatchingSceneIndex> {
-        let scene = Arc::new(NoticeBatchingSceneIndex {
-            input: input.clone(),
+        Arc::new_cyclic(|me| NoticeBatchingSceneIndex {
+            input: FilterInput::new(input, me.clone()),
             queue: Mutex::new(Queue::default()),
             sender: NoticeSender::new(),
-            observer: OnceLock::new(),
-        });
-        let _ = scene
-            .observer
-            .set(observe_input(&input, Arc::downgrade(&scene)));
-        scene
+        })
     }
 
     /// Opens a (possibly nested) batch.
@@ -165,24 +159,20 @@ impl NoticeBatchingSceneIndex {
 
 impl SceneIndex for NoticeBatchingSceneIndex {
     fn prim(&self, path: &Path) -> Prim {
-        self.input.prim(path)
+        self.input.scene().prim(path)
     }
 
     fn child_prim_names(&self, path: &Path) -> Names {
-        self.input.child_prim_names(path)
+        self.input.scene().child_prim_names(path)
     }
 
-    fn add_observer(&self, observer: &Arc<dyn SceneIndexObserver>) {
-        self.sender.add(observer);
-    }
-
-    fn remove_observer(&self, observer: &Arc<dyn SceneIndexObserver>) {
-        self.sender.remove(observer);
+    fn notice_sender(&self) -> &NoticeSender {
+        &self.sender
     }
 }
 
-impl InputNotices for NoticeBatchingSceneIndex {
-    fn input_prims_added(&self, _input: &dyn SceneIndex, entries: &[AddedEntry]) {
+impl SceneIndexObserver for NoticeBatchingSceneIndex {
+    fn prims_added(&self, _input: &dyn SceneIndex, entries: &[AddedEntry]) {
         let mut queue = lock(&self.queue);
         if queue.depth == 0 {
             drop(queue);
@@ -201,7 +191,7 @@ impl InputNotices for NoticeBatchingSceneIndex {
         }
     }
 
-    fn input_prims_removed(&self, _input: &dyn SceneIndex, entries: &[RemovedEntry]) {
+    fn prims_removed(&self, _input: &dyn SceneIndex, entries: &[RemovedEntry]) {
         let mut queue = lock(&self.queue);
         if queue.depth == 0 {
             drop(queue);
@@ -214,7 +204,7 @@ impl InputNotices for NoticeBatchingSceneIndex {
         }
     }
 
-    fn input_prims_dirtied(&self, _input: &dyn SceneIndex, entries: &[DirtiedEntry]) {
+    fn prims_dirtied(&self, _input: &dyn SceneIndex, entries: &[DirtiedEntry]) {
         let mut queue = lock(&self.queue);
         if queue.depth == 0 {
             drop(queue);
@@ -238,14 +228,10 @@ impl InputNotices for NoticeBatchingSceneIndex {
         }
     }
 
-    fn input_prims_renamed(
-        &self,
-        input: &dyn SceneIndex,
-        entries: &[crate::scene_index::RenamedEntry],
-    ) {
+    fn prims_renamed(&self, input: &dyn SceneIndex, entries: &[crate::scene_index::RenamedEntry]) {
         let (removed, added) = renamed_to_removed_and_added(input, entries);
-        self.input_prims_removed(input, &removed);
-        self.input_prims_added(input, &added);
+        self.prims_removed(input, &removed);
+        self.prims_added(input, &added);
     }
 }
 

@@ -13,10 +13,10 @@ use crate::data_source::{
     SampledHandle, VectorDataSource, VectorHandle,
 };
 use crate::path::Path;
-use crate::scene_index::filtering::{InputNotices, observe_input};
+use crate::scene_index::filter_input::FilterInput;
 use crate::scene_index::notice::{AddedEntry, DirtiedEntry, RemovedEntry, RenamedEntry};
 use crate::scene_index::{NoticeSender, Prim, SceneIndex, SceneIndexHandle, SceneIndexObserver};
-use crate::sync::{Arc, AtomicBool, OnceLock, Ordering};
+use crate::sync::{Arc, AtomicBool, Ordering};
 use crate::token::Token;
 use crate::value::{Value, ValueKind};
 
@@ -108,27 +108,21 @@ impl SampledDataSource for PrefixedSampled {
 
 /// Moves an input under a prefix; see the module docs.
 pub struct PrefixingSceneIndex {
-    input: SceneIndexHandle,
+    input: FilterInput,
     prefix: Path,
     announced: AtomicBool,
     sender: NoticeSender,
-    observer: OnceLock<Arc<dyn SceneIndexObserver>>,
 }
 
 impl PrefixingSceneIndex {
     /// Presents `input` under `prefix`.
     pub fn new(input: SceneIndexHandle, prefix: Path) -> Arc<PrefixingSceneIndex> {
-        let scene = Arc::new(PrefixingSceneIndex {
-            input: input.clone(),
+        Arc::new_cyclic(|me| PrefixingSceneIndex {
+            input: FilterInput::new(input, me.clone()),
             prefix,
             announced: AtomicBool::new(false),
             sender: NoticeSender::new(),
-            observer: OnceLock::new(),
-        });
-        let _ = scene
-            .observer
-            .set(observe_input(&input, Arc::downgrade(&scene)));
-        scene
+        })
     }
 
     fn to_output(&self, path: &Path) -> Path {
@@ -146,7 +140,7 @@ impl SceneIndex for PrefixingSceneIndex {
         let Some(inner) = self.to_input(path) else {
             return Prim::empty();
         };
-        let prim = self.input.prim(&inner);
+        let prim = self.input.scene().prim(&inner);
         let data = prim.data.map(|data| -> ContainerHandle {
             Arc::new(PrefixedContainer {
                 inner: data,
@@ -158,7 +152,7 @@ impl SceneIndex for PrefixingSceneIndex {
 
     fn child_prim_names(&self, path: &Path) -> Names {
         if let Some(inner) = self.to_input(path) {
-            return self.input.child_prim_names(&inner);
+            return self.input.scene().child_prim_names(&inner);
         }
         if self.prefix.has_prefix(path) {
             let next = self
@@ -169,17 +163,13 @@ impl SceneIndex for PrefixingSceneIndex {
         Names::new()
     }
 
-    fn add_observer(&self, observer: &Arc<dyn SceneIndexObserver>) {
-        self.sender.add(observer);
-    }
-
-    fn remove_observer(&self, observer: &Arc<dyn SceneIndexObserver>) {
-        self.sender.remove(observer);
+    fn notice_sender(&self) -> &NoticeSender {
+        &self.sender
     }
 }
 
-impl InputNotices for PrefixingSceneIndex {
-    fn input_prims_added(&self, _input: &dyn SceneIndex, entries: &[AddedEntry]) {
+impl SceneIndexObserver for PrefixingSceneIndex {
+    fn prims_added(&self, _input: &dyn SceneIndex, entries: &[AddedEntry]) {
         let mut out = Vec::with_capacity(entries.len() + self.prefix.element_count());
         if !self.announced.swap(true, Ordering::AcqRel) {
             let mut ancestors: Vec<Path> =
@@ -198,7 +188,7 @@ impl InputNotices for PrefixingSceneIndex {
         self.sender.send_added(self, &out);
     }
 
-    fn input_prims_removed(&self, _input: &dyn SceneIndex, entries: &[RemovedEntry]) {
+    fn prims_removed(&self, _input: &dyn SceneIndex, entries: &[RemovedEntry]) {
         let out: Vec<RemovedEntry> = entries
             .iter()
             .map(|e| RemovedEntry {
@@ -208,7 +198,7 @@ impl InputNotices for PrefixingSceneIndex {
         self.sender.send_removed(self, &out);
     }
 
-    fn input_prims_dirtied(&self, _input: &dyn SceneIndex, entries: &[DirtiedEntry]) {
+    fn prims_dirtied(&self, _input: &dyn SceneIndex, entries: &[DirtiedEntry]) {
         let out: Vec<DirtiedEntry> = entries
             .iter()
             .map(|e| DirtiedEntry {
@@ -219,7 +209,7 @@ impl InputNotices for PrefixingSceneIndex {
         self.sender.send_dirtied(self, &out);
     }
 
-    fn input_prims_renamed(&self, _input: &dyn SceneIndex, entries: &[RenamedEntry]) {
+    fn prims_renamed(&self, _input: &dyn SceneIndex, entries: &[RenamedEntry]) {
         let out: Vec<RenamedEntry> = entries
             .iter()
             .map(|e| RenamedEntry {

@@ -32,7 +32,7 @@ use smallvec::SmallVec;
 
 use super::notice::{self, AddedEntry, DirtiedEntry, RemovedEntry, RenamedEntry};
 use super::observer::deliver_all;
-use super::{NoticeSender, Prim, SceneIndex, SceneIndexObserver};
+use super::{NoticeSender, Prim, SceneIndex};
 use crate::data_source::{ContainerHandle, Names};
 use crate::locator_set::LocatorSet;
 use crate::path::Path;
@@ -398,12 +398,8 @@ impl SceneIndex for RetainedSceneIndex {
         }
     }
 
-    fn add_observer(&self, observer: &Arc<dyn SceneIndexObserver>) {
-        self.sender.add(observer);
-    }
-
-    fn remove_observer(&self, observer: &Arc<dyn SceneIndexObserver>) {
-        self.sender.remove(observer);
+    fn notice_sender(&self) -> &NoticeSender {
+        &self.sender
     }
 }
 
@@ -414,6 +410,7 @@ mod tests {
     use crate::locator::Locator;
     use crate::locator_set::LocatorSet;
     use crate::scene_index::PrimView;
+    use crate::scene_index::SceneIndexObserver;
     use crate::scene_index::recording::{Notice, RecordingObserver};
     use crate::scene_index::{AddedEntry, DirtiedEntry, RemovedEntry};
     use crate::sync::Mutex;
