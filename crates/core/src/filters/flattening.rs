@@ -52,7 +52,6 @@ use glam::DMat4;
 use rustc_hash::FxHashMap;
 use smallvec::SmallVec;
 
-use crate::data_source::overlay::OverlayContainer;
 use crate::data_source::retained::{RetainedContainer, RetainedSampled};
 use crate::data_source::{
     ContainerDataSource, ContainerHandle, DataSource, Names, SampleTimes, SampledDataSource,
@@ -64,10 +63,7 @@ use crate::path::Path;
 use crate::scene_index::filter_input::FilterInput;
 use crate::scene_index::notice::{self, AddedEntry, DirtiedEntry, RemovedEntry};
 use crate::scene_index::{NoticeSender, Prim, SceneIndex, SceneIndexHandle, SceneIndexObserver};
-use crate::schema::{
-    MaterialBindingSchema, MaterialBindingsSchema, PrimvarsSchema, PurposeSchema, VisibilitySchema,
-    XformSchema,
-};
+use crate::schema::XformSchema;
 use crate::sync::{
     Arc, AtomicU64, LazyLock, OnceLock, Ordering, RwLock, RwLockWriteGuard, Weak, read, write,
 };
@@ -396,80 +392,7 @@ impl SampledDataSource for FlattenedXform {
     }
 }
 
-fn own_visibility(data: Option<&ContainerHandle>) -> Option<bool> {
-    let schema = VisibilitySchema::from_prim(data?)?;
-    schema.visibility()?.value(0.0).ok()
-}
-
-fn own_purpose(data: Option<&ContainerHandle>) -> Option<Token> {
-    let schema = PurposeSchema::from_prim(data?)?;
-    schema.purpose()?.value(0.0).ok()
-}
-
-fn own_bindings(data: Option<&ContainerHandle>) -> SmallVec<[Binding; 2]> {
-    let mut own = SmallVec::new();
-    let Some(schema) = data.and_then(MaterialBindingsSchema::from_prim) else {
-        return own;
-    };
-    for purpose in schema.names() {
-        let Some(binding) = schema.binding(purpose) else {
-            continue;
-        };
-        let Some(target) = binding.path().and_then(|p| p.value(0.0).ok()) else {
-            continue;
-        };
-        own.push((purpose, target, binding.is_stronger_than_descendants()));
-    }
-    own
-}
-
-fn bindings_data_source(resolved: &[Binding]) -> Option<DataSource> {
-    if resolved.is_empty() {
-        return None;
-    }
-    let entries = resolved.iter().map(|(purpose, target, strong)| {
-        let mut builder = MaterialBindingSchema::builder().path(target.clone());
-        if *strong {
-            builder = builder.binding_strength(tokens().stronger_than_descendants);
-        }
-        (*purpose, DataSource::Container(builder.build()))
-    });
-    Some(RetainedContainer::data_source(entries))
-}
-
-fn own_primvars(data: Option<&ContainerHandle>) -> Option<PrimvarsSchema> {
-    PrimvarsSchema::from_prim(data?)
-}
-
-fn constant_primvars(own: &PrimvarsSchema) -> SmallVec<[(Token, DataSource); 4]> {
-    own.names()
-        .into_iter()
-        .filter_map(|name| {
-            let primvar = own.primvar(name)?;
-            let interpolation = primvar.interpolation()?.value(0.0).ok()?;
-            (interpolation == tokens().constant)
-                .then(|| (name, DataSource::Container(primvar.container().clone())))
-        })
-        .collect()
-}
-
 impl Inner {
-    /// Calls `read` with the input data of `ancestor`, the prim itself at depth 0 (whose data
-    /// the caller already holds: `own`).
-    fn read_input<R>(
-        &self,
-        depth: usize,
-        ancestor: &Path,
-        own: Option<&ContainerHandle>,
-        read: impl FnOnce(Option<&ContainerHandle>) -> R,
-    ) -> R {
-        if depth == 0 {
-            read(own)
-        } else {
-            read(self.input.prim(ancestor).data.as_ref())
-        }
-    }
-
     fn cached<T>(&self, path: &Path, pick: impl Fn(&Entry) -> Option<T>) -> Option<T> {
         read(&self.cache).entries.get(path).and_then(pick)
     }
@@ -486,43 +409,6 @@ impl Inner {
         }
     }
 
-    fn xform(&self, path: &Path, own: Option<&ContainerHandle>, epoch: u64) -> DataSource {
-        if let Some(xform) = self.cached(path, |e| e.xform.clone()) {
-            return DataSource::Container(xform);
-        }
-        let mut chain: Walk<LocalXform> = Walk::new();
-        let mut base: Option<DMat4> = None;
-        // The first ancestor is `path` itself, just found uncached: look the cache up from its parent.
-        for (depth, ancestor) in path.ancestors().enumerate() {
-            if depth > 0
-                && let Some(world) = self.cached(&ancestor, |e| e.xform.as_ref().map(|x| x.world))
-            {
-                base = world;
-                break;
-            }
-            let local = self.read_input(depth, &ancestor, own, local_xform_of);
-            let reset = local.reset;
-            chain.push((ancestor, local));
-            if reset {
-                break;
-            }
-        }
-        let mut world = base;
-        let mut computed = Walk::new();
-        for (ancestor, local) in chain.into_iter().rev() {
-            let matrix = local.matrix.as_ref().and_then(|m| m.value(0.0).ok());
-            world = compose(self.precision, world, matrix, local.reset);
-            let data = self.xform_data_source(&ancestor, world);
-            computed.push((ancestor, data));
-        }
-        let result = computed
-            .last()
-            .map(|(_, data)| data.clone())
-            .unwrap_or_else(|| self.xform_data_source(path, base));
-        self.store(epoch, computed, |entry, value| entry.xform = Some(value));
-        DataSource::Container(result)
-    }
-
     fn xform_data_source(&self, path: &Path, world: Option<DMat4>) -> Arc<FlattenedXform> {
         Arc::new_cyclic(|me| FlattenedXform {
             world,
@@ -533,218 +419,6 @@ impl Inner {
         })
     }
 
-    fn visibility(&self, path: &Path, own: Option<&ContainerHandle>, epoch: u64) -> DataSource {
-        if let Some(data) = self.cached(path, |e| {
-            e.others()?.visibility.as_ref().map(|v| v.1.clone())
-        }) {
-            return data;
-        }
-        let mut chain: Walk<Option<bool>> = Walk::new();
-        let mut base = true;
-        // The first ancestor is `path` itself, just found uncached: look the cache up from its parent.
-        for (depth, ancestor) in path.ancestors().enumerate() {
-            if depth > 0
-                && let Some(visible) =
-                    self.cached(&ancestor, |e| e.others()?.visibility.as_ref().map(|v| v.0))
-            {
-                base = visible;
-                break;
-            }
-            let opinion = self.read_input(depth, &ancestor, own, own_visibility);
-            chain.push((ancestor, opinion));
-            if opinion == Some(false) {
-                break;
-            }
-        }
-        let mut visible = base;
-        let computed: Walk<(bool, DataSource)> = chain
-            .into_iter()
-            .rev()
-            .map(|(ancestor, opinion)| {
-                visible = visible && opinion != Some(false);
-                let data =
-                    DataSource::Container(VisibilitySchema::builder().visibility(visible).build());
-                (ancestor, (visible, data))
-            })
-            .collect();
-        let result = computed
-            .last()
-            .map(|(_, (_, data))| data.clone())
-            .unwrap_or_else(|| {
-                DataSource::Container(VisibilitySchema::builder().visibility(base).build())
-            });
-        self.store(epoch, computed, |entry, value| {
-            entry.others_mut().visibility = Some(value)
-        });
-        result
-    }
-
-    fn purpose(&self, path: &Path, own: Option<&ContainerHandle>, epoch: u64) -> DataSource {
-        if let Some(data) = self.cached(path, |e| e.others()?.purpose.as_ref().map(|v| v.1.clone()))
-        {
-            return data;
-        }
-        let mut chain: Walk<Option<Token>> = Walk::new();
-        let mut base = tokens().geometry;
-        // The first ancestor is `path` itself, just found uncached: look the cache up from its parent.
-        for (depth, ancestor) in path.ancestors().enumerate() {
-            if depth > 0
-                && let Some(purpose) =
-                    self.cached(&ancestor, |e| e.others()?.purpose.as_ref().map(|v| v.0))
-            {
-                base = purpose;
-                break;
-            }
-            let opinion = self.read_input(depth, &ancestor, own, own_purpose);
-            let stop = opinion.is_some();
-            chain.push((ancestor, opinion));
-            if stop {
-                break;
-            }
-        }
-        let mut purpose = base;
-        let computed: Walk<(Token, DataSource)> = chain
-            .into_iter()
-            .rev()
-            .map(|(ancestor, opinion)| {
-                purpose = opinion.unwrap_or(purpose);
-                (
-                    ancestor,
-                    (
-                        purpose,
-                        DataSource::Container(PurposeSchema::builder().purpose(purpose).build()),
-                    ),
-                )
-            })
-            .collect();
-        let result = computed
-            .last()
-            .map(|(_, (_, data))| data.clone())
-            .unwrap_or_else(|| {
-                DataSource::Container(PurposeSchema::builder().purpose(base).build())
-            });
-        self.store(epoch, computed, |entry, value| {
-            entry.others_mut().purpose = Some(value)
-        });
-        result
-    }
-
-    fn primvars(
-        &self,
-        path: &Path,
-        own: Option<&ContainerHandle>,
-        epoch: u64,
-    ) -> Option<DataSource> {
-        if let Some(data) =
-            self.cached(path, |e| e.others()?.primvars.as_ref().map(|v| v.1.clone()))
-        {
-            return data;
-        }
-        let mut chain: Walk<Option<PrimvarsSchema>> = Walk::new();
-        let mut base: InheritedPrimvars = Arc::from(Vec::new());
-        // The first ancestor is `path` itself, just found uncached: look the cache up from its parent.
-        for (depth, ancestor) in path.ancestors().enumerate() {
-            if depth > 0
-                && let Some(inherited) = self.cached(&ancestor, |e| {
-                    e.others()?.primvars.as_ref().map(|v| v.0.clone())
-                })
-            {
-                base = inherited;
-                break;
-            }
-            let opinion = self.read_input(depth, &ancestor, own, own_primvars);
-            chain.push((ancestor, opinion));
-        }
-        let mut inherited = base;
-        let mut computed = Walk::new();
-        for (ancestor, opinion) in chain.into_iter().rev() {
-            let from_above = inherited.clone();
-            let data = match &opinion {
-                Some(authored) if from_above.is_empty() => {
-                    Some(DataSource::Container(authored.container().clone()))
-                }
-                Some(authored) => Some(DataSource::Container(OverlayContainer::handle([
-                    authored.container().clone(),
-                    RetainedContainer::handle(from_above.iter().cloned()),
-                ]))),
-                None if from_above.is_empty() => None,
-                None => Some(RetainedContainer::data_source(from_above.iter().cloned())),
-            };
-            if let Some(authored) = &opinion {
-                let constants = constant_primvars(authored);
-                if !constants.is_empty() {
-                    let mut merged: Vec<(Token, DataSource)> = constants.to_vec();
-                    merged.extend(
-                        from_above
-                            .iter()
-                            .filter(|(n, _)| !constants.iter().any(|(c, _)| c == n))
-                            .cloned(),
-                    );
-                    inherited = Arc::from(merged);
-                }
-            }
-            computed.push((ancestor, (inherited.clone(), data)));
-        }
-        let result = computed.last().and_then(|(_, (_, data))| data.clone());
-        self.store(epoch, computed, |entry, value| {
-            entry.others_mut().primvars = Some(value)
-        });
-        result
-    }
-
-    fn material_bindings(
-        &self,
-        path: &Path,
-        own: Option<&ContainerHandle>,
-        epoch: u64,
-    ) -> Option<DataSource> {
-        if let Some(data) =
-            self.cached(path, |e| e.others()?.bindings.as_ref().map(|v| v.1.clone()))
-        {
-            return data;
-        }
-        let mut chain: Walk<SmallVec<[Binding; 2]>> = Walk::new();
-        let mut base: Arc<[Binding]> = Arc::from(Vec::new());
-        // The first ancestor is `path` itself, just found uncached: look the cache up from its parent.
-        for (depth, ancestor) in path.ancestors().enumerate() {
-            if depth > 0
-                && let Some(resolved) = self.cached(&ancestor, |e| {
-                    e.others()?.bindings.as_ref().map(|v| v.0.clone())
-                })
-            {
-                base = resolved;
-                break;
-            }
-            let opinion = self.read_input(depth, &ancestor, own, own_bindings);
-            chain.push((ancestor, opinion));
-        }
-        let mut resolved = base;
-        let mut computed = Walk::new();
-        for (ancestor, opinion) in chain.into_iter().rev() {
-            if !opinion.is_empty() {
-                let mut next: Vec<Binding> = resolved.to_vec();
-                for (purpose, target, strong) in opinion {
-                    match next.iter_mut().find(|(p, _, _)| *p == purpose) {
-                        // The topmost strongerThanDescendants binding wins over everything below.
-                        Some(existing) if existing.2 => {}
-                        Some(existing) => *existing = (purpose, target, strong),
-                        None => next.push((purpose, target, strong)),
-                    }
-                }
-                resolved = Arc::from(next);
-            }
-            computed.push((
-                ancestor,
-                (resolved.clone(), bindings_data_source(&resolved)),
-            ));
-        }
-        let result = computed.last().and_then(|(_, (_, data))| data.clone());
-        self.store(epoch, computed, |entry, value| {
-            entry.others_mut().bindings = Some(value)
-        });
-        result
-    }
-
     /// The flattened `name` of `path`, computed from `own`, the input data got at `epoch`
     /// (a result is cached only if no notice came since: `own` may be stale by then).
     fn flattened(
@@ -753,33 +427,28 @@ impl Inner {
         own: Option<&ContainerHandle>,
         name: Name,
         epoch: u64,
-    ) -> Option<DataSource> {
+    ) -> DataSource {
         match name {
-            Name::Xform => Some(self.xform(path, own, epoch)),
-            Name::Visibility => Some(self.visibility(path, own, epoch)),
-            Name::Purpose => Some(self.purpose(path, own, epoch)),
-            Name::Primvars => self.primvars(path, own, epoch),
-            Name::MaterialBindings => self.material_bindings(path, own, epoch),
+            Name::Xform => Xform::data_source(self.resolve::<Xform>(path, own, epoch)),
+            Name::Visibility => {
+                Visibility::data_source(self.resolve::<Visibility>(path, own, epoch))
+            }
+            Name::Purpose => Purpose::data_source(self.resolve::<Purpose>(path, own, epoch)),
+            Name::Primvars => Primvars::data_source(self.resolve::<Primvars>(path, own, epoch)),
+            Name::MaterialBindings => {
+                MaterialBindings::data_source(self.resolve::<MaterialBindings>(path, own, epoch))
+            }
         }
     }
 
     /// The flattened `name` of `path` if it is cached: handing it out computes nothing.
     fn cached_flattened(&self, path: &Path, name: Name) -> Option<DataSource> {
-        let cache = read(&self.cache);
-        let entry = cache.entries.get(path)?;
-        let others = entry.others();
         match name {
-            Name::Xform => entry.xform.clone().map(|x| DataSource::Container(x)),
-            Name::Visibility => others?.visibility.as_ref().map(|v| v.1.clone()),
-            Name::Purpose => others?.purpose.as_ref().map(|v| v.1.clone()),
-            Name::Primvars => others?
-                .primvars
-                .as_ref()
-                .map(|v| v.1.clone().unwrap_or_else(empty_container)),
-            Name::MaterialBindings => others?
-                .bindings
-                .as_ref()
-                .map(|v| v.1.clone().unwrap_or_else(empty_container)),
+            Name::Xform => self.cached_data_source::<Xform>(path),
+            Name::Visibility => self.cached_data_source::<Visibility>(path),
+            Name::Purpose => self.cached_data_source::<Purpose>(path),
+            Name::Primvars => self.cached_data_source::<Primvars>(path),
+            Name::MaterialBindings => self.cached_data_source::<MaterialBindings>(path),
         }
     }
 }
@@ -846,7 +515,6 @@ impl Deferred {
             .get_or_init(|| {
                 self.inner
                     .flattened(&self.path, self.own.as_ref(), self.name, self.epoch)
-                    .unwrap_or_else(empty_container)
             })
             .as_container()
     }
@@ -1061,5 +729,8 @@ impl SceneIndexObserver for FlatteningSceneIndex {
     }
 }
 
+mod inherited;
 #[cfg(test)]
 mod tests;
+
+use inherited::{Inherited, MaterialBindings, Primvars, Purpose, Visibility, Xform};

@@ -6,7 +6,10 @@ use super::*;
 use crate::data_source::retained::{RetainedMultiSampled, RetainedSampled};
 use crate::scene_index::recording::RecordingObserver;
 use crate::scene_index::{PrimEntry, RetainedSceneIndex};
-use crate::schema::{MaterialBindingSchema, MaterialBindingsSchema, PrimvarSchema, PrimvarsSchema};
+use crate::schema::{
+    MaterialBindingSchema, MaterialBindingsSchema, PrimvarSchema, PrimvarsSchema, PurposeSchema,
+    VisibilitySchema,
+};
 
 fn p(text: &str) -> Path {
     Path::parse(text).unwrap()

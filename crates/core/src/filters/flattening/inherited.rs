@@ -1,0 +1,378 @@
+//! One generic inherited-attribute resolver and the five flattened attributes as its
+//! instances. An attribute says how a prim's own opinion is read from its input data, whether
+//! that opinion decides the value whatever lies above (the walk up stops there), how a value
+//! inherits from what the parent passes, and where it is cached; the resolver does the rest:
+//! cache check, walk up to the nearest cached ancestor (or a deciding opinion, or the root) in
+//! a loop, fold down, store under the epoch. Adding an attribute is one `impl` here and a
+//! `Name` (its token, what it dirties and clears) with an arm in the two dispatches of
+//! `Inner::flattened` and `Inner::cached_flattened`.
+
+use glam::DMat4;
+use smallvec::SmallVec;
+
+use super::{
+    Binding, Entry, FlattenedXform, InheritedPrimvars, Inner, LocalXform, Walk, compose,
+    empty_container, local_xform_of,
+};
+use crate::data_source::overlay::OverlayContainer;
+use crate::data_source::retained::RetainedContainer;
+use crate::data_source::{ContainerHandle, DataSource};
+use crate::path::Path;
+use crate::schema::{
+    MaterialBindingSchema, MaterialBindingsSchema, PrimvarsSchema, PurposeSchema, VisibilitySchema,
+};
+use crate::sync::Arc;
+use crate::token::Token;
+use crate::tokens::tokens;
+
+/// One inherited attribute; see the module docs.
+pub(super) trait Inherited {
+    /// A prim's own opinion, read from its input data.
+    type Opinion;
+    /// What a prim passes to its children.
+    type Passed: Clone;
+    /// What is handed out for a prim.
+    type Output: Clone;
+
+    /// What a prim inherits when nothing above passes anything.
+    fn unset() -> Self::Passed;
+    /// The opinion of a prim whose input data is `data`.
+    fn read(data: Option<&ContainerHandle>) -> Self::Opinion;
+    /// True if `opinion` decides the value whatever lies above (the walk up stops).
+    fn decides(_opinion: &Self::Opinion) -> bool {
+        false
+    }
+    /// The value of the prim at `path` from what its parent passes and its own opinion.
+    fn inherit(
+        inner: &Inner,
+        path: &Path,
+        above: &Self::Passed,
+        opinion: Self::Opinion,
+    ) -> (Self::Passed, Self::Output);
+    /// What a cached prim passes down.
+    fn cached_passed(entry: &Entry) -> Option<Self::Passed>;
+    /// What a cached prim hands out.
+    fn cached_output(entry: &Entry) -> Option<Self::Output>;
+    /// Caches a computed prim.
+    fn store(entry: &mut Entry, passed: Self::Passed, output: Self::Output);
+    /// The output as the prim's data source (an empty container where there is nothing).
+    fn data_source(output: Self::Output) -> DataSource;
+}
+
+impl Inner {
+    /// The attribute `A` of `path`, computed from `own`, the input data got at `epoch` (cached
+    /// only if no notice came since). Walks up in a loop, to the nearest cached ancestor.
+    pub(super) fn resolve<A: Inherited>(
+        &self,
+        path: &Path,
+        own: Option<&ContainerHandle>,
+        epoch: u64,
+    ) -> A::Output {
+        if let Some(output) = self.cached(path, A::cached_output) {
+            return output;
+        }
+        let opinion = A::read(own);
+        let mut chain: Walk<A::Opinion> = Walk::new();
+        let mut passed = A::unset();
+        if !A::decides(&opinion) {
+            for ancestor in path.ancestors().skip(1) {
+                if let Some(cached) = self.cached(&ancestor, A::cached_passed) {
+                    passed = cached;
+                    break;
+                }
+                let above = A::read(self.input.prim(&ancestor).data.as_ref());
+                let decided = A::decides(&above);
+                chain.push((ancestor, above));
+                if decided {
+                    break;
+                }
+            }
+        }
+        let mut computed: Walk<(A::Passed, A::Output)> = Walk::new();
+        for (ancestor, above) in chain.into_iter().rev() {
+            let (next, output) = A::inherit(self, &ancestor, &passed, above);
+            passed = next.clone();
+            computed.push((ancestor, (next, output)));
+        }
+        let (own_passed, result) = A::inherit(self, path, &passed, opinion);
+        computed.push((path.clone(), (own_passed, result.clone())));
+        self.store(epoch, computed, |entry, (passed, output)| {
+            A::store(entry, passed, output)
+        });
+        result
+    }
+
+    /// The cached attribute `A` of `path` as a data source, if cached.
+    pub(super) fn cached_data_source<A: Inherited>(&self, path: &Path) -> Option<DataSource> {
+        self.cached(path, A::cached_output).map(A::data_source)
+    }
+}
+
+/// `xform`: the world matrix.
+pub(super) struct Xform;
+
+impl Inherited for Xform {
+    type Opinion = LocalXform;
+    /// The parent's world matrix (`None`: no matrix anywhere up the chain).
+    type Passed = Option<DMat4>;
+    type Output = Arc<FlattenedXform>;
+
+    fn unset() -> Option<DMat4> {
+        None
+    }
+    fn read(data: Option<&ContainerHandle>) -> LocalXform {
+        local_xform_of(data)
+    }
+    fn decides(opinion: &LocalXform) -> bool {
+        opinion.reset
+    }
+    fn inherit(
+        inner: &Inner,
+        path: &Path,
+        above: &Option<DMat4>,
+        local: LocalXform,
+    ) -> (Option<DMat4>, Arc<FlattenedXform>) {
+        let matrix = local.matrix.as_ref().and_then(|m| m.value(0.0).ok());
+        let world = compose(inner.precision, *above, matrix, local.reset);
+        (world, inner.xform_data_source(path, world))
+    }
+    fn cached_passed(entry: &Entry) -> Option<Option<DMat4>> {
+        entry.xform.as_ref().map(|x| x.world)
+    }
+    fn cached_output(entry: &Entry) -> Option<Arc<FlattenedXform>> {
+        entry.xform.clone()
+    }
+    fn store(entry: &mut Entry, _world: Option<DMat4>, output: Arc<FlattenedXform>) {
+        entry.xform = Some(output);
+    }
+    fn data_source(output: Arc<FlattenedXform>) -> DataSource {
+        DataSource::Container(output)
+    }
+}
+
+/// `visibility`: invisible if the prim or any ancestor says so (USD's rule).
+pub(super) struct Visibility;
+
+impl Inherited for Visibility {
+    type Opinion = Option<bool>;
+    type Passed = bool;
+    type Output = DataSource;
+
+    fn unset() -> bool {
+        true
+    }
+    fn read(data: Option<&ContainerHandle>) -> Option<bool> {
+        let schema = VisibilitySchema::from_prim(data?)?;
+        schema.visibility()?.value(0.0).ok()
+    }
+    fn decides(opinion: &Option<bool>) -> bool {
+        *opinion == Some(false)
+    }
+    fn inherit(_: &Inner, _: &Path, above: &bool, own: Option<bool>) -> (bool, DataSource) {
+        let visible = *above && own != Some(false);
+        let data = DataSource::Container(VisibilitySchema::builder().visibility(visible).build());
+        (visible, data)
+    }
+    fn cached_passed(entry: &Entry) -> Option<bool> {
+        entry.others()?.visibility.as_ref().map(|v| v.0)
+    }
+    fn cached_output(entry: &Entry) -> Option<DataSource> {
+        entry.others()?.visibility.as_ref().map(|v| v.1.clone())
+    }
+    fn store(entry: &mut Entry, visible: bool, output: DataSource) {
+        entry.others_mut().visibility = Some((visible, output));
+    }
+    fn data_source(output: DataSource) -> DataSource {
+        output
+    }
+}
+
+/// `purpose`: the own opinion, else the parent's, else `geometry`.
+pub(super) struct Purpose;
+
+impl Inherited for Purpose {
+    type Opinion = Option<Token>;
+    type Passed = Token;
+    type Output = DataSource;
+
+    fn unset() -> Token {
+        tokens().geometry
+    }
+    fn read(data: Option<&ContainerHandle>) -> Option<Token> {
+        let schema = PurposeSchema::from_prim(data?)?;
+        schema.purpose()?.value(0.0).ok()
+    }
+    fn decides(opinion: &Option<Token>) -> bool {
+        opinion.is_some()
+    }
+    fn inherit(_: &Inner, _: &Path, above: &Token, own: Option<Token>) -> (Token, DataSource) {
+        let purpose = own.unwrap_or(*above);
+        let data = DataSource::Container(PurposeSchema::builder().purpose(purpose).build());
+        (purpose, data)
+    }
+    fn cached_passed(entry: &Entry) -> Option<Token> {
+        entry.others()?.purpose.as_ref().map(|v| v.0)
+    }
+    fn cached_output(entry: &Entry) -> Option<DataSource> {
+        entry.others()?.purpose.as_ref().map(|v| v.1.clone())
+    }
+    fn store(entry: &mut Entry, purpose: Token, output: DataSource) {
+        entry.others_mut().purpose = Some((purpose, output));
+    }
+    fn data_source(output: DataSource) -> DataSource {
+        output
+    }
+}
+
+/// `primvars`: the own primvars, plus the constant primvars of ancestors not defined here.
+pub(super) struct Primvars;
+
+impl Inherited for Primvars {
+    type Opinion = Option<PrimvarsSchema>;
+    /// The constant primvars passed to children.
+    type Passed = InheritedPrimvars;
+    type Output = Option<DataSource>;
+
+    fn unset() -> InheritedPrimvars {
+        Arc::from(Vec::new())
+    }
+    fn read(data: Option<&ContainerHandle>) -> Option<PrimvarsSchema> {
+        PrimvarsSchema::from_prim(data?)
+    }
+    fn inherit(
+        _: &Inner,
+        _: &Path,
+        above: &InheritedPrimvars,
+        own: Option<PrimvarsSchema>,
+    ) -> (InheritedPrimvars, Option<DataSource>) {
+        let Some(authored) = own else {
+            let data =
+                (!above.is_empty()).then(|| RetainedContainer::data_source(above.iter().cloned()));
+            return (above.clone(), data);
+        };
+        let data = if above.is_empty() {
+            DataSource::Container(authored.container().clone())
+        } else {
+            DataSource::Container(OverlayContainer::handle([
+                authored.container().clone(),
+                RetainedContainer::handle(above.iter().cloned()),
+            ]))
+        };
+        let constants = constant_primvars(&authored);
+        if constants.is_empty() {
+            return (above.clone(), Some(data));
+        }
+        let mut merged: Vec<(Token, DataSource)> = constants.to_vec();
+        merged.extend(
+            above
+                .iter()
+                .filter(|(n, _)| !constants.iter().any(|(c, _)| c == n))
+                .cloned(),
+        );
+        (Arc::from(merged), Some(data))
+    }
+    fn cached_passed(entry: &Entry) -> Option<InheritedPrimvars> {
+        entry.others()?.primvars.as_ref().map(|v| v.0.clone())
+    }
+    fn cached_output(entry: &Entry) -> Option<Option<DataSource>> {
+        entry.others()?.primvars.as_ref().map(|v| v.1.clone())
+    }
+    fn store(entry: &mut Entry, passed: InheritedPrimvars, output: Option<DataSource>) {
+        entry.others_mut().primvars = Some((passed, output));
+    }
+    fn data_source(output: Option<DataSource>) -> DataSource {
+        output.unwrap_or_else(empty_container)
+    }
+}
+
+fn constant_primvars(own: &PrimvarsSchema) -> SmallVec<[(Token, DataSource); 4]> {
+    own.names()
+        .into_iter()
+        .filter_map(|name| {
+            let primvar = own.primvar(name)?;
+            let interpolation = primvar.interpolation()?.value(0.0).ok()?;
+            (interpolation == tokens().constant)
+                .then(|| (name, DataSource::Container(primvar.container().clone())))
+        })
+        .collect()
+}
+
+/// `materialBindings`: per purpose, the nearest binding up the hierarchy unless an ancestor's
+/// is `strongerThanDescendants` (the topmost such wins).
+pub(super) struct MaterialBindings;
+
+impl Inherited for MaterialBindings {
+    type Opinion = SmallVec<[Binding; 2]>;
+    /// The resolved bindings passed to children.
+    type Passed = Arc<[Binding]>;
+    type Output = Option<DataSource>;
+
+    fn unset() -> Arc<[Binding]> {
+        Arc::from(Vec::new())
+    }
+    fn read(data: Option<&ContainerHandle>) -> SmallVec<[Binding; 2]> {
+        let mut own = SmallVec::new();
+        let Some(schema) = data.and_then(MaterialBindingsSchema::from_prim) else {
+            return own;
+        };
+        for purpose in schema.names() {
+            let Some(binding) = schema.binding(purpose) else {
+                continue;
+            };
+            let Some(target) = binding.path().and_then(|p| p.value(0.0).ok()) else {
+                continue;
+            };
+            own.push((purpose, target, binding.is_stronger_than_descendants()));
+        }
+        own
+    }
+    fn inherit(
+        _: &Inner,
+        _: &Path,
+        above: &Arc<[Binding]>,
+        own: SmallVec<[Binding; 2]>,
+    ) -> (Arc<[Binding]>, Option<DataSource>) {
+        let resolved = if own.is_empty() {
+            above.clone()
+        } else {
+            let mut next: Vec<Binding> = above.to_vec();
+            for (purpose, target, strong) in own {
+                match next.iter_mut().find(|(p, _, _)| *p == purpose) {
+                    // The topmost strongerThanDescendants binding wins over everything below.
+                    Some(existing) if existing.2 => {}
+                    Some(existing) => *existing = (purpose, target, strong),
+                    None => next.push((purpose, target, strong)),
+                }
+            }
+            Arc::from(next)
+        };
+        let data = bindings_data_source(&resolved);
+        (resolved, data)
+    }
+    fn cached_passed(entry: &Entry) -> Option<Arc<[Binding]>> {
+        entry.others()?.bindings.as_ref().map(|v| v.0.clone())
+    }
+    fn cached_output(entry: &Entry) -> Option<Option<DataSource>> {
+        entry.others()?.bindings.as_ref().map(|v| v.1.clone())
+    }
+    fn store(entry: &mut Entry, passed: Arc<[Binding]>, output: Option<DataSource>) {
+        entry.others_mut().bindings = Some((passed, output));
+    }
+    fn data_source(output: Option<DataSource>) -> DataSource {
+        output.unwrap_or_else(empty_container)
+    }
+}
+
+fn bindings_data_source(resolved: &[Binding]) -> Option<DataSource> {
+    if resolved.is_empty() {
+        return None;
+    }
+    let entries = resolved.iter().map(|(purpose, target, strong)| {
+        let mut builder = MaterialBindingSchema::builder().path(target.clone());
+        if *strong {
+            builder = builder.binding_strength(tokens().stronger_than_descendants);
+        }
+        (*purpose, DataSource::Container(builder.build()))
+    });
+    Some(RetainedContainer::data_source(entries))
+}
