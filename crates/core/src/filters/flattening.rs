@@ -705,7 +705,7 @@ impl SceneIndexObserver for FlatteningSceneIndex {
             self.sender.send_dirtied(self, entries);
             return;
         }
-        let mut out: Vec<DirtiedEntry> = entries.to_vec();
+        let mut descendants: Vec<DirtiedEntry> = Vec::new();
         {
             let mut cache = self.invalidate();
             for entry in entries {
@@ -718,11 +718,19 @@ impl SceneIndexObserver for FlatteningSceneIndex {
                         own.clear(name);
                     }
                 }
-                cache.invalidate_descendants(&entry.path, &names, &mut out);
+                cache.invalidate_descendants(&entry.path, &names, &mut descendants);
             }
         }
+        if descendants.is_empty() {
+            // Nothing cached below: the batch is unchanged, forwarded as the same slice.
+            self.sender.send_dirtied(self, entries);
+            return;
+        }
+        let mut out: Vec<DirtiedEntry> = Vec::with_capacity(entries.len() + descendants.len());
+        out.extend_from_slice(entries);
+        out.append(&mut descendants);
         if entries.len() > 1 {
-            // Descendants of one entry are distinct and below it; only several inputs can repeat.
+            // Descendants of one entry are distinct and below it; only several inputs repeat.
             notice::merge_dirtied(&mut out);
         }
         self.sender.send_dirtied(self, &out);

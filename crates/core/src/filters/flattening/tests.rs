@@ -608,3 +608,48 @@ fn a_late_read_through_an_old_handle_caches_nothing_stale() {
         .value(0.0);
     assert_eq!(opacity, Value::Float(0.2));
 }
+
+/// Records the address of every Dirtied slice it receives.
+#[derive(Default)]
+struct SliceAddresses(crate::sync::Mutex<Vec<usize>>);
+
+impl SceneIndexObserver for SliceAddresses {
+    fn prims_added(&self, _: &dyn SceneIndex, _: &[AddedEntry]) {}
+    fn prims_removed(&self, _: &dyn SceneIndex, _: &[RemovedEntry]) {}
+    fn prims_dirtied(&self, _: &dyn SceneIndex, entries: &[DirtiedEntry]) {
+        crate::sync::lock(&self.0).push(entries.as_ptr() as usize);
+    }
+}
+
+#[test]
+fn a_batch_that_dirties_no_cached_descendant_is_forwarded_as_the_same_slice() {
+    let input = RetainedSceneIndex::new();
+    add(&input, "/A", vec![xform(translate(1.0), false)]);
+    add(&input, "/A/B", vec![xform(translate(1.0), false)]);
+    let scene = flattened(&input);
+    let upstream = Arc::new(SliceAddresses::default());
+    let downstream = Arc::new(SliceAddresses::default());
+    let up: Arc<dyn SceneIndexObserver> = upstream.clone();
+    let down: Arc<dyn SceneIndexObserver> = downstream.clone();
+    input.add_observer(&up);
+    scene.add_observer(&down);
+    let dirty = || {
+        vec![DirtiedEntry {
+            path: p("/A"),
+            locators: LocatorSet::from(XformSchema::default_locator()),
+        }]
+    };
+    // Nothing cached below /A: the same slice goes through.
+    input.dirty_prims(dirty()).unwrap();
+    // /A/B cached: the batch grows, so it is a new one.
+    world(&scene, "/A/B");
+    input.dirty_prims(dirty()).unwrap();
+    let (up, down) = (
+        crate::sync::lock(&upstream.0).clone(),
+        crate::sync::lock(&downstream.0).clone(),
+    );
+    assert_eq!(up.len(), 2);
+    assert_eq!(down.len(), 2);
+    assert_eq!(down[0], up[0], "forwarded without a copy");
+    assert_ne!(down[1], up[1], "a batch with added entries is a new slice");
+}
