@@ -6,7 +6,7 @@ use std::fmt::Write;
 use glam::{DMat4, DVec3, Vec3};
 use hydra_core::filters::dependency_forwarding::DependencyForwardingSceneIndex;
 use hydra_core::filters::flattening::FlatteningSceneIndex;
-use hydra_core::legacy::translator::rprim_types;
+use hydra_core::legacy::translator::{rprim_round_trip, rprim_types};
 use hydra_core::legacy::{
     DirtyBitsTranslator, MeshTopology, RprimDirtyBits, SceneDelegate, dirty_bits,
 };
@@ -71,15 +71,6 @@ fn pipeline() -> (FrontIndex, BackRenderIndex, ReferenceRenderDelegate) {
     (front, back, delegate)
 }
 
-fn documented(bit: RprimDirtyBits) -> RprimDirtyBits {
-    use RprimDirtyBits as B;
-    match bit {
-        B::PRIMVAR => B::PRIMVAR | B::POINTS | B::NORMALS | B::WIDTHS,
-        B::DISPLAY_STYLE => B::DISPLAY_STYLE | B::CULL_STYLE | B::REPR,
-        other => other,
-    }
-}
-
 #[test]
 fn every_bit_of_every_rprim_type_arrives_at_sync_as_documented() {
     let (front, back, delegate) = pipeline();
@@ -109,7 +100,7 @@ fn every_bit_of_every_rprim_type_arrives_at_sync_as_documented() {
             assert_eq!(log.len(), 1, "{ty} bit {n}: exactly one prim re-synced");
             assert_eq!(log[0].0, id);
             let arrived = RprimDirtyBits::from_bits_retain(log[0].1);
-            assert_eq!(arrived, documented(bit), "{ty} bit {n}");
+            assert_eq!(arrived, rprim_round_trip(bit), "{ty} bit {n}");
             if ty == tokens().mesh {
                 let _ = writeln!(
                     transcript,

@@ -699,6 +699,34 @@ fn named_bits(class: PrimClass, prim_type: Token) -> Vec<(u32, String)> {
     }
 }
 
+/// The rprim bits a round trip (bits → locators → bits) gives back as more than themselves,
+/// with what they come back as: the only expansions of the rprim rules, the same on every
+/// rprim type (every other bit comes back as itself). The module docs' table lists them; a
+/// test checks it against this one source.
+pub const RPRIM_EXPANSIONS: [(RprimDirtyBits, RprimDirtyBits); 2] = [
+    (
+        RprimDirtyBits::PRIMVAR,
+        RprimDirtyBits::PRIMVAR
+            .union(RprimDirtyBits::POINTS)
+            .union(RprimDirtyBits::NORMALS)
+            .union(RprimDirtyBits::WIDTHS),
+    ),
+    (
+        RprimDirtyBits::DISPLAY_STYLE,
+        RprimDirtyBits::DISPLAY_STYLE
+            .union(RprimDirtyBits::CULL_STYLE)
+            .union(RprimDirtyBits::REPR),
+    ),
+];
+
+/// What rprim `bits` come back as after bits → locators → bits ([`RPRIM_EXPANSIONS`] applied).
+pub fn rprim_round_trip(bits: RprimDirtyBits) -> RprimDirtyBits {
+    RPRIM_EXPANSIONS
+        .iter()
+        .filter(|(bit, _)| bits.contains(*bit))
+        .fold(bits, |out, (_, expanded)| out | *expanded)
+}
+
 /// The rprim types with built-in rules.
 pub fn rprim_types() -> [Token; 9] {
     let t = tokens();

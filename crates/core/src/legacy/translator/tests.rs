@@ -18,15 +18,23 @@ fn single_bits() -> impl Iterator<Item = RprimDirtyBits> {
     (0..31).map(|n| RprimDirtyBits::from_bits_retain(1 << n))
 }
 
-/// What one bit comes back as after bits → locators → bits, per the module docs' table, on
-/// every rprim type alike: a bit without a locator on a type travels under `__dirtyBits`, so
-/// nothing is lost.
-fn documented_round_trip(bit: RprimDirtyBits) -> RprimDirtyBits {
-    use RprimDirtyBits as B;
-    match bit {
-        B::PRIMVAR => B::PRIMVAR | B::POINTS | B::NORMALS | B::WIDTHS,
-        B::DISPLAY_STYLE => B::DISPLAY_STYLE | B::CULL_STYLE | B::REPR,
-        other => other,
+/// The module docs' table states each expansion of [`RPRIM_EXPANSIONS`], in Hydra's bit
+/// names: the data is the one source, the docs must say what it says.
+#[test]
+fn the_documented_expansions_are_the_table() {
+    let docs = include_str!("../translator.rs");
+    for (bit, expanded) in RPRIM_EXPANSIONS {
+        let short = |bits: RprimDirtyBits| -> Vec<String> {
+            super::super::dirty_bits::names(bits)
+                .into_iter()
+                .map(|name| name.trim_start_matches("Dirty").to_owned())
+                .collect()
+        };
+        // The bit itself first, then what it brings along, lowest bit first.
+        let mut listed = short(bit);
+        listed.extend(short(expanded.difference(bit)));
+        let row = format!("**expands** to {}", listed.join(" \\| "));
+        assert!(docs.contains(&row), "the docs state {:?}: {row}", short(bit));
     }
 }
 
@@ -59,7 +67,7 @@ fn every_rprim_bit_round_trips_as_documented() {
             let back = translator.rprim_locators_to_bits(ty, &locators);
             assert_eq!(
                 back,
-                documented_round_trip(bit),
+                rprim_round_trip(bit),
                 "{ty} {:?} via {locators}",
                 super::super::dirty_bits::names(bit)
             );
@@ -566,7 +574,7 @@ proptest! {
         let ty = rprim_types()[ty];
         prop_assume!(!bits.contains(RprimDirtyBits::ALL_DIRTY));
         let back = translator.rprim_locators_to_bits(ty, &translator.rprim_bits_to_locators(ty, bits));
-        let expected = bits.iter().fold(RprimDirtyBits::empty(), |acc, bit| acc | documented_round_trip(bit));
+        let expected = bits.iter().fold(RprimDirtyBits::empty(), |acc, bit| acc | rprim_round_trip(bit));
         prop_assert_eq!(back, expected);
     }
 }
