@@ -5,6 +5,7 @@
 //! emulated answer differs from the delegate's, and reports exactly the primvars a delegate
 //! serves without describing them. The delegates of the other tests are checked too.
 
+use hydra::core::testing::t;
 use std::collections::BTreeMap;
 
 use hydra::conformance::{self, FindingKind, PrimToCheck};
@@ -167,10 +168,6 @@ impl Random {
             .and_then(|d| d.params.iter().find(|(n, _)| *n == name))
             .map_or(Value::Empty, |(_, v)| v.clone())
     }
-}
-
-fn t(text: &str) -> Token {
-    Token::new(text)
 }
 
 /// Finite numbers mostly, NaN and the infinities sometimes.

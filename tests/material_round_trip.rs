@@ -5,14 +5,10 @@
 use hydra::core::legacy::{MaterialNetwork, MaterialNode, SceneDelegate};
 use hydra::core::path::Path;
 use hydra::core::sync::Arc;
-use hydra::core::token::Token;
+use hydra::core::testing::t;
 use hydra::core::tokens::tokens;
 use hydra::core::value::Value;
 use hydra::testing::ReferencePipeline;
-
-fn t(text: &str) -> Token {
-    Token::new(text)
-}
 
 fn network() -> MaterialNetwork {
     MaterialNetwork {

@@ -329,11 +329,8 @@ pub fn merged_sample_times<'a>(
 mod tests {
     use super::retained::{RetainedContainer, RetainedMultiSampled, RetainedSampled};
     use super::*;
+    use crate::testing::t;
     use glam::DMat4;
-
-    fn t(text: &str) -> Token {
-        Token::new(text)
-    }
 
     #[test]
     fn locate_walks_containers_only() {

@@ -129,6 +129,7 @@ mod tests {
         RetainedContainer, RetainedMultiSampled, RetainedSampled, RetainedVector,
     };
     use crate::sync::{Arc, OnceLock};
+
     use crate::value::Value;
 
     #[test]
@@ -190,12 +191,9 @@ mod snapshots {
     use crate::scene_index::{PrimEntry, RetainedSceneIndex};
     use crate::schema::*;
     use crate::sync::Arc;
+    use crate::testing::p;
     use crate::tokens::tokens;
     use crate::value::Value;
-
-    fn p(text: &str) -> Path {
-        Path::parse(text).unwrap()
-    }
 
     fn prim(entries: Vec<(Token, ContainerHandle)>) -> ContainerHandle {
         RetainedContainer::handle(

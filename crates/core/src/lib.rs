@@ -57,6 +57,7 @@
 //! | [`dump`] | text dumps |
 //! | [`legacy`] | dirty bits, the dirty-bits ↔ locators translator, the `SceneDelegate` trait |
 //! | [`sync`] | the one place locks and atomics come from |
+//! | `testing` | test helpers (feature `test-util`): `p`, `t`, `check_notices`, a recording `SceneDelegate` |
 
 pub mod data_source;
 pub mod dump;
@@ -70,6 +71,8 @@ pub mod path;
 pub mod scene_index;
 pub mod schema;
 pub mod sync;
+#[cfg(any(test, feature = "test-util"))]
+pub mod testing;
 pub mod token;
 pub mod tokens;
 pub mod value;

@@ -16,6 +16,7 @@ use crate::scene_index::{
 };
 use crate::schema::XformSchema;
 use crate::sync::Arc;
+use crate::testing::p;
 use crate::tokens::tokens;
 
 const SCHEDULES: usize = 3_000;
@@ -27,10 +28,6 @@ fn check(test: impl Fn() + Send + Sync + 'static) {
     config.stack_size = 1 << 20;
     let scheduler = shuttle::scheduler::RandomScheduler::new(SCHEDULES);
     shuttle::Runner::new(scheduler, config).run(test);
-}
-
-fn p(text: &str) -> Path {
-    Path::parse(text).unwrap()
 }
 
 fn translated(x: f64) -> Option<ContainerHandle> {

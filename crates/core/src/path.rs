@@ -445,10 +445,7 @@ impl Default for Path {
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    fn p(text: &str) -> Path {
-        Path::parse(text).expect("valid test path")
-    }
+    use crate::testing::p;
 
     #[test]
     fn parse_and_print() {

@@ -269,13 +269,10 @@ mod tests {
     use crate::locator::Locator;
     use crate::path::Path;
     use crate::sync::Arc;
+    use crate::testing::t;
     use crate::token::Token;
     use crate::tokens::tokens;
     use crate::value::Value;
-
-    fn t(text: &str) -> Token {
-        Token::new(text)
-    }
 
     fn prim(entries: Vec<(Token, ContainerHandle)>) -> ContainerHandle {
         RetainedContainer::handle(

@@ -25,11 +25,14 @@
 //! | [`render_index`] | the back `BackRenderIndex`: notices → prims and dirty bits; parallel `sync_all` |
 //! | [`render_delegate`] | the `RenderDelegate`, `Rprim`, `Sprim`, `Bprim` traits |
 //! | [`reference`](mod@reference) | a reference render delegate that keeps what it is given and logs syncs |
+//! | `testing` | render delegates for tests (feature `test-util`): a no-op and a recording one |
 
 pub mod adapter;
 pub mod reference;
 pub mod render_delegate;
 pub mod render_index;
+#[cfg(any(test, feature = "test-util"))]
+pub mod testing;
 
 pub use adapter::SceneIndexAdapterSceneDelegate;
 pub use reference::{ReferenceRenderDelegate, ReferenceScene};

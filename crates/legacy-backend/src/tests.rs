@@ -469,3 +469,43 @@ fn an_adapter_made_for_one_prim_answers_for_others_too() {
     );
     assert_eq!(scoped.transform(&p("/Missing")), DMat4::IDENTITY);
 }
+
+#[test]
+fn the_test_render_delegates_take_every_built_in_type() {
+    use crate::testing::{NoopRenderDelegate, RecordingRenderDelegate};
+    use hydra_core::legacy::PrimClass;
+    use hydra_core::testing::p;
+    let scene = RetainedSceneIndex::new();
+    let t = tokens();
+    scene.add_prims(vec![
+        PrimEntry::new(p("/Mesh"), t.mesh, None),
+        PrimEntry::new(p("/Camera"), t.camera, None),
+        PrimEntry::new(p("/Settings"), t.render_settings, None),
+    ]);
+    let recording = RecordingRenderDelegate::new();
+    let translator = Arc::new(DirtyBitsTranslator::new());
+    let back = BackRenderIndex::new(
+        scene.clone(),
+        Arc::new(recording.clone()),
+        translator.clone(),
+    );
+    let stats = back.sync_all();
+    assert_eq!((stats.rprims, stats.sprims, stats.bprims), (1, 1, 1));
+    let classes: Vec<(Path, PrimClass)> = recording
+        .take_syncs()
+        .into_iter()
+        .map(|s| (s.id, s.class))
+        .collect();
+    // Sprims, then bprims, then rprims.
+    assert_eq!(
+        classes,
+        [
+            (p("/Camera"), PrimClass::Sprim),
+            (p("/Settings"), PrimClass::Bprim),
+            (p("/Mesh"), PrimClass::Rprim)
+        ]
+    );
+    let noop = BackRenderIndex::new(scene, Arc::new(NoopRenderDelegate::new()), translator);
+    assert_eq!(noop.sync_all().rprims, 1);
+    assert_eq!(noop.prim_count(), 3);
+}

@@ -189,11 +189,8 @@ mod tests {
     use super::*;
     use crate::data_source::locate;
     use crate::data_source::retained::RetainedSampled;
+    use crate::testing::t;
     use crate::value::Value;
-
-    fn t(text: &str) -> Token {
-        Token::new(text)
-    }
 
     fn l(text: &str) -> Locator {
         Locator::parse(text).unwrap()

@@ -87,11 +87,8 @@ mod tests {
     use crate::data_source::locate;
     use crate::data_source::retained::{RetainedContainer, RetainedSampled};
     use crate::locator::Locator;
+    use crate::testing::t;
     use crate::value::Value;
-
-    fn t(text: &str) -> Token {
-        Token::new(text)
-    }
 
     fn value_at(container: &ContainerHandle, locator: &str) -> Option<Value> {
         let found = locate(container, &Locator::parse(locator).unwrap())?;

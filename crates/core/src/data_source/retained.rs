@@ -230,10 +230,7 @@ impl SampledDataSource for RetainedMultiSampled {
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    fn t(text: &str) -> Token {
-        Token::new(text)
-    }
+    use crate::testing::t;
 
     #[test]
     fn container_keeps_insertion_order_and_last_value() {

@@ -328,10 +328,7 @@ mod tests {
     use crate::data_source::retained::RetainedSampled;
     use crate::scene_index::recording::RecordingObserver;
     use crate::scene_index::{PrimEntry, RetainedSceneIndex};
-
-    fn p(text: &str) -> Path {
-        Path::parse(text).unwrap()
-    }
+    use crate::testing::p;
 
     fn shape_data(shape: Token, params: &[(Token, Value)]) -> Option<ContainerHandle> {
         let inner = RetainedContainer::handle(

@@ -302,15 +302,8 @@ mod tests {
     use crate::locator::Locator;
     use crate::scene_index::recording::RecordingObserver;
     use crate::scene_index::{PrimEntry, RetainedSceneIndex};
+    use crate::testing::{p, t};
     use crate::value::Value;
-
-    fn p(text: &str) -> Path {
-        Path::parse(text).unwrap()
-    }
-
-    fn t(text: &str) -> Token {
-        Token::new(text)
-    }
 
     fn with_value(name: &str, value: i32) -> Option<ContainerHandle> {
         Some(RetainedContainer::handle([(

@@ -241,14 +241,7 @@ mod tests {
     use crate::locator::Locator;
     use crate::scene_index::recording::RecordingObserver;
     use crate::scene_index::{PrimEntry, RetainedSceneIndex};
-
-    fn p(text: &str) -> Path {
-        Path::parse(text).unwrap()
-    }
-
-    fn t(text: &str) -> Token {
-        Token::new(text)
-    }
+    use crate::testing::{p, t};
 
     fn dirty(path: &str, locator: &str) -> DirtiedEntry {
         DirtiedEntry {

@@ -230,14 +230,7 @@ mod tests {
     use crate::scene_index::recording::RecordingObserver;
     use crate::scene_index::{PrimEntry, RetainedSceneIndex};
     use crate::sync::Arc;
-
-    fn p(text: &str) -> Path {
-        Path::parse(text).unwrap()
-    }
-
-    fn t(text: &str) -> Token {
-        Token::new(text)
-    }
+    use crate::testing::{p, t};
 
     #[test]
     fn paths_and_path_values_are_prefixed() {

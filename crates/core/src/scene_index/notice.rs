@@ -159,10 +159,7 @@ pub fn renamed_to_removed_and_added(
 mod tests {
     use super::*;
     use crate::locator::Locator;
-
-    fn p(text: &str) -> Path {
-        Path::parse(text).unwrap()
-    }
+    use crate::testing::p;
 
     fn added(path: &str, ty: &str) -> AddedEntry {
         AddedEntry {

@@ -215,10 +215,11 @@ mod tests {
     use crate::filters::flattening::FlatteningSceneIndex;
     use crate::filters::notice_batching::NoticeBatchingSceneIndex;
     use crate::locator_set::LocatorSet;
-    use crate::path::Path;
+
     use crate::scene_index::recording::RecordingObserver;
     use crate::scene_index::{PrimEntry, RetainedSceneIndex, SceneIndexHandle};
     use crate::schema::XformSchema;
+    use crate::testing::p;
     use crate::tokens::tokens;
 
     /// Panics on every notice of the kinds it is told to.
@@ -235,10 +236,6 @@ mod tests {
             assert!(!self.on_removed, "observer panics on Removed");
         }
         fn prims_dirtied(&self, _: &dyn SceneIndex, _: &[DirtiedEntry]) {}
-    }
-
-    fn p(text: &str) -> Path {
-        Path::parse(text).unwrap()
     }
 
     fn observe(scene: &dyn SceneIndex, observer: &Arc<dyn SceneIndexObserver>) {

@@ -414,10 +414,7 @@ mod tests {
     use crate::scene_index::recording::{Notice, RecordingObserver};
     use crate::scene_index::{AddedEntry, DirtiedEntry, RemovedEntry};
     use crate::sync::Mutex;
-
-    fn p(text: &str) -> Path {
-        Path::parse(text).unwrap()
-    }
+    use crate::testing::p;
 
     fn entry(path: &str, ty: &str) -> PrimEntry {
         let data = RetainedContainer::handle([(

@@ -7,18 +7,11 @@ use crate::data_source::{ContainerDataSource, ContainerHandle, DataSource, Names
 use crate::scene_index::recording::RecordingObserver;
 use crate::scene_index::{PrimEntry, RetainedSceneIndex};
 use crate::schema::DependencySchema;
+use crate::testing::{p, t};
 use crate::token::Token;
-
-fn p(text: &str) -> Path {
-    Path::parse(text).unwrap()
-}
 
 fn l(text: &str) -> Locator {
     Locator::parse(text).unwrap()
-}
-
-fn t(text: &str) -> Token {
-    Token::new(text)
 }
 
 fn dirty(path: &str, locators: &[&str]) -> DirtiedEntry {

@@ -10,14 +10,7 @@ use crate::schema::{
     MaterialBindingSchema, MaterialBindingsSchema, PrimvarSchema, PrimvarsSchema, PurposeSchema,
     VisibilitySchema,
 };
-
-fn p(text: &str) -> Path {
-    Path::parse(text).unwrap()
-}
-
-fn t(text: &str) -> Token {
-    Token::new(text)
-}
+use crate::testing::{p, t};
 
 fn translate(x: f64) -> DMat4 {
     DMat4::from_translation(DVec3::new(x, 0.0, 0.0))

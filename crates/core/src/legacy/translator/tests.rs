@@ -5,10 +5,7 @@ use std::fmt::Write;
 use proptest::prelude::*;
 
 use super::*;
-
-fn t(text: &str) -> Token {
-    Token::new(text)
-}
+use crate::testing::t;
 
 fn set(items: &[&str]) -> LocatorSet {
     items.iter().map(|i| Locator::parse(i).unwrap()).collect()
@@ -34,7 +31,11 @@ fn the_documented_expansions_are_the_table() {
         let mut listed = short(bit);
         listed.extend(short(expanded.difference(bit)));
         let row = format!("**expands** to {}", listed.join(" \\| "));
-        assert!(docs.contains(&row), "the docs state {:?}: {row}", short(bit));
+        assert!(
+            docs.contains(&row),
+            "the docs state {:?}: {row}",
+            short(bit)
+        );
     }
 }
 
