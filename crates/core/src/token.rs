@@ -14,6 +14,10 @@ use std::hash::{Hash, Hasher};
 
 use ustr::Ustr;
 
+use crate::sync::LazyLock;
+
+static EMPTY: LazyLock<Token> = LazyLock::new(|| Token::new(""));
+
 /// An interned string: `Copy`, compared by pointer, ordered by bytes.
 #[derive(Clone, Copy, PartialEq, Eq)]
 pub struct Token(Ustr);
@@ -24,10 +28,10 @@ impl Token {
         Token(Ustr::from(text))
     }
 
-    /// The empty token, `""`: a load from the well-known table, no interning (`Default` and
-    /// many prim states use it per prim, so it must not take the interner's lock).
+    /// The empty token, `""`: a load from a static, no interning (`Default` and many prim
+    /// states use it per prim, so it must not take the interner's lock).
     pub fn empty() -> Token {
-        crate::tokens::tokens().empty
+        *EMPTY
     }
 
     /// The interned text.

@@ -1,8 +1,22 @@
 //! The data sources the frontend hands out for legacy prims.
+//!
+//! | module | what |
+//! |---|---|
+//! | `prim` | the legacy prim: id, type, class, delegate, the primvar-descriptor cache, the handle its data sources hold |
+//! | [`legacy_prim`] | what each prim type lists and what each name calls (the container) |
+//! | `view` | `xform`, `visibility`, `purpose`, `materialBindings`, `primvars`: views of the prim |
+//! | `mesh` | the `mesh` container and its topology fields |
+//! | `params` | camera and light parameters |
+//! | `material` | the material network container |
+//! | `sampled` | sampled data sources that call the delegate on read |
 
 pub mod legacy_prim;
+mod material;
 mod mesh;
+mod params;
+mod prim;
 mod sampled;
 mod view;
 
-pub use legacy_prim::{LegacyPrimDataSource, camera_param_names, light_param_names};
+pub use params::{camera_param_names, light_param_names};
+pub use prim::LegacyPrimDataSource;

@@ -19,7 +19,7 @@ use hydra_core::token::Token;
 use hydra_core::tokens::tokens;
 use hydra_core::value::{Value, ValueKind};
 
-use super::legacy_prim::PrimHandle;
+use super::prim::PrimHandle;
 
 /// The `mesh` container (`topology`, `subdivisionScheme`, `doubleSided`), and the sampled data
 /// source of `subdivisionScheme` (`none` when the delegate gives none).

@@ -19,13 +19,14 @@ use hydra_core::data_source::{
 };
 use hydra_core::legacy::PrimvarDescriptor;
 use hydra_core::path::Path;
+use hydra_core::schema::PrimvarSchema;
 use hydra_core::sync::{Arc, LazyLock, Weak};
 use hydra_core::token::Token;
 use hydra_core::tokens::tokens;
 use hydra_core::value::{Value, ValueKind};
 
-use super::legacy_prim::{LegacyPrimDataSource, PrimHandle};
-use super::sampled::nearest;
+use super::prim::{LegacyPrimDataSource, PrimHandle};
+use super::sampled::{DelegateValue, nearest};
 
 static TRUE: LazyLock<DataSource> = LazyLock::new(|| RetainedSampled::data_source(true));
 
@@ -174,7 +175,7 @@ impl ContainerDataSource for Primvars {
         })?;
         let prim = self.0.handle()?;
         Some(DataSource::Container(if descriptor.indexed {
-            super::legacy_prim::indexed_primvar(prim, &descriptor)
+            indexed_primvar(prim, &descriptor)
         } else {
             Primvar::handle(prim, descriptor)
         }))
@@ -249,4 +250,32 @@ impl SampledDataSource for Primvar {
             .collect();
         contributing_sample_times(&times, start, end)
     }
+}
+
+/// An indexed primvar: `indexed_primvar` on each read of its values or its indices.
+fn indexed_primvar(prim: PrimHandle, descriptor: &PrimvarDescriptor) -> ContainerHandle {
+    let name = descriptor.name;
+    let indices = prim.clone();
+    PrimvarSchema::builder()
+        .interpolation(descriptor.interpolation)
+        .role(descriptor.role)
+        .indexed_primvar_value(DelegateValue::uniform(None, move || {
+            prim.delegate
+                .indexed_primvar(&prim.id, name)
+                .map(|(v, _)| v)
+                .unwrap_or_default()
+        }))
+        .indices(DelegateValue::uniform(
+            Some(ValueKind::IntArray),
+            move || {
+                Value::IntArray(
+                    indices
+                        .delegate
+                        .indexed_primvar(&indices.id, name)
+                        .map(|(_, i)| i)
+                        .unwrap_or_else(|| Arc::from(Vec::new())),
+                )
+            },
+        ))
+        .build()
 }

@@ -1,0 +1,98 @@
+//! The legacy prim itself: its id, type, class and delegate, the one cache it keeps (primvar
+//! descriptors), and the handle its data sources hold. What it lists and serves is in
+//! [`legacy_prim`](super::legacy_prim).
+
+use hydra_core::legacy::{PrimClass, SceneDelegate, scene_delegate};
+use hydra_core::locator::Locator;
+use hydra_core::locator_set::LocatorSet;
+use hydra_core::path::Path;
+use hydra_core::sync::{Arc, RwLock, Weak, read, write};
+use hydra_core::token::Token;
+use hydra_core::tokens::tokens;
+
+/// The data of one prim inserted through the legacy render index; see the module docs.
+pub struct LegacyPrimDataSource {
+    pub(super) id: Path,
+    pub(super) ty: Token,
+    pub(super) class: PrimClass,
+    pub(super) delegate: Arc<dyn SceneDelegate>,
+    primvars: RwLock<Option<Box<[scene_delegate::PrimvarDescriptor]>>>,
+    /// The data sources handed out hold the prim rather than clones of its id and delegate: the
+    /// delegate is shared by every prim, so counting references to it from parallel syncs
+    /// would make every thread write one cache line.
+    pub(super) me: Weak<LegacyPrimDataSource>,
+}
+
+/// How the data sources of a legacy prim reach its id and delegate.
+pub(crate) type PrimHandle = Arc<LegacyPrimDataSource>;
+
+impl LegacyPrimDataSource {
+    /// The data source of prim `id` of type `ty`, served by `delegate`.
+    pub fn new(
+        id: Path,
+        ty: Token,
+        class: PrimClass,
+        delegate: Arc<dyn SceneDelegate>,
+    ) -> Arc<LegacyPrimDataSource> {
+        Arc::new_cyclic(|me| LegacyPrimDataSource {
+            id,
+            ty,
+            class,
+            delegate,
+            primvars: RwLock::new(None),
+            me: me.clone(),
+        })
+    }
+
+    /// The prim's id.
+    pub(crate) fn id(&self) -> &Path {
+        &self.id
+    }
+
+    /// The delegate serving this prim.
+    pub fn delegate(&self) -> &Arc<dyn SceneDelegate> {
+        &self.delegate
+    }
+
+    /// Drops the caches `locators` cover (only `primvars` is cached); true if one was dropped.
+    pub fn invalidate(&self, locators: &LocatorSet) -> bool {
+        if locators.intersects(&Locator::from_token(tokens().primvars)) {
+            return write(&self.primvars).take().is_some();
+        }
+        false
+    }
+
+    /// Calls `f` with the primvar descriptors of every interpolation, fetched from the
+    /// delegate on the first call after construction or [`LegacyPrimDataSource::invalidate`],
+    /// then cached. `f` runs under the cache's lock: it must not read this prim's primvars.
+    pub(crate) fn with_primvar_descriptors<R>(
+        &self,
+        f: impl FnOnce(&[scene_delegate::PrimvarDescriptor]) -> R,
+    ) -> R {
+        if let Some(cached) = read(&self.primvars).as_deref() {
+            return f(cached);
+        }
+        // One exact-size slice (no header, no spare capacity), allocated once: the answers are
+        // copied into it, or the answer holding every descriptor is kept as it came.
+        let mut answers = scene_delegate::interpolations()
+            .map(|interpolation| self.delegate.primvar_descriptors(&self.id, interpolation));
+        let total: usize = answers.iter().map(Vec::len).sum();
+        let gathered = match answers.iter_mut().find(|answer| answer.len() == total) {
+            Some(all) => std::mem::take(all),
+            None => {
+                let mut all = Vec::with_capacity(total);
+                for answer in &answers {
+                    all.extend_from_slice(answer);
+                }
+                all
+            }
+        };
+        let mut cache = write(&self.primvars);
+        f(cache.get_or_insert(gathered.into_boxed_slice()))
+    }
+
+    /// This prim's handle; `None` only while the prim is being dropped.
+    pub(crate) fn handle(&self) -> Option<PrimHandle> {
+        self.me.upgrade()
+    }
+}
