@@ -17,9 +17,7 @@ use std::collections::{BTreeMap, BTreeSet};
 
 use glam::{DMat4, DVec3, Vec3};
 use hydra::core::data_source::retained::RetainedContainer;
-use hydra::core::data_source::{
-    ContainerHandle, DataSource, SampleTimes, SampledDataSource, SampledHandle,
-};
+use hydra::core::data_source::{ContainerHandle, DataSource, SampledDataSource, SampledHandle};
 use hydra::core::legacy::{MeshTopology, PrimvarDescriptor, RprimDirtyBits, SceneDelegate};
 use hydra::core::locator::Locator;
 use hydra::core::path::Path;
@@ -228,9 +226,6 @@ impl SampledDataSource for GroupMatrix {
     }
     fn value_kind(&self) -> Option<ValueKind> {
         Some(ValueKind::Matrix4d)
-    }
-    fn sample_times(&self, _start: f32, _end: f32) -> Option<SampleTimes> {
-        None
     }
 }
 

@@ -67,10 +67,13 @@ pub trait SampledDataSource: Send + Sync {
     fn value(&self, shutter_offset: f32) -> Value;
     /// The kind every value has, or `None` if it is only known once read.
     fn value_kind(&self) -> Option<ValueKind>;
-    /// The sample times that contribute to values in `[start, end]`, sorted; `None` means the
-    /// value is uniform over the interval (call `value(0.0)`). Returned times may lie outside
-    /// the interval (the samples that bracket its ends).
-    fn sample_times(&self, start: f32, end: f32) -> Option<SampleTimes>;
+    /// The sample times that contribute to values in `[start, end]`, sorted; `None` (the
+    /// default: a uniform source) means the value is uniform over the interval (call
+    /// `value(0.0)`). Returned times may lie outside the interval (the samples that bracket
+    /// its ends).
+    fn sample_times(&self, _start: f32, _end: f32) -> Option<SampleTimes> {
+        None
+    }
 }
 
 /// Shared handle to a container.

@@ -145,10 +145,6 @@ impl SampledDataSource for RetainedSampled {
     fn value_kind(&self) -> Option<ValueKind> {
         Some(self.value.kind())
     }
-
-    fn sample_times(&self, _start: f32, _end: f32) -> Option<SampleTimes> {
-        None
-    }
 }
 
 /// Values at fixed shutter offsets.

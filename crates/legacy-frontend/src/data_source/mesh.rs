@@ -10,9 +10,7 @@
 //! parallel syncs of different prims all write.
 
 use bytemuck::{TransparentWrapper, TransparentWrapperAlloc};
-use hydra_core::data_source::{
-    ContainerDataSource, DataSource, Names, SampleTimes, SampledDataSource,
-};
+use hydra_core::data_source::{ContainerDataSource, DataSource, Names, SampledDataSource};
 use hydra_core::legacy::MeshTopology;
 use hydra_core::sync::{Arc, OnceLock, Weak};
 use hydra_core::token::Token;
@@ -84,10 +82,6 @@ impl SampledDataSource for Mesh {
     fn value_kind(&self) -> Option<ValueKind> {
         Some(ValueKind::Token)
     }
-
-    fn sample_times(&self, _start: f32, _end: f32) -> Option<SampleTimes> {
-        None
-    }
 }
 
 /// `mesh/topology`, and the sampled data source of its `orientation` (`rightHanded` when the
@@ -139,10 +133,6 @@ impl SampledDataSource for Topology {
     fn value_kind(&self) -> Option<ValueKind> {
         Some(ValueKind::Token)
     }
-
-    fn sample_times(&self, _start: f32, _end: f32) -> Option<SampleTimes> {
-        None
-    }
 }
 
 const FACE_VERTEX_COUNTS: u8 = 0;
@@ -171,10 +161,6 @@ impl<const FIELD: u8> SampledDataSource for TopologyArray<FIELD> {
     fn value_kind(&self) -> Option<ValueKind> {
         Some(ValueKind::IntArray)
     }
-
-    fn sample_times(&self, _start: f32, _end: f32) -> Option<SampleTimes> {
-        None
-    }
 }
 
 /// `mesh/doubleSided`: `double_sided` on each read.
@@ -190,9 +176,5 @@ impl SampledDataSource for DoubleSided {
 
     fn value_kind(&self) -> Option<ValueKind> {
         Some(ValueKind::Bool)
-    }
-
-    fn sample_times(&self, _start: f32, _end: f32) -> Option<SampleTimes> {
-        None
     }
 }

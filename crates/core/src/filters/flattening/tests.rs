@@ -357,9 +357,6 @@ impl SampledDataSource for Editable {
     fn value_kind(&self) -> Option<ValueKind> {
         Some(crate::sync::lock(&self.0).kind())
     }
-    fn sample_times(&self, _start: f32, _end: f32) -> Option<SampleTimes> {
-        None
-    }
 }
 
 #[test]
