@@ -13,42 +13,40 @@ use hydra_core::path::Path;
 use hydra_core::scene_index::SceneIndexObserver;
 use hydra_core::scene_index::recording::RecordingObserver;
 use hydra_core::schema::{MeshSchema, MeshTopologySchema, PrimvarsSchema, XformSchema};
-use hydra_core::sync::{Arc, Mutex, lock};
+use hydra_core::sync::Arc;
 use hydra_core::token::Token;
 use hydra_core::tokens::tokens;
 use hydra_core::value::Value;
 use rustc_hash::FxHashMap;
 
 use crate::{FrontRenderIndex, RenderIndexError};
+use hydra_core::testing::{RecordingSceneDelegate, p};
 
-/// Counts every call, by method name.
-#[derive(Default)]
-struct Counting {
-    calls: Mutex<FxHashMap<&'static str, usize>>,
+/// A small mesh's answers; the tests wrap it in a [`RecordingSceneDelegate`] to see the calls.
+struct Answers;
+
+/// A recording delegate over [`Answers`].
+fn counting() -> Arc<RecordingSceneDelegate> {
+    RecordingSceneDelegate::new(Arc::new(Answers))
 }
 
-impl Counting {
-    fn count(&self, name: &'static str) {
-        *lock(&self.calls).entry(name).or_default() += 1;
+/// The calls recorded so far, counted by method name, sorted.
+fn calls_of(recording: &RecordingSceneDelegate) -> Vec<(&'static str, usize)> {
+    let mut counted: FxHashMap<&'static str, usize> = FxHashMap::default();
+    for (method, _) in recording.take_calls() {
+        *counted.entry(method).or_default() += 1;
     }
-
-    fn take(&self) -> Vec<(&'static str, usize)> {
-        let mut calls: Vec<_> = std::mem::take(&mut *lock(&self.calls))
-            .into_iter()
-            .collect();
-        calls.sort();
-        calls
-    }
+    let mut calls: Vec<_> = counted.into_iter().collect();
+    calls.sort();
+    calls
 }
 
-impl SceneDelegate for Counting {
+impl SceneDelegate for Answers {
     fn transform(&self, _id: &Path) -> DMat4 {
-        self.count("transform");
         DMat4::from_translation(DVec3::X)
     }
 
     fn mesh_topology(&self, _id: &Path) -> MeshTopology {
-        self.count("mesh_topology");
         MeshTopology {
             face_vertex_counts: Arc::from(vec![4]),
             face_vertex_indices: Arc::from(vec![0, 1, 2, 3]),
@@ -57,12 +55,10 @@ impl SceneDelegate for Counting {
     }
 
     fn visible(&self, _id: &Path) -> bool {
-        self.count("visible");
         true
     }
 
     fn get(&self, _id: &Path, key: Token) -> Value {
-        self.count("get");
         if key == tokens().points {
             Value::from(vec![Vec3::ZERO; 4])
         } else {
@@ -71,7 +67,6 @@ impl SceneDelegate for Counting {
     }
 
     fn primvar_descriptors(&self, _id: &Path, interpolation: Token) -> Vec<PrimvarDescriptor> {
-        self.count("primvar_descriptors");
         if interpolation == tokens().vertex {
             vec![PrimvarDescriptor {
                 name: tokens().points,
@@ -83,10 +78,6 @@ impl SceneDelegate for Counting {
             Vec::new()
         }
     }
-}
-
-fn p(text: &str) -> Path {
-    Path::parse(text).unwrap()
 }
 
 fn index() -> FrontRenderIndex {
@@ -103,7 +94,7 @@ fn observe(index: &FrontRenderIndex) -> (Arc<RecordingObserver>, Arc<dyn SceneIn
 #[test]
 fn inserting_10k_meshes_asks_the_delegate_nothing_and_reads_ask_only_what_they_read() {
     let index = index();
-    let delegate = Arc::new(Counting::default());
+    let delegate = counting();
     for i in 0..10_000 {
         index
             .insert_rprim(tokens().mesh, delegate.clone(), p(&format!("/World/M{i}")))
@@ -111,16 +102,16 @@ fn inserting_10k_meshes_asks_the_delegate_nothing_and_reads_ask_only_what_they_r
     }
     assert_eq!(index.len(), 10_000);
     assert!(
-        delegate.take().is_empty(),
+        calls_of(&delegate).is_empty(),
         "inserting calls the delegate zero times"
     );
 
     let scene = index.scene_index();
     let data = scene.prim(&p("/World/M7")).data.unwrap();
-    assert!(delegate.take().is_empty(), "getting the prim is free");
+    assert!(calls_of(&delegate).is_empty(), "getting the prim is free");
     let matrix = XformSchema::from_prim(&data).unwrap().matrix().unwrap();
     assert!(
-        delegate.take().is_empty(),
+        calls_of(&delegate).is_empty(),
         "getting the matrix data source is free"
     );
     assert_eq!(
@@ -128,13 +119,13 @@ fn inserting_10k_meshes_asks_the_delegate_nothing_and_reads_ask_only_what_they_r
         DMat4::from_translation(DVec3::X)
     );
     assert_eq!(
-        delegate.take(),
+        calls_of(&delegate),
         [("transform", 1)],
         "reading xform calls transform once and nothing else"
     );
     let _ = matrix.value(0.0);
     assert_eq!(
-        delegate.take(),
+        calls_of(&delegate),
         [("transform", 1)],
         "transforms are not cached: the delegate owns them"
     );
@@ -144,26 +135,26 @@ fn inserting_10k_meshes_asks_the_delegate_nothing_and_reads_ask_only_what_they_r
     let counts = topology.face_vertex_counts().unwrap().value(0.0).unwrap();
     let indices = topology.face_vertex_indices().unwrap().value(0.0).unwrap();
     assert_eq!((counts.len(), indices.len()), (1, 4));
-    assert_eq!(delegate.take(), [("mesh_topology", 1)]);
+    assert_eq!(calls_of(&delegate), [("mesh_topology", 1)]);
 
     // Getting the scheme and orientation is free; reading them gives Hydra's defaults for a
     // delegate that names none, from one topology call per mesh container.
     let mesh = MeshSchema::from_prim(&data).unwrap();
     let scheme = mesh.subdivision_scheme().unwrap();
     let orientation = mesh.topology().unwrap().orientation().unwrap();
-    assert!(delegate.take().is_empty(), "getting them is free");
+    assert!(calls_of(&delegate).is_empty(), "getting them is free");
     assert_eq!(scheme.value(0.0).unwrap(), tokens().none);
     assert_eq!(orientation.value(0.0).unwrap(), tokens().right_handed);
-    assert_eq!(delegate.take(), [("mesh_topology", 1)]);
+    assert_eq!(calls_of(&delegate), [("mesh_topology", 1)]);
 
     // Getting `primvars` is free; its names fetch the descriptors, cached until primvars are
     // dirtied.
     let primvars =
         || PrimvarsSchema::from_prim(&scene.prim(&p("/World/M7")).data.unwrap()).unwrap();
     let _ = primvars();
-    assert!(delegate.take().is_empty(), "getting primvars is free");
+    assert!(calls_of(&delegate).is_empty(), "getting primvars is free");
     assert_eq!(primvars().names().as_slice(), &[tokens().points]);
-    assert_eq!(delegate.take(), [("primvar_descriptors", 6)]);
+    assert_eq!(calls_of(&delegate), [("primvar_descriptors", 6)]);
     let value = primvars()
         .primvar(tokens().points)
         .unwrap()
@@ -172,7 +163,7 @@ fn inserting_10k_meshes_asks_the_delegate_nothing_and_reads_ask_only_what_they_r
         .value(0.0);
     assert_eq!(value.array_len(), Some(4));
     assert_eq!(
-        delegate.take(),
+        calls_of(&delegate),
         [("get", 1)],
         "descriptors came from the cache"
     );
@@ -181,7 +172,7 @@ fn inserting_10k_meshes_asks_the_delegate_nothing_and_reads_ask_only_what_they_r
         .unwrap();
     let _ = primvars().names();
     assert_eq!(
-        delegate.take(),
+        calls_of(&delegate),
         [("primvar_descriptors", 6)],
         "a primvars locator drops the cache"
     );
@@ -189,7 +180,7 @@ fn inserting_10k_meshes_asks_the_delegate_nothing_and_reads_ask_only_what_they_r
         .mark_rprim_dirty(&p("/World/M7"), RprimDirtyBits::TRANSFORM)
         .unwrap();
     let _ = primvars().names();
-    assert!(delegate.take().is_empty(), "other locators keep it");
+    assert!(calls_of(&delegate).is_empty(), "other locators keep it");
 }
 
 /// The small containers are views of the prim's (or the mesh's) own allocation: each is still
@@ -197,7 +188,7 @@ fn inserting_10k_meshes_asks_the_delegate_nothing_and_reads_ask_only_what_they_r
 #[test]
 fn views_of_one_prim_are_distinct_data_sources() {
     let index = index();
-    let delegate = Arc::new(Counting::default());
+    let delegate = counting();
     index
         .insert_rprim(tokens().mesh, delegate.clone(), p("/M"))
         .unwrap();
@@ -251,13 +242,13 @@ fn views_of_one_prim_are_distinct_data_sources() {
         "the same view again"
     );
     assert!(of_topology(t.hole_indices).ptr_eq(&mesh_sampled[4]));
-    assert!(delegate.take().is_empty(), "getting views is free");
+    assert!(calls_of(&delegate).is_empty(), "getting views is free");
 }
 
 #[test]
 fn names_and_get_agree_for_every_type() {
     let index = index();
-    let delegate: Arc<dyn SceneDelegate> = Arc::new(Counting::default());
+    let delegate: Arc<dyn SceneDelegate> = counting();
     let t = tokens();
     let cases: [(PrimClass, Token, &str); 8] = [
         (PrimClass::Rprim, t.mesh, "/Mesh"),
@@ -310,7 +301,7 @@ fn notices_of_each_rprim_bit_on_a_mesh() {
     let index = index();
     let id = p("/World/Mesh");
     index
-        .insert_rprim(tokens().mesh, Arc::new(Counting::default()), id.clone())
+        .insert_rprim(tokens().mesh, counting(), id.clone())
         .unwrap();
     let (recorder, _keep) = observe(&index);
     let mut transcript = String::new();
@@ -336,7 +327,7 @@ fn notices_of_each_rprim_bit_on_a_mesh() {
 #[test]
 fn notices_of_each_sprim_bprim_and_instancer_bit() {
     let index = index();
-    let delegate: Arc<dyn SceneDelegate> = Arc::new(Counting::default());
+    let delegate: Arc<dyn SceneDelegate> = counting();
     let t = tokens();
     index
         .insert_sprim(t.camera, delegate.clone(), p("/Camera"))
@@ -419,7 +410,7 @@ fn notices_of_each_sprim_bprim_and_instancer_bit() {
 #[test]
 fn bad_ids_are_typed_errors() {
     let index = index();
-    let delegate: Arc<dyn SceneDelegate> = Arc::new(Counting::default());
+    let delegate: Arc<dyn SceneDelegate> = counting();
     let id = p("/A");
     assert_eq!(
         index.mark_rprim_dirty(&id, RprimDirtyBits::POINTS),
@@ -475,7 +466,7 @@ fn bad_ids_are_typed_errors() {
 #[test]
 fn removal_is_sparse_and_batches_consolidate() {
     let index = index();
-    let delegate: Arc<dyn SceneDelegate> = Arc::new(Counting::default());
+    let delegate: Arc<dyn SceneDelegate> = counting();
     index
         .insert_rprim(tokens().mesh, delegate.clone(), p("/Group"))
         .unwrap();
@@ -520,7 +511,7 @@ fn ported_fields_and_legacy_bits_dirty_side_by_side() {
     use hydra_core::locator_set::LocatorSet;
     use hydra_core::scene_index::DirtiedEntry;
     let index = index();
-    let delegate = Arc::new(Counting::default());
+    let delegate = counting();
     let ported = XformSchema::builder()
         .matrix(DMat4::from_scale(DVec3::splat(3.0)))
         .reset_xform_stack(true)
@@ -540,7 +531,7 @@ fn ported_fields_and_legacy_bits_dirty_side_by_side() {
         .unwrap();
     assert_eq!(matrix.x_axis.x, 3.0);
     assert!(
-        delegate.take().is_empty(),
+        calls_of(&delegate).is_empty(),
         "the ported xform never reaches the delegate"
     );
     let topology = MeshTopologySchema::from_prim(&data)
@@ -551,7 +542,7 @@ fn ported_fields_and_legacy_bits_dirty_side_by_side() {
         .unwrap();
     assert_eq!(topology.len(), 1);
     assert_eq!(
-        delegate.take(),
+        calls_of(&delegate),
         [("mesh_topology", 1)],
         "the rest still comes from the delegate"
     );
