@@ -9,7 +9,6 @@ use shuttle::thread;
 use crate::data_source::ContainerHandle;
 use crate::data_source::retained::RetainedContainer;
 use crate::filters::flattening::FlatteningSceneIndex;
-use crate::path::Path;
 use crate::scene_index::recording::RecordingObserver;
 use crate::scene_index::{
     PrimEntry, RetainedSceneIndex, SceneIndex, SceneIndexHandle, SceneIndexObserver,
