@@ -145,7 +145,11 @@ impl PipelineBuilder {
         let (registry, renderer) = self
             .registry
             .unwrap_or_else(|| (Arc::new(SceneIndexRegistry::standard()), String::new()));
-        let terminal = registry.append_filters(&renderer, merging.clone());
+        let filters = registry.append_filter_stages(&renderer, merging.clone());
+        let merged: SceneIndexHandle = merging.clone();
+        let terminal = filters
+            .last()
+            .map_or_else(|| merged.clone(), |(_, scene)| scene.clone());
         let back = BackRenderIndex::new(
             terminal.clone(),
             render_delegate.clone(),
@@ -160,6 +164,7 @@ impl PipelineBuilder {
         Pipeline {
             front,
             merging,
+            filters,
             terminal,
             back,
             render_delegate,
@@ -172,6 +177,8 @@ impl PipelineBuilder {
 pub struct Pipeline {
     front: FrontRenderIndex,
     merging: Arc<MergingSceneIndex>,
+    /// Each filter of the chain, named, in application order.
+    filters: Vec<(String, SceneIndexHandle)>,
     terminal: SceneIndexHandle,
     back: BackRenderIndex,
     render_delegate: Arc<dyn RenderDelegate>,
@@ -200,6 +207,19 @@ impl Pipeline {
     /// The merge of the inputs, before the filters.
     pub fn merged(&self) -> SceneIndexHandle {
         self.merging.clone()
+    }
+
+    /// Every stage of the pipeline, named, in order: `input` (the front render index's scene
+    /// index, with emulation on), `merged`, then each filter of the chain by its registry name;
+    /// the last is [`terminal`](Self::terminal).
+    pub fn stages(&self) -> Vec<(String, SceneIndexHandle)> {
+        let mut stages = Vec::new();
+        if self.front.is_emulated() {
+            stages.push(("input".to_owned(), self.front.scene_index()));
+        }
+        stages.push(("merged".to_owned(), self.merged()));
+        stages.extend(self.filters.iter().cloned());
+        stages
     }
 
     /// The last scene index of the chain: what renderers consume.

@@ -229,7 +229,7 @@ fn workspace_dependencies(manifest: &Path) -> Vec<String> {
             && let Some((name, _)) = line.split_once('=')
         {
             let name = name.trim().trim_end_matches(".workspace");
-            if name.starts_with("hydra-") {
+            if name == "hydra" || name.starts_with("hydra-") {
                 out.push(name.to_owned());
             }
         }
@@ -239,11 +239,12 @@ fn workspace_dependencies(manifest: &Path) -> Vec<String> {
 }
 
 /// The arrows of ARCHITECTURE.md: core depends on no workspace crate, frontend and backend on
-/// core alone (never on each other), the umbrella on all three.
+/// core alone (never on each other), the umbrella on all three, the command line on the
+/// umbrella.
 #[test]
 fn crate_dependency_arrows_point_one_way() {
     let root = Path::new(env!("CARGO_MANIFEST_DIR"));
-    let expected: [(&str, &[&str]); 4] = [
+    let expected: [(&str, &[&str]); 5] = [
         ("crates/core/Cargo.toml", &[]),
         ("crates/legacy-frontend/Cargo.toml", &["hydra-core"]),
         ("crates/legacy-backend/Cargo.toml", &["hydra-core"]),
@@ -255,6 +256,7 @@ fn crate_dependency_arrows_point_one_way() {
                 "hydra-legacy-frontend",
             ],
         ),
+        ("crates/cli/Cargo.toml", &["hydra"]),
     ];
     for (manifest, allowed) in expected {
         assert_eq!(

@@ -108,6 +108,23 @@ impl SceneIndexRegistry {
             .fold(input, |scene, (_, factory)| factory(scene))
     }
 
+    /// Builds `renderer`'s chain on top of `input` and returns every stage, named, in
+    /// application order (the last is the chain's output; empty when no filter applies).
+    pub fn append_filter_stages(
+        &self,
+        renderer: &str,
+        input: SceneIndexHandle,
+    ) -> Vec<(String, SceneIndexHandle)> {
+        let mut stages: Vec<(String, SceneIndexHandle)> = Vec::new();
+        for (name, factory) in self.ordered(renderer) {
+            let below = stages
+                .last()
+                .map_or_else(|| input.clone(), |(_, s)| s.clone());
+            stages.push((name, factory(below)));
+        }
+        stages
+    }
+
     fn ordered(&self, renderer: &str) -> Vec<(String, FilterFactory)> {
         let entries = read(&self.entries);
         let mut chosen: Vec<(i32, bool, usize, &Registration)> = entries

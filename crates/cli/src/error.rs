@@ -1,0 +1,45 @@
+//! What the command line reports as one line on stderr, with exit code 2.
+
+use hydra::core::legacy::PrimClass;
+
+/// A command that could not run.
+#[derive(Debug, thiserror::Error)]
+pub enum CliError {
+    /// `--prim-type` names no type the translator knows.
+    #[error(
+        "unknown prim type {ty:?}: the translator knows the nine rprims, camera, the lights, material, coordSys, instancer, renderBuffer and renderSettings"
+    )]
+    UnknownPrimType {
+        /// The type given.
+        ty: String,
+    },
+    /// A bit name the prim type's class does not have.
+    #[error("unknown bit {name:?} for {ty} ({class:?}): known bits are {known}")]
+    UnknownBit {
+        /// The name given.
+        name: String,
+        /// The prim type.
+        ty: String,
+        /// Its class.
+        class: PrimClass,
+        /// The names it has.
+        known: String,
+    },
+    /// A malformed locator.
+    #[error("bad locator {text:?}: {reason}")]
+    BadLocator {
+        /// The text given.
+        text: String,
+        /// Why it is not a locator.
+        reason: String,
+    },
+    /// The front render index refused a legacy call.
+    #[error(transparent)]
+    Legacy(#[from] hydra::frontend::RenderIndexError),
+    /// A native scene index refused an edit.
+    #[error(transparent)]
+    Native(#[from] hydra::core::scene_index::RetainedSceneIndexError),
+    /// Writing the output failed.
+    #[error("cannot write the output: {0}")]
+    Output(#[from] std::io::Error),
+}

@@ -1,0 +1,68 @@
+//! `hydra-emu`, the command line of hydra-emu: `demo` runs a built-in scene through the whole
+//! mixed pipeline and shows what each edit does at every stage; `translate` shows the other side
+//! of the dirty-bits ↔ locators translation. Errors are one line on stderr and exit code 2.
+//!
+//! ```text
+//! cargo run --release -- demo
+//! cargo run --release -- translate --prim-type mesh --bits DirtyPoints,DirtyTransform
+//! ```
+
+mod demo;
+mod error;
+mod translate;
+
+use std::io::Write;
+use std::process::ExitCode;
+
+use clap::{Parser, Subcommand};
+
+/// Hydra-style scene delegation with legacy emulation, on the command line.
+#[derive(Debug, Parser)]
+#[command(name = "hydra-emu", version, about)]
+struct Cli {
+    /// Turn on tracing spans on stderr (`RUST_LOG` selects them too).
+    #[arg(short, long, global = true)]
+    verbose: bool,
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Debug, Subcommand)]
+enum Command {
+    /// Run the built-in scene through the pipeline and print what each scripted edit does:
+    /// bits in, notices at each stage, bits out, re-synced prims; exit 1 if an update was lost.
+    Demo,
+    /// Translate dirty bits to locators or locators to dirty bits, for one prim type.
+    Translate(translate::Args),
+}
+
+fn main() -> ExitCode {
+    let cli = Cli::parse();
+    if cli.verbose || std::env::var_os("RUST_LOG").is_some() {
+        let filter = tracing_subscriber::EnvFilter::try_from_default_env()
+            .unwrap_or_else(|_| tracing_subscriber::EnvFilter::new("debug"));
+        tracing_subscriber::fmt()
+            .with_env_filter(filter)
+            .with_writer(std::io::stderr)
+            .init();
+    }
+    let mut stdout = std::io::stdout().lock();
+    let result = match &cli.command {
+        Command::Demo => demo::run(&mut stdout).map(|outcome| {
+            if outcome.lost > 0 {
+                ExitCode::from(1)
+            } else {
+                ExitCode::SUCCESS
+            }
+        }),
+        Command::Translate(args) => translate::run(args, &mut stdout).map(|()| ExitCode::SUCCESS),
+    };
+    let _ = stdout.flush();
+    match result {
+        Ok(code) => code,
+        Err(error) => {
+            eprintln!("hydra-emu: {error}");
+            ExitCode::from(2)
+        }
+    }
+}
