@@ -244,7 +244,7 @@ fn workspace_dependencies(manifest: &Path) -> Vec<String> {
 #[test]
 fn crate_dependency_arrows_point_one_way() {
     let root = Path::new(env!("CARGO_MANIFEST_DIR"));
-    let expected: [(&str, &[&str]); 5] = [
+    let expected: [(&str, &[&str]); 6] = [
         ("crates/core/Cargo.toml", &[]),
         ("crates/legacy-frontend/Cargo.toml", &["hydra-core"]),
         ("crates/legacy-backend/Cargo.toml", &["hydra-core"]),
@@ -256,6 +256,7 @@ fn crate_dependency_arrows_point_one_way() {
                 "hydra-legacy-frontend",
             ],
         ),
+        ("crates/scene-io/Cargo.toml", &["hydra-core"]),
         ("crates/cli/Cargo.toml", &["hydra"]),
     ];
     for (manifest, allowed) in expected {

@@ -1,0 +1,44 @@
+//! Why a scene file could not be loaded. Every error names the file; parse errors give the
+//! line and column, format errors the prim (by index and, where known, path).
+
+use std::path::PathBuf;
+
+/// A load that failed; nothing was loaded.
+#[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
+pub enum LoadError {
+    /// The file could not be read.
+    #[error("{}: cannot read: {source}", file.display())]
+    Io {
+        /// The file.
+        file: PathBuf,
+        /// The reason.
+        source: std::io::Error,
+    },
+    /// The file is not valid JSON.
+    #[error("{}:{line}:{column}: not valid JSON: {message}", file.display())]
+    Json {
+        /// The file.
+        file: PathBuf,
+        /// 1-based line.
+        line: usize,
+        /// 1-based column.
+        column: usize,
+        /// What the parser said.
+        message: String,
+    },
+    /// The JSON is not a scene of the expected format.
+    #[error("{}: {reason}", file.display())]
+    Format {
+        /// The file.
+        file: PathBuf,
+        /// What is wrong, naming the prim where there is one.
+        reason: String,
+    },
+    /// The file's kind is not one this crate reads.
+    #[error("{}: unsupported scene file (reads flat scene JSON, `hydra-oracle-scene/1`, with a .json extension)", file.display())]
+    UnsupportedFormat {
+        /// The file.
+        file: PathBuf,
+    },
+}

@@ -1,0 +1,222 @@
+//! The scene store: everything a scene file says that the pipeline uses, extracted once into
+//! plain data that is `Send + Sync` (a file reader's own stage need not be), prims in
+//! pre-order. Only what the scene has is stored.
+
+use glam::{DMat4, Vec3};
+use hydra_core::path::Path;
+use hydra_core::sync::Arc;
+use hydra_core::token::Token;
+use rustc_hash::FxHashMap;
+
+/// A value that is constant or sampled at absolute times (sorted).
+#[derive(Clone, Debug, PartialEq)]
+pub enum Sampled<T> {
+    /// The same at every time.
+    Constant(T),
+    /// Samples at absolute times, sorted by time; between samples the lower one holds (the
+    /// store keeps values, not the rules that made them).
+    Samples(Vec<(f64, T)>),
+}
+
+impl<T: Clone> Sampled<T> {
+    /// The value at absolute `time`: the sample at or before it (the first before the first).
+    pub fn at(&self, time: f64) -> Option<T> {
+        match self {
+            Sampled::Constant(value) => Some(value.clone()),
+            Sampled::Samples(samples) => {
+                let after = samples.partition_point(|(t, _)| *t <= time);
+                samples
+                    .get(after.saturating_sub(1))
+                    .map(|(_, value)| value.clone())
+            }
+        }
+    }
+
+    /// True if the value can change with time.
+    pub fn is_varying(&self) -> bool {
+        matches!(self, Sampled::Samples(samples) if samples.len() > 1)
+    }
+
+    /// The sample times (none for a constant).
+    pub fn times(&self) -> Vec<f64> {
+        match self {
+            Sampled::Constant(_) => Vec::new(),
+            Sampled::Samples(samples) => samples.iter().map(|(t, _)| *t).collect(),
+        }
+    }
+}
+
+/// A material binding as authored on a prim (or resolved onto it from a collection).
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct Binding {
+    /// `""` (all purposes), `preview` or `full`.
+    pub purpose: Token,
+    /// The material's path.
+    pub target: Path,
+    /// `bindMaterialAs = strongerThanDescendants`.
+    pub stronger_than_descendants: bool,
+}
+
+/// A mesh's geometry.
+#[derive(Clone, Debug, PartialEq)]
+pub struct MeshData {
+    /// Points.
+    pub points: Arc<[Vec3]>,
+    /// Vertices per face.
+    pub face_vertex_counts: Arc<[i32]>,
+    /// Point index per face vertex.
+    pub face_vertex_indices: Arc<[i32]>,
+}
+
+/// One prim of the store.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ScenePrim {
+    /// Its path.
+    pub path: Path,
+    /// The Hydra prim type (`mesh`, `material`, `camera`, ...; empty for Xform, Scope and
+    /// typeless prims, which Hydra does not draw).
+    pub ty: Token,
+    /// The type as the file names it (`Xform`, `Mesh`, ...).
+    pub file_type: String,
+    /// Index of the parent prim in the store (`None`: a child of the pseudo-root).
+    pub parent: Option<usize>,
+    /// Its local matrix, for xformable prims (USD's 16 numbers in glam's order).
+    pub local: Option<Sampled<DMat4>>,
+    /// `!resetXformStack!`.
+    pub reset_xform_stack: bool,
+    /// The authored visibility (`true`: inherited, `false`: invisible).
+    pub visibility: Option<Sampled<bool>>,
+    /// The authored purpose (`geometry` for USD's `default`).
+    pub purpose: Option<Token>,
+    /// Material bindings, direct and resolved from collections.
+    pub bindings: Vec<Binding>,
+    /// Mesh data, for meshes.
+    pub mesh: Option<MeshData>,
+}
+
+/// Something a load noticed and went on past: a value USD would reject, a feature not
+/// modelled. Always carries the prim it concerns.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct Warning {
+    /// The prim.
+    pub path: Path,
+    /// What was noticed.
+    pub message: String,
+}
+
+/// A loaded scene: prims in pre-order and what the load warned about.
+#[derive(Clone, Debug, Default)]
+pub struct Scene {
+    prims: Vec<ScenePrim>,
+    by_path: FxHashMap<Path, usize>,
+    /// The warnings, in prim order.
+    pub warnings: Vec<Warning>,
+}
+
+impl Scene {
+    /// A scene of `prims` (parents before children, each parent index pointing back).
+    pub fn new(prims: Vec<ScenePrim>, warnings: Vec<Warning>) -> Scene {
+        let by_path = prims
+            .iter()
+            .enumerate()
+            .map(|(i, prim)| (prim.path.clone(), i))
+            .collect();
+        Scene {
+            prims,
+            by_path,
+            warnings,
+        }
+    }
+
+    /// The prims, parents first.
+    pub fn prims(&self) -> &[ScenePrim] {
+        &self.prims
+    }
+
+    /// The index of the prim at `path`.
+    pub fn index_of(&self, path: &Path) -> Option<usize> {
+        self.by_path.get(path).copied()
+    }
+
+    /// The world matrix of prim `index` at absolute `time`, by USD's rules: a prim that is not
+    /// xformable takes its parent's world; `!resetXformStack!` uses the local matrix alone; a
+    /// prim with no xformable ancestor keeps its local matrix unmultiplied; otherwise
+    /// `parent * local` (glam order; USD's `local * parent`). `None` when nothing up the chain
+    /// has a matrix. Walks up in a loop.
+    pub fn world(&self, index: usize, time: f64) -> Option<DMat4> {
+        let mut chain = Vec::new();
+        let mut at = Some(index);
+        while let Some(i) = at {
+            let prim = &self.prims[i];
+            chain.push(i);
+            if prim.reset_xform_stack && prim.local.is_some() {
+                break;
+            }
+            at = prim.parent;
+        }
+        chain.into_iter().rev().fold(None, |world, i| {
+            let prim = &self.prims[i];
+            let Some(local) = prim.local.as_ref().and_then(|l| l.at(time)) else {
+                return world;
+            };
+            match world {
+                Some(parent) if !prim.reset_xform_stack => Some(parent * local),
+                _ => Some(local),
+            }
+        })
+    }
+
+    /// True if prim `index` is visible at `time`: invisible if it or an ancestor says so.
+    pub fn visible(&self, index: usize, time: f64) -> bool {
+        let mut at = Some(index);
+        while let Some(i) = at {
+            let prim = &self.prims[i];
+            if prim.visibility.as_ref().and_then(|v| v.at(time)) == Some(false) {
+                return false;
+            }
+            at = prim.parent;
+        }
+        true
+    }
+
+    /// The purpose of prim `index`: its own, else the nearest ancestor's, else `geometry`.
+    pub fn purpose(&self, index: usize) -> Option<Token> {
+        let mut at = Some(index);
+        while let Some(i) = at {
+            if let Some(purpose) = self.prims[i].purpose {
+                return Some(purpose);
+            }
+            at = self.prims[i].parent;
+        }
+        None
+    }
+
+    /// The material bound to prim `index` for `purpose` (`""`, `preview`, `full`), by USD's
+    /// rules: per purpose, the nearest binding up the hierarchy unless an ancestor's is
+    /// `strongerThanDescendants` (the topmost such wins); a purpose without a binding falls
+    /// back to the all-purpose one; a target that is not a material of the scene binds nothing.
+    pub fn bound_material(&self, index: usize, purpose: Token) -> Option<Path> {
+        let resolve = |wanted: Token| -> Option<&Binding> {
+            let mut found: Option<&Binding> = None;
+            let mut at = Some(index);
+            while let Some(i) = at {
+                if let Some(binding) = self.prims[i].bindings.iter().find(|b| b.purpose == wanted)
+                    && (found.is_none() || binding.stronger_than_descendants)
+                {
+                    found = Some(binding);
+                }
+                at = self.prims[i].parent;
+            }
+            found
+        };
+        let binding = resolve(purpose).or_else(|| {
+            (!purpose.is_empty())
+                .then(|| resolve(Token::empty()))
+                .flatten()
+        })?;
+        let is_material = self
+            .index_of(&binding.target)
+            .is_some_and(|i| self.prims[i].file_type == "Material");
+        is_material.then(|| binding.target.clone())
+    }
+}
