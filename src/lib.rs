@@ -29,3 +29,6 @@ pub use hydra_legacy_frontend as frontend;
 
 /// Backend emulation: a scene index presented as a `SceneDelegate` to old render delegates.
 pub use hydra_legacy_backend as backend;
+
+/// Scene files: the store, the readers, the stage scene index and the legacy delegate.
+pub use hydra_scene_io as scene_io;

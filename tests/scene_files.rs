@@ -22,8 +22,8 @@ use hydra::core::token::Token;
 use hydra::core::tokens::tokens;
 use hydra::frontend::FrontRenderIndex;
 use hydra::prelude::DMat4;
-use hydra_scene_io::stage::read_matrix;
-use hydra_scene_io::{Scene, SceneFileDelegate, StageSceneIndex};
+use hydra::scene_io::stage::read_matrix;
+use hydra::scene_io::{Scene, SceneFileDelegate, StageSceneIndex};
 use serde_json::Value as Json;
 
 const SCENES: [&str; 4] = [
@@ -134,7 +134,7 @@ fn every_reference_scene_matches_usd_both_ways() {
     let mut compared = 0;
     for name in SCENES {
         let scene =
-            Arc::new(hydra_scene_io::load(&oracle(&format!("{name}.scene.json"))).expect("loads"));
+            Arc::new(hydra::scene_io::load(&oracle(&format!("{name}.scene.json"))).expect("loads"));
         let reference = reference(name);
         let queries: Vec<(f64, f32)> = reference_queries(name);
         let served: std::collections::HashSet<Path> = SceneFileDelegate::new(scene.clone(), 0.0)
@@ -233,7 +233,8 @@ fn reference_queries(name: &str) -> Vec<(f64, f32)> {
 
 #[test]
 fn moving_the_time_dirties_exactly_the_animated_prims() {
-    let scene = Arc::new(hydra_scene_io::load(&oracle("d_timesampled.scene.json")).expect("loads"));
+    let scene =
+        Arc::new(hydra::scene_io::load(&oracle("d_timesampled.scene.json")).expect("loads"));
     let ways = both_ways(scene.clone(), 1.0);
     let recorder = RecordingObserver::new();
     let observer: Arc<dyn SceneIndexObserver> = recorder.clone();

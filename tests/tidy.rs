@@ -240,7 +240,7 @@ fn workspace_dependencies(manifest: &Path) -> Vec<String> {
 
 /// The arrows of ARCHITECTURE.md: core depends on no workspace crate, frontend and backend on
 /// core alone (never on each other), the umbrella on all three, the command line on the
-/// umbrella.
+/// umbrella, scene files on core alone.
 #[test]
 fn crate_dependency_arrows_point_one_way() {
     let root = Path::new(env!("CARGO_MANIFEST_DIR"));
@@ -254,6 +254,7 @@ fn crate_dependency_arrows_point_one_way() {
                 "hydra-core",
                 "hydra-legacy-backend",
                 "hydra-legacy-frontend",
+                "hydra-scene-io",
             ],
         ),
         ("crates/scene-io/Cargo.toml", &["hydra-core"]),

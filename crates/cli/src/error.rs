@@ -39,6 +39,23 @@ pub enum CliError {
     /// A native scene index refused an edit.
     #[error(transparent)]
     Native(#[from] hydra::core::scene_index::RetainedSceneIndexError),
+    /// A scene file that could not be loaded.
+    #[error(transparent)]
+    Load(#[from] hydra::scene_io::LoadError),
+    /// A malformed prim path.
+    #[error("bad prim path {text:?}: {reason}")]
+    BadPath {
+        /// The text given.
+        text: String,
+        /// Why it is not a path.
+        reason: String,
+    },
+    /// A path the scene does not hold.
+    #[error("no prim {path} in the scene")]
+    NoSuchPrim {
+        /// The path.
+        path: String,
+    },
     /// Writing the output failed.
     #[error("cannot write the output: {0}")]
     Output(#[from] std::io::Error),

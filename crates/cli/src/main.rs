@@ -1,6 +1,7 @@
 //! `hydra-emu`, the command line of hydra-emu: `demo` runs a built-in scene through the whole
 //! mixed pipeline and shows what each edit does at every stage; `translate` shows the other side
-//! of the dirty-bits ↔ locators translation. Errors are one line on stderr and exit code 2.
+//! of the dirty-bits ↔ locators translation; `inspect` and `flatten` read a scene file. Errors
+//! are one line on stderr and exit code 2.
 //!
 //! ```text
 //! cargo run --release -- demo
@@ -9,6 +10,9 @@
 
 mod demo;
 mod error;
+mod flatten;
+mod inspect;
+mod scene;
 mod translate;
 
 use std::io::Write;
@@ -34,6 +38,11 @@ enum Command {
     Demo,
     /// Translate dirty bits to locators or locators to dirty bits, for one prim type.
     Translate(translate::Args),
+    /// Show a scene file's scene index at one stage of the pipeline, with its data sources.
+    Inspect(inspect::Args),
+    /// Print a scene file's flattened results (world matrices, visibility, purpose, bound
+    /// materials) as JSON.
+    Flatten(flatten::Args),
 }
 
 fn main() -> ExitCode {
@@ -56,6 +65,8 @@ fn main() -> ExitCode {
             }
         }),
         Command::Translate(args) => translate::run(args, &mut stdout).map(|()| ExitCode::SUCCESS),
+        Command::Inspect(args) => inspect::run(args, &mut stdout).map(|()| ExitCode::SUCCESS),
+        Command::Flatten(args) => flatten::run(args, &mut stdout).map(|()| ExitCode::SUCCESS),
     };
     let _ = stdout.flush();
     match result {

@@ -107,3 +107,109 @@ fn bad_input_is_one_line_and_exit_code_2() {
         assert_eq!(output.status.code(), Some(2), "{args:?}");
     }
 }
+
+fn oracle(file: &str) -> String {
+    format!(
+        "{}/../../tests/data/oracle/{file}",
+        env!("CARGO_MANIFEST_DIR")
+    )
+}
+
+fn json(text: &str) -> serde_json::Value {
+    serde_json::from_str(text).expect("one JSON document")
+}
+
+#[test]
+fn flatten_prints_usds_results_both_ways() {
+    for via in ["native", "legacy"] {
+        let output = hydra_emu(&["flatten", &oracle("c_extreme.scene.json"), "--via", via]);
+        assert_eq!(output.status.code(), Some(0), "{}", stderr(&output));
+        let document = json(&stdout(&output));
+        assert_eq!(document["format"], "hydra-emu-flatten/1");
+        let reference = json(&std::fs::read_to_string(oracle("c_extreme.ref.json")).unwrap());
+        let expected: std::collections::HashMap<&str, &serde_json::Value> = reference["prims"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|p| (p["path"].as_str().unwrap(), &p["world"]))
+            .collect();
+        let prims = document["prims"].as_array().unwrap();
+        assert!(!prims.is_empty());
+        for prim in prims {
+            let path = prim["path"].as_str().unwrap();
+            // Shortest round-trip decimals and "nan"/"inf" strings: the same text as USD's.
+            assert_eq!(&prim["world"], expected[path], "{via} {path}");
+        }
+    }
+    let output = hydra_emu(&["flatten", &oracle("e_shading_vis_purpose.scene.json")]);
+    let document = json(&stdout(&output));
+    let coll = document["prims"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .find(|p| p["path"] == "/Set/CollGroup/A")
+        .unwrap();
+    assert_eq!(coll["bound_material"]["allPurpose"], "/Looks/Coll");
+}
+
+#[test]
+fn inspect_shows_a_stage_as_a_tree() {
+    let file = oracle("d_timesampled.scene.json");
+    let output = hydra_emu(&[
+        "inspect",
+        &file,
+        "--stage",
+        "flattened",
+        "--prim",
+        "/Anim/Rot",
+        "--depth",
+        "1",
+    ]);
+    assert_eq!(output.status.code(), Some(0), "{}", stderr(&output));
+    let text = stdout(&output);
+    assert!(text.starts_with("/Anim/Rot ()\n"), "{text}");
+    assert!(text.contains("/Anim/Rot/Cube (mesh)"));
+    assert!(
+        !text.contains("/Anim/Rot/Static/Cube"),
+        "--depth 1 stops one level down"
+    );
+    assert!(
+        text.contains("resetXformStack: true"),
+        "flattened xforms are reset"
+    );
+    let output = hydra_emu(&["inspect", &file, "--json", "--prim", "/Anim/Vis"]);
+    let document = json(&stdout(&output));
+    assert_eq!(document["prims"][0]["path"], "/Anim/Vis");
+    assert!(document["prims"][0]["data"]["xform"]["matrix"].is_string());
+}
+
+#[test]
+fn file_errors_are_one_line_and_exit_code_2() {
+    let dir = std::env::temp_dir().join(format!("hydra-emu-cli-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let truncated = dir.join("truncated.json");
+    std::fs::write(
+        &truncated,
+        r#"{"format": "hydra-oracle-scene/1", "prims": [{"#,
+    )
+    .unwrap();
+    let truncated = truncated.to_string_lossy().into_owned();
+    let usd = dir.join("scene.usda").to_string_lossy().into_owned();
+    for (args, expected) in [
+        (vec!["flatten", "no/such/file.json"], "cannot read"),
+        (vec!["flatten", truncated.as_str()], "not valid JSON"),
+        (vec!["inspect", usd.as_str()], "unsupported scene file"),
+        (
+            vec!["inspect", truncated.as_str(), "--prim", "no-slash"],
+            "bad prim path",
+        ),
+    ] {
+        let output = hydra_emu(&args);
+        assert_eq!(output.status.code(), Some(2), "{args:?}");
+        let error = stderr(&output);
+        assert_eq!(error.lines().count(), 1, "{args:?}: {error}");
+        assert!(error.contains(expected), "{args:?}: {error}");
+        assert!(stdout(&output).is_empty(), "{args:?}: no partial document");
+    }
+    std::fs::remove_dir_all(&dir).ok();
+}
