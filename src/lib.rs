@@ -20,6 +20,7 @@ pub mod conformance;
 pub mod pipeline;
 pub mod prelude;
 pub mod testing;
+pub mod transcript;
 
 /// Tokens, paths, values, data sources, locators, schemas and the scene index API.
 pub use hydra_core as core;

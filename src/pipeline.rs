@@ -120,9 +120,15 @@ impl PipelineBuilder {
     /// back render index and the observers.
     pub fn build(self) -> Pipeline {
         let translator = Arc::new(DirtyBitsTranslator::new());
-        let render_delegate = self
+        let reference = self
             .render_delegate
-            .unwrap_or_else(|| Arc::new(ReferenceRenderDelegate::new()));
+            .is_none()
+            .then(ReferenceRenderDelegate::new);
+        let render_delegate: Arc<dyn RenderDelegate> = match (&self.render_delegate, &reference) {
+            (Some(delegate), _) => delegate.clone(),
+            (None, Some(reference)) => Arc::new(reference.clone()),
+            (None, None) => Arc::new(ReferenceRenderDelegate::new()),
+        };
         let mut inputs = self.inputs;
         if !inputs.iter().any(|input| matches!(input, Input::Legacy)) {
             inputs.insert(0, Input::Legacy);
@@ -168,6 +174,7 @@ impl PipelineBuilder {
             terminal,
             back,
             render_delegate,
+            reference,
             observers: self.observers,
         }
     }
@@ -182,6 +189,8 @@ pub struct Pipeline {
     terminal: SceneIndexHandle,
     back: BackRenderIndex,
     render_delegate: Arc<dyn RenderDelegate>,
+    /// The default render delegate, when the builder was given none.
+    reference: Option<ReferenceRenderDelegate>,
     /// Held here: the terminal scene index holds its observers weakly.
     observers: Vec<Arc<dyn SceneIndexObserver>>,
 }
@@ -235,6 +244,12 @@ impl Pipeline {
     /// The render delegate being synced.
     pub fn render_delegate(&self) -> &Arc<dyn RenderDelegate> {
         &self.render_delegate
+    }
+
+    /// The reference render delegate the builder made when it was given none (what it holds
+    /// and its sync log); `None` when the pipeline syncs a render delegate of the caller's.
+    pub fn reference(&self) -> Option<&ReferenceRenderDelegate> {
+        self.reference.as_ref()
     }
 
     /// True if legacy prims go through scene index emulation.

@@ -554,7 +554,9 @@ pub fn run(out: &mut impl Write) -> Result<Outcome, CliError> {
     for (n, edit) in edits.iter().enumerate() {
         let bits_in = (edit.apply)(&mut script)?;
         let stats = script.built.pipeline.sync();
-        let log = script.built.reference.take_log();
+        // Prims of one pass sync in parallel: print them in path order, not the threads'.
+        let mut log = script.built.reference.take_log();
+        log.sort_by(|a, b| a.0.cmp(&b.0));
         let _ = writeln!(text, "edit {}: {}", n + 1, edit.kind);
         let _ = writeln!(text, "  in:");
         for line in &bits_in {

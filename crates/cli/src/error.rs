@@ -42,6 +42,9 @@ pub enum CliError {
     /// A scene file that could not be loaded.
     #[error(transparent)]
     Load(#[from] hydra::scene_io::LoadError),
+    /// A scenario edit the pipeline refused.
+    #[error(transparent)]
+    Replay(#[from] hydra::transcript::ReplayError),
     /// A malformed prim path.
     #[error("bad prim path {text:?}: {reason}")]
     BadPath {

@@ -1,6 +1,6 @@
 //! `hydra-emu`, the command line of hydra-emu: `demo` runs a built-in scene through the whole
 //! mixed pipeline and shows what each edit does at every stage; `translate` shows the other side
-//! of the dirty-bits ↔ locators translation; `inspect` and `flatten` read a scene file. Errors
+//! of the dirty-bits ↔ locators translation; `inspect` and `flatten` read a scene file; `replay` prints a scenario's transcript. Errors
 //! are one line on stderr and exit code 2.
 //!
 //! ```text
@@ -12,6 +12,7 @@ mod demo;
 mod error;
 mod flatten;
 mod inspect;
+mod replay;
 mod scene;
 mod translate;
 
@@ -43,6 +44,9 @@ enum Command {
     /// Print a scene file's flattened results (world matrices, visibility, purpose, bound
     /// materials) as JSON.
     Flatten(flatten::Args),
+    /// Replay a scenario file (a scene and its edits) and print the transcript of notices per
+    /// stage and bits per synced prim: the way to snapshot-test translated notices.
+    Replay(replay::Args),
 }
 
 fn main() -> ExitCode {
@@ -67,6 +71,7 @@ fn main() -> ExitCode {
         Command::Translate(args) => translate::run(args, &mut stdout).map(|()| ExitCode::SUCCESS),
         Command::Inspect(args) => inspect::run(args, &mut stdout).map(|()| ExitCode::SUCCESS),
         Command::Flatten(args) => flatten::run(args, &mut stdout).map(|()| ExitCode::SUCCESS),
+        Command::Replay(args) => replay::run(args, &mut stdout).map(|()| ExitCode::SUCCESS),
     };
     let _ = stdout.flush();
     match result {

@@ -213,3 +213,19 @@ fn file_errors_are_one_line_and_exit_code_2() {
     }
     std::fs::remove_dir_all(&dir).ok();
 }
+
+#[test]
+fn replay_prints_the_scenario_transcript() {
+    let file = format!(
+        "{}/../../examples/scenarios/legacy_edits.json",
+        env!("CARGO_MANIFEST_DIR")
+    );
+    let output = hydra_emu(&["replay", &file, "--stage", "terminal"]);
+    assert_eq!(output.status.code(), Some(0), "{}", stderr(&output));
+    let text = stdout(&output);
+    assert!(text.starts_with("## load\nterminal:\n"), "{text}");
+    assert!(text.contains("## edit 1: legacy edit /World/Quad DirtyTransform\nterminal:\n  dirtied /World/Quad { xform }\nsynced /World/Quad DirtyTransform\n"), "{text}");
+    let missing = hydra_emu(&["replay", "no/such/scenario.json"]);
+    assert_eq!(missing.status.code(), Some(2));
+    assert_eq!(stderr(&missing).lines().count(), 1);
+}

@@ -29,11 +29,13 @@
 //! | [`flat_json`] | the flat scene JSON reader |
 //! | [`stage`] | the native scene index over a store, at a current time |
 //! | [`delegate`] | the legacy `SceneDelegate` over a store |
+//! | [`scenario`] | scenario files (a scene's prims and their edits) for replays and snapshot tests |
 //! | [`error`] | load errors |
 
 pub mod delegate;
 pub mod error;
 pub mod flat_json;
+pub mod scenario;
 pub mod scene;
 pub mod stage;
 
