@@ -59,6 +59,23 @@ pub enum CliError {
         /// The path.
         path: String,
     },
+    /// A malformed `--size`.
+    #[error("bad image size {text:?}: give WIDTHxHEIGHT, each 1 to 16384")]
+    BadSize {
+        /// The text given.
+        text: String,
+    },
+    /// The render could not be made (an unknown camera, say).
+    #[error(transparent)]
+    Render(#[from] hydra::backend::raster::RenderError),
+    /// An output file could not be written.
+    #[error("{}: cannot write: {source}", file.display())]
+    Write {
+        /// The file.
+        file: std::path::PathBuf,
+        /// The reason.
+        source: std::io::Error,
+    },
     /// Writing the output failed.
     #[error("cannot write the output: {0}")]
     Output(#[from] std::io::Error),

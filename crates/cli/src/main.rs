@@ -1,6 +1,6 @@
 //! `hydra-emu`, the command line of hydra-emu: `demo` runs a built-in scene through the whole
 //! mixed pipeline and shows what each edit does at every stage; `translate` shows the other side
-//! of the dirty-bits ↔ locators translation; `inspect` and `flatten` read a scene file; `replay` prints a scenario's transcript. Errors
+//! of the dirty-bits ↔ locators translation; `inspect` and `flatten` read a scene file; `replay` prints a scenario's transcript; `render` draws a scene file to a PNG. Errors
 //! are one line on stderr and exit code 2.
 //!
 //! ```text
@@ -12,6 +12,7 @@ mod demo;
 mod error;
 mod flatten;
 mod inspect;
+mod render;
 mod replay;
 mod scene;
 mod translate;
@@ -47,6 +48,8 @@ enum Command {
     /// Replay a scenario file (a scene and its edits) and print the transcript of notices per
     /// stage and bits per synced prim: the way to snapshot-test translated notices.
     Replay(replay::Args),
+    /// Sync a scene file into the reference render delegate and rasterize it to a PNG.
+    Render(render::Args),
 }
 
 fn main() -> ExitCode {
@@ -72,6 +75,7 @@ fn main() -> ExitCode {
         Command::Inspect(args) => inspect::run(args, &mut stdout).map(|()| ExitCode::SUCCESS),
         Command::Flatten(args) => flatten::run(args, &mut stdout).map(|()| ExitCode::SUCCESS),
         Command::Replay(args) => replay::run(args, &mut stdout).map(|()| ExitCode::SUCCESS),
+        Command::Render(args) => render::run(args, &mut stdout).map(|()| ExitCode::SUCCESS),
     };
     let _ = stdout.flush();
     match result {

@@ -3,12 +3,15 @@
 
 use std::path::Path as FilePath;
 
+use std::time::Duration;
+
 use clap::ValueEnum;
 use hydra::core::legacy::{DirtyBitsTranslator, PrimClass};
 use hydra::core::scene_index::SceneIndexHandle;
 use hydra::core::sync::Arc;
 use hydra::frontend::FrontRenderIndex;
 use hydra::scene_io::{Scene, SceneFileDelegate, StageSceneIndex};
+use indicatif::ProgressBar;
 
 use crate::error::CliError;
 
@@ -31,9 +34,20 @@ pub struct Input {
     pub front: Option<FrontRenderIndex>,
 }
 
+/// A spinner on stderr for a long step; indicatif hides it when stderr is not a terminal.
+pub fn progress(message: String) -> ProgressBar {
+    let bar = ProgressBar::new_spinner();
+    bar.set_message(message);
+    bar.enable_steady_tick(Duration::from_millis(120));
+    bar
+}
+
 /// Loads `file` and offers it `via` one way, at `time`.
 pub fn load(file: &FilePath, via: Via, time: f64) -> Result<Input, CliError> {
-    let scene = Arc::new(hydra::scene_io::load(file)?);
+    let bar = progress(format!("loading {}", file.display()));
+    let loaded = hydra::scene_io::load(file);
+    bar.finish_and_clear();
+    let scene = Arc::new(loaded?);
     for warning in &scene.warnings {
         tracing::warn!(path = %warning.path, "{}", warning.message);
     }

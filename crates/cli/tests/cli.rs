@@ -229,3 +229,82 @@ fn replay_prints_the_scenario_transcript() {
     assert_eq!(missing.status.code(), Some(2));
     assert_eq!(stderr(&missing).lines().count(), 1);
 }
+
+#[test]
+fn render_draws_the_synced_meshes_where_they_are() {
+    let dir = std::env::temp_dir().join(format!("hydra-emu-render-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    // A unit quad left of the origin and a smaller one right of it, facing the camera.
+    let scene = dir.join("quads.json");
+    std::fs::write(
+        &scene,
+        r#"{"format": "hydra-oracle-scene/1", "prims": [
+          {"path": "/Left", "type": "Mesh", "parent_index": -1, "xformable": true,
+           "local": [1,0,0,0, 0,1,0,0, 0,0,1,0, -2,0,0,1],
+           "mesh": {"points": [[-1,-1,0],[1,-1,0],[1,1,0],[-1,1,0]],
+                    "face_vertex_counts": [4], "face_vertex_indices": [0,1,2,3]}},
+          {"path": "/Right", "type": "Mesh", "parent_index": -1, "xformable": true,
+           "local": [1,0,0,0, 0,1,0,0, 0,0,1,0, 2,0,0,1],
+           "mesh": {"points": [[-0.5,-0.5,0],[0.5,-0.5,0],[0.5,0.5,0],[-0.5,0.5,0]],
+                    "face_vertex_counts": [4], "face_vertex_indices": [0,1,2,3]}}]}"#,
+    )
+    .unwrap();
+    let png_path = dir.join("quads.png");
+    let output = hydra_emu(&[
+        "render",
+        scene.to_str().unwrap(),
+        "-o",
+        png_path.to_str().unwrap(),
+        "--size",
+        "120x60",
+    ]);
+    assert_eq!(output.status.code(), Some(0), "{}", stderr(&output));
+    let decoder = png::Decoder::new(std::io::BufReader::new(
+        std::fs::File::open(&png_path).unwrap(),
+    ));
+    let mut reader = decoder.read_info().unwrap();
+    let mut pixels = vec![0; reader.output_buffer_size()];
+    let info = reader.next_frame(&mut pixels).unwrap();
+    assert_eq!((info.width, info.height), (120, 60));
+    let at = |x: u32, y: u32| {
+        let i = ((y * info.width + x) * 4) as usize;
+        [pixels[i], pixels[i + 1], pixels[i + 2], pixels[i + 3]]
+    };
+    let background = [24, 24, 28, 255];
+    assert_eq!(at(0, 0), background, "a corner is empty");
+    assert_eq!(at(60, 30), background, "between the quads is empty");
+    let left = at(25, 30);
+    let right = at(95, 30);
+    assert_ne!(left, background, "the left quad is drawn left of centre");
+    assert_ne!(right, background, "the right quad is drawn right of centre");
+    assert_eq!(at(95, 8), background, "the smaller quad is shorter");
+    for (args, expected) in [
+        (
+            vec![
+                "render",
+                scene.to_str().unwrap(),
+                "-o",
+                png_path.to_str().unwrap(),
+                "--camera",
+                "/Nope",
+            ],
+            "no camera /Nope",
+        ),
+        (
+            vec![
+                "render",
+                scene.to_str().unwrap(),
+                "-o",
+                png_path.to_str().unwrap(),
+                "--size",
+                "0x9",
+            ],
+            "bad image size",
+        ),
+    ] {
+        let output = hydra_emu(&args);
+        assert_eq!(output.status.code(), Some(2), "{args:?}");
+        assert!(stderr(&output).contains(expected), "{}", stderr(&output));
+    }
+    std::fs::remove_dir_all(&dir).ok();
+}

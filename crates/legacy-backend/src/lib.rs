@@ -25,9 +25,11 @@
 //! | [`render_index`] | the back `BackRenderIndex`: notices → prims and dirty bits; parallel `sync_all` |
 //! | [`render_delegate`] | the `RenderDelegate`, `Rprim`, `Sprim`, `Bprim` traits |
 //! | [`reference`](mod@reference) | a reference render delegate that keeps what it is given and logs syncs |
+//! | [`raster`] | a rasterizer over what the reference render delegate holds |
 //! | `testing` | render delegates for tests (feature `test-util`): a no-op and a recording one |
 
 pub mod adapter;
+pub mod raster;
 pub mod reference;
 pub mod render_delegate;
 pub mod render_index;
