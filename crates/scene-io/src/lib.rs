@@ -30,6 +30,7 @@
 //! | [`stage`] | the native scene index over a store, at a current time |
 //! | [`delegate`] | the legacy `SceneDelegate` over a store |
 //! | [`scenario`] | scenario files (a scene's prims and their edits) for replays and snapshot tests |
+//! | [`xform_ops`] | xformOps to local matrices by USD's rules |
 //! | [`error`] | load errors |
 
 pub mod delegate;
@@ -38,6 +39,7 @@ pub mod flat_json;
 pub mod scenario;
 pub mod scene;
 pub mod stage;
+pub mod xform_ops;
 
 use std::path::Path as FilePath;
 
