@@ -12,7 +12,7 @@ use std::path::PathBuf;
 
 use hydra::core::data_source::ContainerHandle;
 use hydra::core::filters::flattening::FlatteningSceneIndex;
-use hydra::core::legacy::{DirtyBitsTranslator, PrimClass};
+use hydra::core::legacy::{DirtyBitsTranslator, PrimClass, SceneDelegate};
 use hydra::core::path::Path;
 use hydra::core::scene_index::recording::RecordingObserver;
 use hydra::core::scene_index::{SceneIndex, SceneIndexHandle, SceneIndexObserver};
@@ -130,11 +130,24 @@ fn bound(data: &ContainerHandle, purpose: Token, scene: &Scene) -> Option<String
 }
 
 #[test]
-fn every_reference_scene_matches_usd_both_ways() {
+fn every_flat_scene_file_matches_usd_both_ways() {
+    matches_usd_both_ways("scene.json");
+}
+
+#[test]
+fn every_usd_file_matches_usd_both_ways() {
+    matches_usd_both_ways("usda");
+}
+
+/// Loads each reference scene from its `.{extension}` file and compares both ways with USD.
+fn matches_usd_both_ways(extension: &str) {
     let mut compared = 0;
     for name in SCENES {
-        let scene =
-            Arc::new(hydra::scene_io::load(&oracle(&format!("{name}.scene.json"))).expect("loads"));
+        let file = oracle(&format!("{name}.{extension}"));
+        let scene = Arc::new(
+            hydra::scene_io::load(&file)
+                .unwrap_or_else(|e| panic!("{} loads: {e}", file.display())),
+        );
         let reference = reference(name);
         let queries: Vec<(f64, f32)> = reference_queries(name);
         let served: std::collections::HashSet<Path> = SceneFileDelegate::new(scene.clone(), 0.0)
@@ -151,7 +164,17 @@ fn every_reference_scene_matches_usd_both_ways() {
                     None => matrix(&expected["world"]),
                 };
                 let mut ways_to_check = vec![("native", ways.native.clone())];
-                if served.contains(&path) {
+                // The legacy API carries samples without a shutter interval: the delegate samples
+                // at authored times and a renderer interpolates between them (as in Hydra), so
+                // a shutter offset is compared where the delegate has a sample.
+                if served.contains(&path)
+                    && (offset == 0.0
+                        || ways
+                            .delegate
+                            .sample_transform(&path)
+                            .iter()
+                            .any(|(at, _)| *at == offset))
+                {
                     ways_to_check.push(("legacy", ways.legacy.clone()));
                 }
                 for (way, flat) in ways_to_check {

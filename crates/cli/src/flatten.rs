@@ -31,7 +31,7 @@ pub enum Precision {
 /// The arguments of `flatten`.
 #[derive(Debug, ClapArgs)]
 pub struct Args {
-    /// The scene file (flat scene JSON).
+    /// The scene file (`.usda`, `.usdc`, `.usdz` or flat scene JSON).
     file: PathBuf,
     /// The current time.
     #[arg(long, default_value_t = 0.0)]

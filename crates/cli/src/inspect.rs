@@ -31,7 +31,7 @@ pub enum Stage {
 /// The arguments of `inspect`.
 #[derive(Debug, ClapArgs)]
 pub struct Args {
-    /// The scene file (flat scene JSON).
+    /// The scene file (`.usda`, `.usdc`, `.usdz` or flat scene JSON).
     file: PathBuf,
     /// The stage to show.
     #[arg(long, value_enum, default_value_t = Stage::Input)]

@@ -19,7 +19,7 @@ use crate::scene::{Via, load, progress};
 /// The arguments of `render`.
 #[derive(Debug, ClapArgs)]
 pub struct Args {
-    /// The scene file (flat scene JSON).
+    /// The scene file (`.usda`, `.usdc`, `.usdz` or flat scene JSON).
     file: PathBuf,
     /// Where to write the PNG.
     #[arg(short, long)]

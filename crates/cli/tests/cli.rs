@@ -121,8 +121,13 @@ fn json(text: &str) -> serde_json::Value {
 
 #[test]
 fn flatten_prints_usds_results_both_ways() {
-    for via in ["native", "legacy"] {
-        let output = hydra_emu(&["flatten", &oracle("c_extreme.scene.json"), "--via", via]);
+    for (file, via) in [
+        ("c_extreme.scene.json", "native"),
+        ("c_extreme.scene.json", "legacy"),
+        ("c_extreme.usda", "native"),
+        ("c_extreme.usda", "legacy"),
+    ] {
+        let output = hydra_emu(&["flatten", &oracle(file), "--via", via]);
         assert_eq!(output.status.code(), Some(0), "{}", stderr(&output));
         let document = json(&stdout(&output));
         assert_eq!(document["format"], "hydra-emu-flatten/1");
@@ -138,7 +143,7 @@ fn flatten_prints_usds_results_both_ways() {
         for prim in prims {
             let path = prim["path"].as_str().unwrap();
             // Shortest round-trip decimals and "nan"/"inf" strings: the same text as USD's.
-            assert_eq!(&prim["world"], expected[path], "{via} {path}");
+            assert_eq!(&prim["world"], expected[path], "{file} {via} {path}");
         }
     }
     let output = hydra_emu(&["flatten", &oracle("e_shading_vis_purpose.scene.json")]);
@@ -194,11 +199,15 @@ fn file_errors_are_one_line_and_exit_code_2() {
     )
     .unwrap();
     let truncated = truncated.to_string_lossy().into_owned();
-    let usd = dir.join("scene.usda").to_string_lossy().into_owned();
+    let obj = dir.join("scene.obj").to_string_lossy().into_owned();
+    let broken = dir.join("broken.usda");
+    std::fs::write(&broken, "#usda 1.0\ndef Xform \"A\" {\n float x = (1,\n").unwrap();
+    let broken = broken.to_string_lossy().into_owned();
     for (args, expected) in [
         (vec!["flatten", "no/such/file.json"], "cannot read"),
         (vec!["flatten", truncated.as_str()], "not valid JSON"),
-        (vec!["inspect", usd.as_str()], "unsupported scene file"),
+        (vec!["inspect", obj.as_str()], "unsupported scene file"),
+        (vec!["inspect", broken.as_str()], "broken.usda"),
         (
             vec!["inspect", truncated.as_str(), "--prim", "no-slash"],
             "bad prim path",

@@ -18,7 +18,7 @@ use hydra_core::token::Token;
 use hydra_core::tokens::tokens;
 use hydra_core::value::Value;
 
-use crate::scene::{Sampled, Scene};
+use crate::scene::{Local, Sampled, Scene};
 
 /// A legacy delegate over a scene; see the module docs.
 pub struct SceneFileDelegate {
@@ -68,7 +68,7 @@ impl SceneFileDelegate {
                 let mut at = Some(index);
                 while let Some(i) = at {
                     let prim = &self.scene.prims()[i];
-                    xform |= prim.local.as_ref().is_some_and(Sampled::is_varying);
+                    xform |= prim.local.as_ref().is_some_and(Local::is_varying);
                     visibility |= prim.visibility.as_ref().is_some_and(Sampled::is_varying);
                     at = prim.parent;
                 }

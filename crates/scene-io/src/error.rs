@@ -35,8 +35,26 @@ pub enum LoadError {
         /// What is wrong, naming the prim where there is one.
         reason: String,
     },
+    /// openusd could not open or compose the stage.
+    #[error("{}: {message}", file.display())]
+    Usd {
+        /// The file.
+        file: PathBuf,
+        /// What openusd said.
+        message: String,
+    },
+    /// The file nests prims deeper than the USD reader can follow.
+    #[error("{}: prims nest {depth} levels deep, deeper than the {limit} the USD reader follows", file.display())]
+    TooDeep {
+        /// The file.
+        file: PathBuf,
+        /// How deep the file nests.
+        depth: usize,
+        /// The deepest nesting read.
+        limit: usize,
+    },
     /// The file's kind is not one this crate reads.
-    #[error("{}: unsupported scene file (reads flat scene JSON, `hydra-oracle-scene/1`, with a .json extension)", file.display())]
+    #[error("{}: unsupported scene file (reads .usda, .usdc, .usdz and flat scene JSON, .json)", file.display())]
     UnsupportedFormat {
         /// The file.
         file: PathBuf,

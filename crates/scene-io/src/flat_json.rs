@@ -16,7 +16,7 @@ use hydra_core::tokens::tokens;
 use serde_json::Value as Json;
 
 use crate::error::LoadError;
-use crate::scene::{Binding, MeshData, Sampled, Scene, ScenePrim, Warning};
+use crate::scene::{Binding, Local, MeshData, Sampled, Scene, ScenePrim, Warning};
 
 /// The format this module reads.
 pub const FORMAT: &str = "hydra-oracle-scene/1";
@@ -105,9 +105,9 @@ impl Reader<'_> {
             let local = if !xformable {
                 None
             } else if let Some(m) = item.get("local") {
-                Some(Sampled::Constant(matrix(m).ok_or_else(|| {
-                    self.error(at(&format!("{path}: `local` is not 16 numbers")))
-                })?))
+                Some(Local::Matrix(Sampled::Constant(matrix(m).ok_or_else(
+                    || self.error(at(&format!("{path}: `local` is not 16 numbers"))),
+                )?)))
             } else if let Some(at_times) = item.get("local_at").and_then(Json::as_array) {
                 if at_times.len() != query_times.len() {
                     return Err(self.error(at(&format!(
@@ -125,7 +125,7 @@ impl Reader<'_> {
                 }
                 samples.sort_by(|a, b| a.0.total_cmp(&b.0));
                 samples.dedup_by(|a, b| a.0 == b.0);
-                Some(Sampled::Samples(samples))
+                Some(Local::Matrix(Sampled::Samples(samples)))
             } else {
                 None
             };

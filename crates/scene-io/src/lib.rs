@@ -4,9 +4,9 @@
 //! `SceneDelegate` ([`SceneFileDelegate`]) for a front render index, the way a legacy
 //! application runs through emulation. Both give the same flattened results.
 //!
-//! Read today: flat scene JSON (`hydra-oracle-scene/1`, [`flat_json`]). USD files come next
-//! (their reader needs an xformOp evaluator with USD's numerics); asking for one is a typed
-//! error, never a guess.
+//! Read: USD files (`.usda`, `.usdc`, `.usdz`, opened and composed by openusd; transforms,
+//! interpolation, visibility and bindings evaluated here by USD's rules, [`usd`]) and flat scene
+//! JSON (`hydra-oracle-scene/1`, [`flat_json`]). Any other file is a typed error.
 //!
 //! ```
 //! use hydra_core::sync::Arc;
@@ -26,6 +26,7 @@
 //! | module | what |
 //! |---|---|
 //! | [`scene`] | the store: prims, sampled values, bindings, meshes, warnings; world / visibility / purpose / material resolution by USD's rules |
+//! | [`usd`] | the USD file reader |
 //! | [`flat_json`] | the flat scene JSON reader |
 //! | [`stage`] | the native scene index over a store, at a current time |
 //! | [`delegate`] | the legacy `SceneDelegate` over a store |
@@ -39,6 +40,7 @@ pub mod flat_json;
 pub mod scenario;
 pub mod scene;
 pub mod stage;
+pub mod usd;
 pub mod xform_ops;
 
 use std::path::Path as FilePath;
@@ -51,6 +53,9 @@ pub use stage::StageSceneIndex;
 /// Loads the scene file at `file`, by its extension.
 pub fn load(file: &FilePath) -> Result<Scene, LoadError> {
     let extension = file.extension().and_then(|e| e.to_str()).unwrap_or("");
+    if matches!(extension, "usda" | "usdc" | "usdz" | "usd") {
+        return usd::read(file);
+    }
     if extension != "json" {
         return Err(LoadError::UnsupportedFormat {
             file: file.to_owned(),
@@ -81,9 +86,13 @@ mod tests {
             .err()
             .map(|e| e.to_string());
         assert!(missing.is_some_and(|m| m.starts_with("/no/such/scene.json: cannot read")));
-        let usd = load(FilePath::new("scene.usda"))
+        let obj = load(FilePath::new("scene.obj"))
             .err()
             .map(|e| e.to_string());
-        assert!(usd.is_some_and(|m| m.contains("unsupported scene file")));
+        assert!(obj.is_some_and(|m| m.contains("unsupported scene file")));
+        let usd = load(FilePath::new("/no/such/scene.usda"))
+            .err()
+            .map(|e| e.to_string());
+        assert!(usd.is_some_and(|m| m.starts_with("/no/such/scene.usda: cannot read")));
     }
 }

@@ -8,6 +8,8 @@ use hydra_core::sync::Arc;
 use hydra_core::token::Token;
 use rustc_hash::FxHashMap;
 
+use crate::xform_ops::{Op, OpKind, OpValue, Precision, local_matrix, sample, to_glam};
+
 /// A value that is constant or sampled at absolute times (sorted).
 #[derive(Clone, Debug, PartialEq)]
 pub enum Sampled<T> {
@@ -46,6 +48,89 @@ impl<T: Clone> Sampled<T> {
     }
 }
 
+/// A prim's local transform: matrices (as a flat scene stores USD's results), or the xformOps
+/// themselves (as a USD file authors them), evaluated at a time by USD's rules.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Local {
+    /// Local matrices.
+    Matrix(Sampled<DMat4>),
+    /// The ops, in `xformOpOrder`.
+    Ops(Vec<StoredOp>),
+}
+
+/// One authored xformOp.
+#[derive(Clone, Debug, PartialEq)]
+pub struct StoredOp {
+    /// The attribute (`xformOp:translate:pivot`), without `!invert!`.
+    pub attribute: String,
+    /// The op's kind.
+    pub kind: OpKind,
+    /// `!invert!`.
+    pub inverse: bool,
+    /// The precision it is authored in.
+    pub precision: Precision,
+    /// Its value, constant or time-sampled.
+    pub value: Sampled<OpValue>,
+}
+
+impl Local {
+    /// The local matrix at absolute `time` (`None` if a sampled op has no sample).
+    pub fn at(&self, time: f64) -> Option<DMat4> {
+        match self {
+            Local::Matrix(matrices) => matrices.at(time),
+            Local::Ops(ops) => Some(to_glam(&local_matrix(&Local::ops_at(ops, time)?).0)),
+        }
+    }
+
+    fn ops_at(ops: &[StoredOp], time: f64) -> Option<Vec<Op>> {
+        ops.iter()
+            .map(|op| {
+                let value = match &op.value {
+                    Sampled::Constant(value) => *value,
+                    Sampled::Samples(samples) => sample(samples, op.precision, time)?,
+                };
+                Some(Op {
+                    attribute: op.attribute.clone(),
+                    kind: op.kind,
+                    inverse: op.inverse,
+                    value,
+                })
+            })
+            .collect()
+    }
+
+    /// Why the ops cannot be applied as authored at `time`, if they cannot.
+    pub fn warnings(&self, time: f64) -> Vec<String> {
+        match self {
+            Local::Matrix(_) => Vec::new(),
+            Local::Ops(ops) => Local::ops_at(ops, time)
+                .map(|ops| local_matrix(&ops).1)
+                .unwrap_or_default(),
+        }
+    }
+
+    /// True if the local matrix can change with time.
+    pub fn is_varying(&self) -> bool {
+        match self {
+            Local::Matrix(matrices) => matrices.is_varying(),
+            Local::Ops(ops) => ops.iter().any(|op| op.value.is_varying()),
+        }
+    }
+
+    /// The times a sample stands at.
+    pub fn times(&self) -> Vec<f64> {
+        match self {
+            Local::Matrix(matrices) => matrices.times(),
+            Local::Ops(ops) => {
+                let mut times: Vec<f64> = ops.iter().flat_map(|op| op.value.times()).collect();
+                times.sort_by(f64::total_cmp);
+                times.dedup();
+                times
+            }
+        }
+    }
+}
+
 /// A material binding as authored on a prim (or resolved onto it from a collection).
 #[derive(Clone, Debug, PartialEq, Eq)]
 pub struct Binding {
@@ -80,8 +165,8 @@ pub struct ScenePrim {
     pub file_type: String,
     /// Index of the parent prim in the store (`None`: a child of the pseudo-root).
     pub parent: Option<usize>,
-    /// Its local matrix, for xformable prims (USD's 16 numbers in glam's order).
-    pub local: Option<Sampled<DMat4>>,
+    /// Its local transform, for xformable prims.
+    pub local: Option<Local>,
     /// `!resetXformStack!`.
     pub reset_xform_stack: bool,
     /// The authored visibility (`true`: inherited, `false`: invisible).

@@ -24,7 +24,7 @@ use hydra_core::sync::{Arc, RwLock, read, write};
 use hydra_core::tokens::tokens;
 use hydra_core::value::{Value, ValueKind};
 
-use crate::scene::{Sampled, Scene, ScenePrim};
+use crate::scene::{Local, Sampled, Scene, ScenePrim};
 
 /// The stage's current time, shared by its data sources.
 #[derive(Default)]
@@ -70,6 +70,36 @@ impl<T: Clone + Send + Sync + 'static> SampledDataSource for AtTime<T> {
     }
 }
 
+/// A prim's local matrix at the current time plus the shutter offset, evaluated from its ops
+/// (or matrices) on each read.
+struct LocalAtTime {
+    clock: Arc<Clock>,
+    local: Local,
+}
+
+impl SampledDataSource for LocalAtTime {
+    fn value(&self, shutter_offset: f32) -> Value {
+        let time = self.clock.now() + f64::from(shutter_offset);
+        self.local.at(time).map_or(Value::Empty, Value::Matrix4d)
+    }
+
+    fn value_kind(&self) -> Option<ValueKind> {
+        Some(ValueKind::Matrix4d)
+    }
+
+    fn sample_times(&self, start: f32, end: f32) -> Option<SampleTimes> {
+        let now = self.clock.now();
+        let times: SampleTimes = self
+            .local
+            .times()
+            .into_iter()
+            .map(|t| (t - now) as f32)
+            .filter(|offset| (start..=end).contains(offset))
+            .collect();
+        (self.local.is_varying() && !times.is_empty()).then_some(times)
+    }
+}
+
 fn sampled<T: Clone + Send + Sync + 'static>(
     clock: &Arc<Clock>,
     values: &Sampled<T>,
@@ -88,7 +118,10 @@ fn prim_data(prim: &ScenePrim, clock: &Arc<Clock>) -> ContainerHandle {
     let t = tokens();
     let mut entries: Vec<(hydra_core::token::Token, DataSource)> = Vec::new();
     if let Some(local) = &prim.local {
-        let matrix = sampled(clock, local, Value::Matrix4d, ValueKind::Matrix4d);
+        let matrix: SampledHandle = Arc::new(LocalAtTime {
+            clock: clock.clone(),
+            local: local.clone(),
+        });
         let xform = XformSchema::builder()
             .matrix(matrix)
             .reset_xform_stack(prim.reset_xform_stack)
@@ -207,7 +240,7 @@ impl StageSceneIndex {
             .iter()
             .filter_map(|prim| {
                 let mut locators = LocatorSet::new();
-                if prim.local.as_ref().is_some_and(Sampled::is_varying) {
+                if prim.local.as_ref().is_some_and(Local::is_varying) {
                     locators.insert(Locator::from_token(t.xform));
                 }
                 if prim.visibility.as_ref().is_some_and(Sampled::is_varying) {

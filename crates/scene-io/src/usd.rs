@@ -1,0 +1,567 @@
+//! USD files (`.usda`, `.usdc`, `.usdz`, composed by openusd) into the store. openusd opens
+//! and composes the stage; everything it computes differently from USD is done here from the
+//! raw data instead (measured against USD 26.11): the local transform is kept as the authored
+//! xformOps (evaluated by [`crate::xform_ops`], not openusd's `local_to_parent_transform`),
+//! time samples stay raw (interpolated by USD's rules on read), visibility is read per prim
+//! and inherited by the store, `bindMaterialAs` is read from the relationship's metadata, and
+//! collection bindings are resolved per member at load. Each attribute is read once.
+//!
+//! Composition errors, ops or values that cannot be used, and unsupported features are
+//! warnings carrying the prim path; the load goes on past them.
+
+use std::path::Path as FilePath;
+
+use glam::Vec3;
+use hydra_core::path::Path;
+use hydra_core::sync::Arc;
+use hydra_core::token::Token;
+use hydra_core::tokens::tokens;
+use openusd::sdf::Value as UsdValue;
+use openusd::usd::{Collection, PrimPredicate, Stage};
+use rustc_hash::FxHashMap;
+
+use crate::error::LoadError;
+use crate::flat_json::hydra_type;
+use crate::scene::{Binding, Local, MeshData, Sampled, Scene, ScenePrim, StoredOp, Warning};
+use crate::xform_ops::{OpKind, OpValue, Precision};
+
+/// The deepest prim nesting a `.usda` file may have. openusd's text parser and composition
+/// recurse once per level (about 4 KiB of stack per level in a debug build); reading runs on a
+/// thread with [`READER_STACK`] bytes of stack, enough for this depth with room to spare, and a
+/// deeper file is refused before parsing instead of overflowing the stack.
+pub const MAX_USDA_DEPTH: usize = 20_000;
+
+/// Stack of the thread that reads a USD file (reserved, touched only as deep as needed).
+const READER_STACK: usize = 256 << 20;
+
+/// Opens and reads the USD file at `file`, on a reader thread with a deep stack.
+pub fn read(file: &FilePath) -> Result<Scene, LoadError> {
+    let metadata = std::fs::metadata(file).map_err(|source| LoadError::Io {
+        file: file.to_owned(),
+        source,
+    })?;
+    if file.extension().is_some_and(|e| e == "usda") && metadata.is_file() {
+        let text = std::fs::read(file).map_err(|source| LoadError::Io {
+            file: file.to_owned(),
+            source,
+        })?;
+        let depth = nesting_depth(&text);
+        if depth > MAX_USDA_DEPTH {
+            return Err(LoadError::TooDeep {
+                file: file.to_owned(),
+                depth,
+                limit: MAX_USDA_DEPTH,
+            });
+        }
+    }
+    let owned = file.to_owned();
+    let reader = std::thread::Builder::new()
+        .name("usd-reader".into())
+        .stack_size(READER_STACK)
+        .spawn(move || read_on_this_thread(&owned))
+        .map_err(|source| LoadError::Io {
+            file: file.to_owned(),
+            source,
+        })?;
+    reader.join().unwrap_or_else(|_| {
+        Err(LoadError::Usd {
+            file: file.to_owned(),
+            message: "the USD reader failed (openusd panicked)".into(),
+        })
+    })
+}
+
+/// The deepest `{ }` nesting of a `.usda` text, outside strings and comments (an upper bound
+/// of its prim nesting: dictionaries and time samples nest too).
+fn nesting_depth(text: &[u8]) -> usize {
+    let (mut depth, mut deepest) = (0usize, 0usize);
+    let mut bytes = text.iter();
+    while let Some(&byte) = bytes.next() {
+        match byte {
+            b'{' => {
+                depth += 1;
+                deepest = deepest.max(depth);
+            }
+            b'}' => depth = depth.saturating_sub(1),
+            b'#' => {
+                for &b in bytes.by_ref() {
+                    if b == b'\n' {
+                        break;
+                    }
+                }
+            }
+            b'"' | b'\'' => {
+                let mut escaped = false;
+                for &b in bytes.by_ref() {
+                    if escaped {
+                        escaped = false;
+                    } else if b == b'\\' {
+                        escaped = true;
+                    } else if b == byte {
+                        break;
+                    }
+                }
+            }
+            _ => {}
+        }
+    }
+    deepest
+}
+
+fn read_on_this_thread(file: &FilePath) -> Result<Scene, LoadError> {
+    let text = file.to_string_lossy().into_owned();
+    let stage = Stage::open(&text).map_err(|error| LoadError::Usd {
+        file: file.to_owned(),
+        message: error.to_string(),
+    })?;
+    let mut warnings: Vec<Warning> = stage
+        .composition_errors()
+        .into_iter()
+        .map(|error| Warning {
+            path: Path::root(),
+            message: format!("composition: {error}"),
+        })
+        .collect();
+    let mut paths = Vec::new();
+    stage
+        .traverse(PrimPredicate::DEFAULT, |path| paths.push(path.clone()))
+        .map_err(|error| LoadError::Usd {
+            file: file.to_owned(),
+            message: error.to_string(),
+        })?;
+    let mut prims: Vec<ScenePrim> = Vec::with_capacity(paths.len());
+    let mut index: FxHashMap<Path, usize> = FxHashMap::default();
+    let mut collections: Vec<(Path, Path, String)> = Vec::new();
+    for usd_path in paths {
+        let text = usd_path.to_string();
+        let Ok(path) = Path::parse(&text) else {
+            warnings.push(Warning {
+                path: Path::root(),
+                message: format!("prim path {text:?} is not modelled (only prim paths are)"),
+            });
+            continue;
+        };
+        let prim = stage.prim(usd_path.clone());
+        let file_type = prim
+            .type_name()
+            .ok()
+            .flatten()
+            .map(|t| t.to_string())
+            .unwrap_or_default();
+        let mut warn = |message: String| {
+            warnings.push(Warning {
+                path: path.clone(),
+                message,
+            })
+        };
+        let (local, reset) = local_of(&prim, &mut warn);
+        let visibility =
+            token_attribute(&prim, "visibility", &mut warn).map(|sampled| match sampled {
+                Sampled::Constant(t) => Sampled::Constant(t != "invisible"),
+                Sampled::Samples(s) => {
+                    Sampled::Samples(s.into_iter().map(|(t, v)| (t, v != "invisible")).collect())
+                }
+            });
+        let purpose = token_attribute(&prim, "purpose", &mut warn)
+            .and_then(|p| p.at(0.0))
+            .map(|p| {
+                if p == "default" {
+                    tokens().geometry
+                } else {
+                    Token::new(&p)
+                }
+            });
+        let mut bindings = Vec::new();
+        for (name, purpose) in [
+            ("material:binding", Token::empty()),
+            ("material:binding:preview", tokens().preview),
+            ("material:binding:full", tokens().full),
+        ] {
+            let relationship = prim.relationship(name);
+            let Some(target) = relationship
+                .targets()
+                .ok()
+                .and_then(|t| t.into_iter().next())
+            else {
+                continue;
+            };
+            let Ok(target) = Path::parse(&target.to_string()) else {
+                warn(format!("{name} targets {target}, not a prim"));
+                continue;
+            };
+            let strength = stage
+                .attribute(relationship.path().clone())
+                .get_metadata::<UsdValue>("bindMaterialAs")
+                .ok()
+                .flatten();
+            let strong = matches!(&strength, Some(UsdValue::Token(t)) if t.as_str() == "strongerThanDescendants")
+                || matches!(&strength, Some(UsdValue::String(s)) if s == "strongerThanDescendants");
+            bindings.push(Binding {
+                purpose,
+                target,
+                stronger_than_descendants: strong,
+            });
+        }
+        for relationship in prim.relationships().unwrap_or_default() {
+            let name = relationship.path().to_string();
+            let Some(collection) = name
+                .rsplit_once(".material:binding:collection:")
+                .map(|(_, c)| c.to_owned())
+            else {
+                continue;
+            };
+            let targets = relationship.targets().unwrap_or_default();
+            match targets.get(1).map(|t| Path::parse(&t.to_string())) {
+                Some(Ok(material)) => collections.push((path.clone(), material, collection)),
+                _ => warn(format!(
+                    "collection binding {collection} needs a collection and a material"
+                )),
+            }
+        }
+        let mesh = (file_type == "Mesh")
+            .then(|| mesh_of(&prim, &mut warn))
+            .flatten();
+        let parent = path.parent().and_then(|p| index.get(&p).copied());
+        index.insert(path.clone(), prims.len());
+        prims.push(ScenePrim {
+            ty: hydra_type(&file_type),
+            file_type,
+            path,
+            parent,
+            local,
+            reset_xform_stack: reset,
+            visibility,
+            purpose,
+            bindings,
+            mesh,
+        });
+    }
+    // Collection bindings: a member that binds no all-purpose material itself takes the
+    // collection's.
+    for (owner, material, name) in collections {
+        let query = Collection::new(
+            openusd::sdf::Path::new(&owner.to_string()).map_err(|error| LoadError::Usd {
+                file: file.to_owned(),
+                message: format!("{owner}: {error}"),
+            })?,
+            name.clone(),
+        )
+        .compute_membership_query(&stage);
+        let Ok(query) = query else {
+            warnings.push(Warning {
+                path: owner.clone(),
+                message: format!("collection {name} cannot be resolved"),
+            });
+            continue;
+        };
+        for prim in prims.iter_mut() {
+            let Ok(usd_path) = openusd::sdf::Path::new(&prim.path.to_string()) else {
+                continue;
+            };
+            if query.is_path_included(&usd_path)
+                && !prim.bindings.iter().any(|b| b.purpose.is_empty())
+            {
+                prim.bindings.push(Binding {
+                    purpose: Token::empty(),
+                    target: material.clone(),
+                    stronger_than_descendants: false,
+                });
+            }
+        }
+    }
+    for prim in &prims {
+        if let Some(local) = &prim.local {
+            for message in local.warnings(0.0) {
+                warnings.push(Warning {
+                    path: prim.path.clone(),
+                    message,
+                });
+            }
+        }
+    }
+    Ok(Scene::new(prims, warnings))
+}
+
+fn raw(attribute: &openusd::usd::Attribute) -> (Option<UsdValue>, Vec<(f64, UsdValue)>) {
+    let default = attribute.get::<UsdValue>().ok().flatten();
+    let samples = attribute.time_samples().ok().flatten().unwrap_or_default();
+    (default, samples)
+}
+
+fn token_attribute(
+    prim: &openusd::usd::Prim,
+    name: &str,
+    warn: &mut impl FnMut(String),
+) -> Option<Sampled<String>> {
+    let (default, samples) = raw(&prim.attribute(name));
+    let text = |value: &UsdValue| match value {
+        UsdValue::Token(t) => Some(t.to_string()),
+        UsdValue::String(s) => Some(s.clone()),
+        _ => None,
+    };
+    if !samples.is_empty() {
+        let mut out = Vec::new();
+        for (time, value) in &samples {
+            match text(value) {
+                Some(t) => out.push((*time, t)),
+                None => warn(format!("{name} sample at {time} is not a token")),
+            }
+        }
+        return Some(Sampled::Samples(out));
+    }
+    default.as_ref().and_then(text).map(Sampled::Constant)
+}
+
+/// The ops of `xformOpOrder`, and `!resetXformStack!`.
+fn local_of(prim: &openusd::usd::Prim, warn: &mut impl FnMut(String)) -> (Option<Local>, bool) {
+    let order: Vec<String> = match prim
+        .attribute("xformOpOrder")
+        .get::<UsdValue>()
+        .ok()
+        .flatten()
+    {
+        Some(UsdValue::TokenVec(tokens)) => tokens.iter().map(|t| t.to_string()).collect(),
+        Some(UsdValue::StringVec(strings)) => strings,
+        _ => Vec::new(),
+    };
+    let reset = order.iter().any(|op| op == "!resetXformStack!");
+    let mut ops = Vec::new();
+    for entry in order.iter().filter(|op| *op != "!resetXformStack!") {
+        let inverse = entry.starts_with("!invert!");
+        let attribute = entry.trim_start_matches("!invert!").to_owned();
+        let Some(kind) = attribute
+            .strip_prefix("xformOp:")
+            .and_then(|rest| OpKind::parse(rest.split(':').next().unwrap_or("")))
+        else {
+            warn(format!(
+                "xformOpOrder entry {entry:?} is not an op: skipped"
+            ));
+            continue;
+        };
+        let usd_attribute = prim.attribute(attribute.as_str());
+        let type_name = usd_attribute
+            .type_name()
+            .ok()
+            .flatten()
+            .map(|t| t.to_string())
+            .unwrap_or_default();
+        let precision = if type_name.contains('h') {
+            Precision::Half
+        } else if type_name.contains('f') {
+            Precision::Float
+        } else {
+            Precision::Double
+        };
+        let (default, samples) = raw(&usd_attribute);
+        let value = if samples.is_empty() {
+            match default.as_ref().and_then(|v| op_value(kind, v)) {
+                Some(value) => Sampled::Constant(value),
+                None => {
+                    warn(format!("{attribute} has no usable value: skipped"));
+                    continue;
+                }
+            }
+        } else {
+            let converted: Vec<(f64, OpValue)> = samples
+                .iter()
+                .filter_map(|(t, v)| op_value(kind, v).map(|v| (*t, v)))
+                .collect();
+            if converted.len() != samples.len() {
+                warn(format!(
+                    "{attribute}: some time samples have no usable value"
+                ));
+            }
+            Sampled::Samples(converted)
+        };
+        ops.push(StoredOp {
+            attribute,
+            kind,
+            inverse,
+            precision,
+            value,
+        });
+    }
+    let local = (!order.is_empty() || prim_is_xformable(prim)).then_some(Local::Ops(ops));
+    (local, reset)
+}
+
+fn prim_is_xformable(prim: &openusd::usd::Prim) -> bool {
+    let xformable = [
+        "Xform",
+        "Mesh",
+        "Camera",
+        "Cube",
+        "Sphere",
+        "Cylinder",
+        "Cone",
+        "Capsule",
+        "Points",
+        "BasisCurves",
+        "DistantLight",
+        "SphereLight",
+        "RectLight",
+        "DiskLight",
+        "CylinderLight",
+        "DomeLight",
+    ];
+    prim.type_name()
+        .ok()
+        .flatten()
+        .is_some_and(|t| xformable.contains(&t.as_str()))
+}
+
+/// An op's value widened to double; integers (openusd stores integer literals of a float
+/// attribute as `Int64`) are converted to the op's value.
+fn op_value(kind: OpKind, value: &UsdValue) -> Option<OpValue> {
+    let scalar = |v: &UsdValue| -> Option<f64> {
+        Some(match v {
+            UsdValue::Double(x) => *x,
+            UsdValue::Float(x) => f64::from(*x),
+            UsdValue::Half(x) => f64::from(x.to_f32()),
+            UsdValue::Int(x) => f64::from(*x),
+            UsdValue::Int64(x) => *x as f64,
+            _ => return None,
+        })
+    };
+    Some(match (kind, value) {
+        (OpKind::Transform, UsdValue::Matrix4d(m)) => OpValue::Matrix(m.0),
+        (OpKind::Orient, UsdValue::Quatd(q)) => OpValue::Quat(q.w, [q.x, q.y, q.z]),
+        (OpKind::Orient, UsdValue::Quatf(q)) => OpValue::Quat(
+            f64::from(q.w),
+            [f64::from(q.x), f64::from(q.y), f64::from(q.z)],
+        ),
+        (OpKind::Orient, UsdValue::Quath(q)) => OpValue::Quat(
+            f64::from(q.w.to_f32()),
+            [
+                f64::from(q.x.to_f32()),
+                f64::from(q.y.to_f32()),
+                f64::from(q.z.to_f32()),
+            ],
+        ),
+        (_, UsdValue::Vec3d(v)) => OpValue::Vec3([v.x, v.y, v.z]),
+        (_, UsdValue::Vec3f(v)) => OpValue::Vec3([f64::from(v.x), f64::from(v.y), f64::from(v.z)]),
+        (_, UsdValue::Vec3h(v)) => OpValue::Vec3([
+            f64::from(v.x.to_f32()),
+            f64::from(v.y.to_f32()),
+            f64::from(v.z.to_f32()),
+        ]),
+        (OpKind::RotateX | OpKind::RotateY | OpKind::RotateZ, v) => OpValue::Scalar(scalar(v)?),
+        _ => return None,
+    })
+}
+
+fn mesh_of(prim: &openusd::usd::Prim, warn: &mut impl FnMut(String)) -> Option<MeshData> {
+    let ints = |name: &str| -> Option<Arc<[i32]>> {
+        match prim.attribute(name).get::<UsdValue>().ok().flatten()? {
+            UsdValue::IntVec(v) => Some(Arc::from(v)),
+            _ => None,
+        }
+    };
+    let points: Arc<[Vec3]> = match prim.attribute("points").get::<UsdValue>().ok().flatten() {
+        Some(UsdValue::Vec3fVec(points)) => {
+            points.iter().map(|p| Vec3::new(p.x, p.y, p.z)).collect()
+        }
+        _ => {
+            warn("mesh has no points".to_owned());
+            return None;
+        }
+    };
+    let counts = ints("faceVertexCounts").unwrap_or_else(|| Arc::from(Vec::new()));
+    let indices = ints("faceVertexIndices").unwrap_or_else(|| Arc::from(Vec::new()));
+    let total: i64 = counts.iter().map(|&c| i64::from(c)).sum();
+    if total != indices.len() as i64 {
+        warn(format!(
+            "face vertex counts sum to {total}, but there are {} face vertex indices",
+            indices.len()
+        ));
+    }
+    Some(MeshData {
+        points,
+        face_vertex_counts: counts,
+        face_vertex_indices: indices,
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn temp_file(name: &str, text: &str) -> std::path::PathBuf {
+        let file =
+            std::env::temp_dir().join(format!("hydra-scene-io-{}-{name}", std::process::id()));
+        std::fs::write(&file, text).expect("temp file");
+        file
+    }
+
+    #[test]
+    fn nesting_ignores_braces_in_strings_and_comments() {
+        let text = b"def \"A\" { # { {\n string s = \"{ \\\" {\" def \"B\" { } }";
+        assert_eq!(nesting_depth(text), 2);
+    }
+
+    #[test]
+    fn a_hierarchy_too_deep_to_parse_is_refused_before_parsing() {
+        let depth = MAX_USDA_DEPTH + 1;
+        let mut text = String::from("#usda 1.0\n");
+        for level in 0..depth {
+            text.push_str(&format!("def Xform \"P{level}\" {{\n"));
+        }
+        text.push_str(&"}\n".repeat(depth));
+        let file = temp_file("deep.usda", &text);
+        let error = read(&file).err().map(|e| e.to_string());
+        std::fs::remove_file(&file).ok();
+        assert!(
+            error
+                .as_deref()
+                .is_some_and(|m| m.contains("20001 levels deep")),
+            "{error:?}"
+        );
+    }
+
+    #[test]
+    fn a_malformed_file_is_a_typed_error_naming_it() {
+        let file = temp_file(
+            "broken.usda",
+            "#usda 1.0\ndef Xform \"A\" {\n float x = (1,\n",
+        );
+        let error = read(&file).err().map(|e| e.to_string());
+        std::fs::remove_file(&file).ok();
+        assert!(
+            error.as_deref().is_some_and(|m| m.contains("broken.usda")),
+            "{error:?}"
+        );
+    }
+
+    #[test]
+    fn composition_and_ops_come_through_a_reference() {
+        let dir = std::env::temp_dir().join(format!("hydra-scene-io-ref-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).expect("dir");
+        std::fs::write(
+            dir.join("asset.usda"),
+            "#usda 1.0\n(defaultPrim = \"Asset\")\ndef Xform \"Asset\" {\n double3 xformOp:translate = (1, 2, 3)\n uniform token[] xformOpOrder = [\"xformOp:translate\"]\n def Mesh \"Body\" {\n point3f[] points = [(0,0,0), (1,0,0), (0,1,0)]\n int[] faceVertexCounts = [3]\n int[] faceVertexIndices = [0, 1, 2]\n }\n}\n",
+        )
+        .expect("asset");
+        let shot = dir.join("shot.usda");
+        std::fs::write(
+            &shot,
+            "#usda 1.0\ndef Xform \"World\" {\n double3 xformOp:translate = (10, 0, 0)\n uniform token[] xformOpOrder = [\"xformOp:translate\"]\n def \"Chair\" (references = @./asset.usda@) {\n }\n}\n",
+        )
+        .expect("shot");
+        let scene = read(&shot);
+        std::fs::remove_dir_all(&dir).ok();
+        let scene = scene.expect("the shot loads");
+        let body = scene
+            .index_of(&Path::parse("/World/Chair/Body").expect("path"))
+            .expect("the referenced mesh is composed in");
+        assert_eq!(scene.prims()[body].file_type, "Mesh");
+        let world = scene.world(body, 0.0).expect("a world matrix");
+        assert_eq!(world.w_axis.truncate(), glam::DVec3::new(11.0, 2.0, 3.0));
+        assert_eq!(
+            scene.prims()[body]
+                .mesh
+                .as_ref()
+                .map(|m| m.face_vertex_indices.len()),
+            Some(3)
+        );
+    }
+}
