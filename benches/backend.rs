@@ -177,12 +177,7 @@ impl SceneDelegate for Cubes {
     fn primvar_descriptors(&self, _id: &Path, interpolation: Token) -> Vec<PrimvarDescriptor> {
         let t = tokens();
         if interpolation == t.vertex {
-            vec![PrimvarDescriptor {
-                name: t.points,
-                interpolation,
-                role: t.point,
-                indexed: false,
-            }]
+            vec![PrimvarDescriptor::points()]
         } else if interpolation == t.constant {
             vec![
                 PrimvarDescriptor {

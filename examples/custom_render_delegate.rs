@@ -93,12 +93,7 @@ impl SceneDelegate for Row {
         if interpolation != t.vertex {
             return Vec::new();
         }
-        vec![PrimvarDescriptor {
-            name: t.points,
-            interpolation: t.vertex,
-            role: t.point,
-            indexed: false,
-        }]
+        vec![PrimvarDescriptor::points()]
     }
 }
 

@@ -5,8 +5,6 @@
 //! Run: `cargo run --example mixed_pipeline`.
 
 use hydra::core::data_source::retained::RetainedContainer;
-use hydra::core::filters::implicit_surface::ImplicitSurfaceSceneIndex;
-use hydra::core::filters::registry::{InsertionPosition, SceneIndexRegistry};
 use hydra::core::scene_index::recording::{Notice, RecordingObserver};
 use hydra::core::schema::XformSchema;
 use hydra::prelude::*;
@@ -20,23 +18,16 @@ impl SceneDelegate for Legacy {
 }
 
 fn main() {
-    // The standard chain, with the implicit surfaces tessellated first (the reference render
-    // delegate draws meshes, not spheres).
-    let registry = SceneIndexRegistry::standard();
-    registry.register(
-        "implicitSurfaces",
-        None,
-        -1,
-        InsertionPosition::AtEnd,
-        Arc::new(|input| ImplicitSurfaceSceneIndex::new(input)),
-    );
     let renderer = ReferenceRenderDelegate::new();
     let native = RetainedSceneIndex::new();
     let observer = RecordingObserver::new();
     let pipeline = Pipeline::builder()
         .render_delegate(Arc::new(renderer.clone()))
         .native(native.clone())
-        .filters(Arc::new(registry), "reference")
+        .filters(
+            Arc::new(ReferenceRenderDelegate::filter_registry()),
+            ReferenceRenderDelegate::RENDERER,
+        )
         .observer(observer.clone())
         .build();
 

@@ -83,12 +83,7 @@ impl SceneDelegate for Shapes {
         if interpolation != t.vertex {
             return Vec::new();
         }
-        vec![PrimvarDescriptor {
-            name: t.points,
-            interpolation: t.vertex,
-            role: t.point,
-            indexed: false,
-        }]
+        vec![PrimvarDescriptor::points()]
     }
     fn material_resource(&self, _id: &Path) -> Option<MaterialNetwork> {
         Some(MaterialNetwork {

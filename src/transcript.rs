@@ -237,12 +237,7 @@ impl SceneDelegate for Scripted {
         if interpolation != t.vertex || self.fields(id).points.is_none() {
             return Vec::new();
         }
-        vec![PrimvarDescriptor {
-            name: t.points,
-            interpolation: t.vertex,
-            role: t.point,
-            indexed: false,
-        }]
+        vec![PrimvarDescriptor::points()]
     }
 }
 

@@ -118,12 +118,7 @@ impl SceneDelegate for Scripted {
         if interpolation != tokens().vertex {
             return Vec::new();
         }
-        vec![PrimvarDescriptor {
-            name: tokens().points,
-            interpolation,
-            role: tokens().point,
-            indexed: false,
-        }]
+        vec![PrimvarDescriptor::points()]
     }
 }
 

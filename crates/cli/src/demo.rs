@@ -16,8 +16,6 @@ use std::io::Write;
 use hydra::backend::{BackRenderIndex, ReferenceRenderDelegate, ReferenceScene};
 use hydra::core::data_source::retained::RetainedContainer;
 use hydra::core::data_source::{ContainerHandle, DataSource};
-use hydra::core::filters::implicit_surface::ImplicitSurfaceSceneIndex;
-use hydra::core::filters::registry::{InsertionPosition, SceneIndexRegistry};
 use hydra::core::legacy::{
     DirtyBitsTranslator, MaterialDirtyBits, MaterialNetwork, MaterialNode, MeshTopology, PrimClass,
     PrimvarDescriptor, RprimDirtyBits, SceneDelegate,
@@ -120,12 +118,7 @@ impl SceneDelegate for Demo {
         if interpolation != t.vertex {
             return Vec::new();
         }
-        vec![PrimvarDescriptor {
-            name: t.points,
-            interpolation: t.vertex,
-            role: t.point,
-            indexed: false,
-        }]
+        vec![PrimvarDescriptor::points()]
     }
 
     fn visible(&self, id: &Path) -> bool {
@@ -275,21 +268,16 @@ fn build(
     legacy: &[(PrimClass, Token, Path)],
     natives: &[NativePrim],
 ) -> Result<Built, CliError> {
-    let registry = SceneIndexRegistry::standard();
-    registry.register(
-        "implicitSurfaces",
-        None,
-        -1,
-        InsertionPosition::AtEnd,
-        Arc::new(|input| ImplicitSurfaceSceneIndex::new(input)),
-    );
     let reference = ReferenceRenderDelegate::new();
     let native = RetainedSceneIndex::new();
     let observer = RecordingObserver::new();
     let pipeline = Pipeline::builder()
         .render_delegate(Arc::new(reference.clone()))
         .native(native.clone())
-        .filters(Arc::new(registry), "reference")
+        .filters(
+            Arc::new(ReferenceRenderDelegate::filter_registry()),
+            ReferenceRenderDelegate::RENDERER,
+        )
         .observer(observer.clone())
         .build();
     let delegate = Arc::new(Demo {

@@ -6,9 +6,7 @@ use std::io::Write;
 use std::path::PathBuf;
 
 use clap::Args as ClapArgs;
-use hydra::backend::raster;
-use hydra::core::filters::implicit_surface::ImplicitSurfaceSceneIndex;
-use hydra::core::filters::registry::{InsertionPosition, SceneIndexRegistry};
+use hydra::backend::{ReferenceRenderDelegate, raster};
 use hydra::core::path::Path;
 use hydra::core::sync::Arc;
 use hydra::pipeline::Pipeline;
@@ -58,17 +56,12 @@ pub fn run(args: &Args, out: &mut impl Write) -> Result<(), CliError> {
         None => None,
     };
     let loaded = load(&args.file, Via::Native, args.time)?;
-    let registry = SceneIndexRegistry::standard();
-    registry.register(
-        "implicitSurfaces",
-        None,
-        -1,
-        InsertionPosition::AtEnd,
-        Arc::new(|input| ImplicitSurfaceSceneIndex::new(input)),
-    );
     let pipeline = Pipeline::builder()
         .native(loaded.input.clone())
-        .filters(Arc::new(registry), "reference")
+        .filters(
+            Arc::new(ReferenceRenderDelegate::filter_registry()),
+            ReferenceRenderDelegate::RENDERER,
+        )
         .build();
     let bar = progress("syncing".to_owned());
     let stats = pipeline.sync();

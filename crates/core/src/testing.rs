@@ -36,6 +36,15 @@ pub fn t(text: &str) -> Token {
     Token::new(text)
 }
 
+/// The names of `path`'s children in `scene`, as text, in the scene's order.
+pub fn child_names(scene: &dyn SceneIndex, path: &str) -> Vec<String> {
+    scene
+        .child_prim_names(&p(path))
+        .iter()
+        .map(|n| n.to_string())
+        .collect()
+}
+
 /// Runs `edit` while recording `scene`'s notices and asserts their transcript (the
 /// [`RecordingObserver`] format: one line an entry, `--` between batches) equals `expect`.
 #[track_caller]

@@ -11,6 +11,8 @@ use std::collections::BTreeMap;
 use rustc_hash::FxHashMap;
 
 use glam::DMat4;
+use hydra_core::filters::implicit_surface::ImplicitSurfaceSceneIndex;
+use hydra_core::filters::registry::{InsertionPosition, SceneIndexRegistry};
 use hydra_core::legacy::translator::{light_types, rprim_types};
 use hydra_core::legacy::{
     BprimDirtyBits, CameraDirtyBits, LightDirtyBits, MaterialDirtyBits, RprimDirtyBits,
@@ -85,6 +87,24 @@ pub struct ReferenceRenderDelegate {
 }
 
 impl ReferenceRenderDelegate {
+    /// The renderer name its filters are registered under.
+    pub const RENDERER: &'static str = "reference";
+
+    /// The filters it runs behind: the standard chain, with implicit surfaces tessellated to
+    /// meshes first (phase -1, registered for [`RENDERER`](Self::RENDERER) only), since it draws
+    /// meshes and not spheres.
+    pub fn filter_registry() -> SceneIndexRegistry {
+        let registry = SceneIndexRegistry::standard();
+        registry.register(
+            "implicitSurfaces",
+            Some(Self::RENDERER),
+            -1,
+            InsertionPosition::AtEnd,
+            Arc::new(|input| ImplicitSurfaceSceneIndex::new(input)),
+        );
+        registry
+    }
+
     /// A delegate holding nothing yet.
     pub fn new() -> ReferenceRenderDelegate {
         ReferenceRenderDelegate::default()

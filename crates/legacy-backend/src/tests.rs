@@ -51,12 +51,7 @@ impl SceneDelegate for Cube {
         if interpolation != tokens().vertex {
             return Vec::new();
         }
-        vec![hydra_core::legacy::PrimvarDescriptor {
-            name: tokens().points,
-            interpolation,
-            role: tokens().point,
-            indexed: false,
-        }]
+        vec![hydra_core::legacy::PrimvarDescriptor::points()]
     }
 }
 

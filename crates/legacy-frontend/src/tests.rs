@@ -68,12 +68,7 @@ impl SceneDelegate for Answers {
 
     fn primvar_descriptors(&self, _id: &Path, interpolation: Token) -> Vec<PrimvarDescriptor> {
         if interpolation == tokens().vertex {
-            vec![PrimvarDescriptor {
-                name: tokens().points,
-                interpolation,
-                role: tokens().point,
-                indexed: false,
-            }]
+            vec![PrimvarDescriptor::points()]
         } else {
             Vec::new()
         }

@@ -185,11 +185,6 @@ impl SceneDelegate for SceneFileDelegate {
         if interpolation != t.vertex || !has_mesh {
             return Vec::new();
         }
-        vec![PrimvarDescriptor {
-            name: t.points,
-            interpolation: t.vertex,
-            role: t.point,
-            indexed: false,
-        }]
+        vec![PrimvarDescriptor::points()]
     }
 }

@@ -62,7 +62,7 @@ pub enum Local {
 #[derive(Clone, Debug, PartialEq)]
 pub struct StoredOp {
     /// The attribute (`xformOp:translate:pivot`), without `!invert!`.
-    pub attribute: String,
+    pub attribute: Arc<str>,
     /// The op's kind.
     pub kind: OpKind,
     /// `!invert!`.

@@ -131,7 +131,10 @@ fn read_on_this_thread(file: &FilePath) -> Result<Scene, LoadError> {
         })?;
     let mut prims: Vec<ScenePrim> = Vec::with_capacity(paths.len());
     let mut index: FxHashMap<Path, usize> = FxHashMap::default();
-    let mut collections: Vec<(Path, Path, String)> = Vec::new();
+    // (binding prim, collection prim, collection name, material) per collection binding.
+    let mut collections: Vec<(Path, openusd::sdf::Path, String, Path)> = Vec::new();
+    // The USD path of each prim of `prims`, for membership queries.
+    let mut usd_paths: Vec<openusd::sdf::Path> = Vec::with_capacity(paths.len());
     for usd_path in paths {
         let text = usd_path.to_string();
         let Ok(path) = Path::parse(&text) else {
@@ -204,17 +207,25 @@ fn read_on_this_thread(file: &FilePath) -> Result<Scene, LoadError> {
         }
         for relationship in prim.relationships().unwrap_or_default() {
             let name = relationship.path().to_string();
-            let Some(collection) = name
-                .rsplit_once(".material:binding:collection:")
-                .map(|(_, c)| c.to_owned())
-            else {
+            let Some((_, binding)) = name.rsplit_once(".material:binding:collection:") else {
                 continue;
             };
+            // Targets: the collection (`</Prim.collection:name>`), then the material.
             let targets = relationship.targets().unwrap_or_default();
-            match targets.get(1).map(|t| Path::parse(&t.to_string())) {
-                Some(Ok(material)) => collections.push((path.clone(), material, collection)),
+            let collection = targets.first().and_then(|c| {
+                let text = c.to_string();
+                let (owner, name) = text.rsplit_once(".collection:")?;
+                Some((openusd::sdf::Path::new(owner).ok()?, name.to_owned()))
+            });
+            match (
+                collection,
+                targets.get(1).map(|t| Path::parse(&t.to_string())),
+            ) {
+                (Some((owner, name)), Some(Ok(material))) => {
+                    collections.push((path.clone(), owner, name, material))
+                }
                 _ => warn(format!(
-                    "collection binding {collection} needs a collection and a material"
+                    "collection binding {binding} needs a collection and a material"
                 )),
             }
         }
@@ -223,6 +234,7 @@ fn read_on_this_thread(file: &FilePath) -> Result<Scene, LoadError> {
             .flatten();
         let parent = path.parent().and_then(|p| index.get(&p).copied());
         index.insert(path.clone(), prims.len());
+        usd_paths.push(usd_path);
         prims.push(ScenePrim {
             ty: hydra_type(&file_type),
             file_type,
@@ -238,27 +250,17 @@ fn read_on_this_thread(file: &FilePath) -> Result<Scene, LoadError> {
     }
     // Collection bindings: a member that binds no all-purpose material itself takes the
     // collection's.
-    for (owner, material, name) in collections {
-        let query = Collection::new(
-            openusd::sdf::Path::new(&owner.to_string()).map_err(|error| LoadError::Usd {
-                file: file.to_owned(),
-                message: format!("{owner}: {error}"),
-            })?,
-            name.clone(),
-        )
-        .compute_membership_query(&stage);
+    for (binder, owner, name, material) in collections {
+        let query = Collection::new(owner, name.clone()).compute_membership_query(&stage);
         let Ok(query) = query else {
             warnings.push(Warning {
-                path: owner.clone(),
+                path: binder,
                 message: format!("collection {name} cannot be resolved"),
             });
             continue;
         };
-        for prim in prims.iter_mut() {
-            let Ok(usd_path) = openusd::sdf::Path::new(&prim.path.to_string()) else {
-                continue;
-            };
-            if query.is_path_included(&usd_path)
+        for (prim, usd_path) in prims.iter_mut().zip(&usd_paths) {
+            if query.is_path_included(usd_path)
                 && !prim.bindings.iter().any(|b| b.purpose.is_empty())
             {
                 prim.bindings.push(Binding {
@@ -374,7 +376,7 @@ fn local_of(prim: &openusd::usd::Prim, warn: &mut impl FnMut(String)) -> (Option
             Sampled::Samples(converted)
         };
         ops.push(StoredOp {
-            attribute,
+            attribute: attribute.into(),
             kind,
             inverse,
             precision,
@@ -563,5 +565,28 @@ mod tests {
                 .map(|m| m.face_vertex_indices.len()),
             Some(3)
         );
+    }
+
+    #[test]
+    fn a_collection_binding_names_its_collection_by_target() {
+        // The binding's name (`b`) is not the collection's (`/Sets.collection:chairs`).
+        let file = temp_file(
+            "collection.usda",
+            "#usda 1.0\ndef \"Sets\" (prepend apiSchemas = [\"CollectionAPI:chairs\"]) {\n rel collection:chairs:includes = [</World/Chair>]\n}\ndef Material \"Wood\" {\n}\ndef Xform \"World\" (prepend apiSchemas = [\"MaterialBindingAPI\"]) {\n rel material:binding:collection:b = [</Sets.collection:chairs>, </Wood>]\n def Xform \"Chair\" {\n }\n def Xform \"Table\" {\n }\n}\n",
+        );
+        let scene = read(&file);
+        std::fs::remove_file(&file).ok();
+        let scene = scene.expect("loads");
+        let bound = |path: &str| {
+            let index = scene
+                .index_of(&Path::parse(path).expect("path"))
+                .expect("prim");
+            scene.bound_material(index, Token::empty())
+        };
+        assert_eq!(
+            bound("/World/Chair"),
+            Some(Path::parse("/Wood").expect("path"))
+        );
+        assert_eq!(bound("/World/Table"), None);
     }
 }

@@ -15,6 +15,7 @@
 //! Matrices here are USD's `[row][column]`; [`to_glam`] keeps the 16 numbers in their order.
 
 use glam::DMat4;
+use hydra_core::sync::Arc;
 
 /// An op's kind.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -362,8 +363,8 @@ fn inverse4(m: &M4) -> (M4, f64) {
 /// it is inverted, and its value at the time being evaluated.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Op {
-    /// The attribute (`xformOp:translate:pivot`).
-    pub attribute: String,
+    /// The attribute (`xformOp:translate:pivot`); shared, since ops are built at every query.
+    pub attribute: Arc<str>,
     /// The kind.
     pub kind: OpKind,
     /// `!invert!`.

@@ -48,7 +48,7 @@ fn ops(prim: &Json) -> Option<Vec<Op>> {
         .map(|op| {
             let name = op["name"].as_str()?;
             Some(Op {
-                attribute: name.trim_start_matches("!invert!").to_owned(),
+                attribute: name.trim_start_matches("!invert!").into(),
                 kind: OpKind::parse(op["op_type"].as_str()?)?,
                 inverse: op["inverse"].as_bool()?,
                 value: value(op.get("value")?),
@@ -151,7 +151,7 @@ fn time_sampled_ops_give_usds_local_matrices_at_every_query() {
                             .as_str()
                             .unwrap()
                             .trim_start_matches("!invert!")
-                            .to_owned(),
+                            .into(),
                         kind: OpKind::parse(op["op_type"].as_str().unwrap()).unwrap(),
                         inverse: op["inverse"].as_bool().unwrap(),
                         value,

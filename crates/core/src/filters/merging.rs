@@ -302,7 +302,7 @@ mod tests {
     use crate::locator::Locator;
     use crate::scene_index::recording::RecordingObserver;
     use crate::scene_index::{PrimEntry, RetainedSceneIndex};
-    use crate::testing::{p, t};
+    use crate::testing::{child_names, p, t};
     use crate::value::Value;
 
     fn with_value(name: &str, value: i32) -> Option<ContainerHandle> {
@@ -319,14 +319,6 @@ mod tests {
                 .as_sampled()?
                 .value(0.0),
         )
-    }
-
-    fn names(scene: &dyn SceneIndex, path: &str) -> Vec<String> {
-        scene
-            .child_prim_names(&p(path))
-            .iter()
-            .map(|n| n.to_string())
-            .collect()
     }
 
     #[test]
@@ -360,7 +352,7 @@ mod tests {
         input.remove_prims(vec![p("/Other")]).unwrap();
         // Notices and traversal agree: /Other is neither announced nor there.
         assert!(!merged.prim(&p("/Other")).is_defined());
-        assert_eq!(names(merged.as_ref(), "/"), ["Deep"]);
+        assert_eq!(child_names(merged.as_ref(), "/"), ["Deep"]);
         assert_eq!(
             recorder.take_transcript(),
             "added /Deep/Root ()\nadded /Deep/Root/In (mesh)\n--\ndirtied /Deep/Root/In { xform }\n"
@@ -413,7 +405,7 @@ mod tests {
             value_at(merged.as_ref(), "/World/B", "b"),
             Some(Value::Int(3))
         );
-        assert_eq!(names(merged.as_ref(), "/World"), ["A", "B"]);
+        assert_eq!(child_names(merged.as_ref(), "/World"), ["A", "B"]);
         assert_eq!(merged.input_count(), 2);
     }
 
@@ -454,7 +446,7 @@ mod tests {
             recorder.take_transcript(),
             "added /Deep ()\nadded /Deep/Root ()\nadded /Deep/Root/X (mesh)\n"
         );
-        assert_eq!(names(merged.as_ref(), "/"), ["World", "Deep"]);
+        assert_eq!(child_names(merged.as_ref(), "/"), ["World", "Deep"]);
         assert!(
             !merged.prim(&p("/Other")).is_defined(),
             "outside its root an input contributes nothing"

@@ -230,7 +230,7 @@ mod tests {
     use crate::scene_index::recording::RecordingObserver;
     use crate::scene_index::{PrimEntry, RetainedSceneIndex};
     use crate::sync::Arc;
-    use crate::testing::{p, t};
+    use crate::testing::{child_names, p, t};
 
     #[test]
     fn paths_and_path_values_are_prefixed() {
@@ -270,13 +270,7 @@ mod tests {
         assert_eq!(value("number"), Value::Int(7));
         assert_eq!(scene.prim(&p("/Delegate/Sub/Geom/Mesh")).ty, t("mesh"));
         assert!(!scene.prim(&p("/Geom/Mesh")).is_defined());
-        let names = |path: &str| {
-            scene
-                .child_prim_names(&p(path))
-                .iter()
-                .map(|n| n.to_string())
-                .collect::<Vec<_>>()
-        };
+        let names = |path: &str| child_names(scene.as_ref(), path);
         assert_eq!(names("/"), ["Delegate"]);
         assert_eq!(names("/Delegate"), ["Sub"]);
         assert_eq!(names("/Delegate/Sub"), ["Geom"]);

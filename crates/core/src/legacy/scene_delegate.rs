@@ -59,6 +59,19 @@ pub struct PrimvarDescriptor {
     pub indexed: bool,
 }
 
+impl PrimvarDescriptor {
+    /// The `points` primvar every mesh has: vertex interpolation, role `point`, not indexed.
+    pub fn points() -> Self {
+        let t = tokens();
+        Self {
+            name: t.points,
+            interpolation: t.vertex,
+            role: t.point,
+            indexed: false,
+        }
+    }
+}
+
 /// A shading node of a material network.
 #[derive(Clone, Debug, PartialEq)]
 pub struct MaterialNode {

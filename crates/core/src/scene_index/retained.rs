@@ -414,7 +414,7 @@ mod tests {
     use crate::scene_index::recording::{Notice, RecordingObserver};
     use crate::scene_index::{AddedEntry, DirtiedEntry, RemovedEntry};
     use crate::sync::Mutex;
-    use crate::testing::p;
+    use crate::testing::{child_names, p};
 
     fn entry(path: &str, ty: &str) -> PrimEntry {
         let data = RetainedContainer::handle([(
@@ -445,14 +445,6 @@ mod tests {
     fn traversal(scene: &RetainedSceneIndex) -> Vec<String> {
         PrimView::new(scene, Path::root())
             .map(|path| path.to_string())
-            .collect()
-    }
-
-    fn names(scene: &RetainedSceneIndex, path: &str) -> Vec<String> {
-        scene
-            .child_prim_names(&p(path))
-            .iter()
-            .map(|n| n.to_string())
             .collect()
     }
 
@@ -494,14 +486,14 @@ mod tests {
             entry("/A/B", "mesh"),
             entry("/A/M", "mesh"),
         ]);
-        assert_eq!(names(&scene, "/A"), ["Z", "B", "M"]);
+        assert_eq!(child_names(scene.as_ref(), "/A"), ["Z", "B", "M"]);
         let ancestor = scene.prim(&p("/A"));
         assert!(ancestor.ty.is_empty() && ancestor.data.is_none());
         // Re-adding keeps the place; a new sibling goes last.
         scene.add_prims(vec![entry("/A/Z", "camera"), entry("/A/C", "mesh")]);
-        assert_eq!(names(&scene, "/A"), ["Z", "B", "M", "C"]);
+        assert_eq!(child_names(scene.as_ref(), "/A"), ["Z", "B", "M", "C"]);
         assert_eq!(scene.prim(&p("/A/Z")).ty, Token::new("camera"));
-        assert!(names(&scene, "/Nope").is_empty());
+        assert!(child_names(scene.as_ref(), "/Nope").is_empty());
         assert!(!scene.prim(&p("/Nope")).is_defined());
         assert_eq!(scene.len(), 5);
     }
@@ -778,7 +770,7 @@ mod tests {
                 scene.add_prims(vec![entry(&format!("/Root/P{i}"), "mesh")]);
             }
         });
-        assert_eq!(names(&scene, "/Root").len(), 400);
+        assert_eq!(child_names(scene.as_ref(), "/Root").len(), 400);
     }
 
     #[test]
