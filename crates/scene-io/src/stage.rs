@@ -38,19 +38,30 @@ impl Clock {
     }
 }
 
-/// A time-sampled value of one prim, read at the current time plus the shutter offset (the
-/// offset widened to f64 before the addition, as UsdImaging does).
-struct AtTime<T: Clone + Send + Sync + 'static> {
+/// One prim's time-sampled value in the store, read at the current time plus the shutter
+/// offset (the offset widened to f64 before the addition, as UsdImaging does). It reads the
+/// store in place: nothing is copied per prim.
+struct AtTime<T: 'static> {
     clock: Arc<Clock>,
-    values: Sampled<T>,
+    scene: Arc<Scene>,
+    index: usize,
+    values: fn(&ScenePrim) -> Option<&Sampled<T>>,
     wrap: fn(T) -> Value,
     kind: ValueKind,
+}
+
+impl<T: Clone + Send + Sync + 'static> AtTime<T> {
+    fn values(&self) -> Option<&Sampled<T>> {
+        (self.values)(&self.scene.prims()[self.index])
+    }
 }
 
 impl<T: Clone + Send + Sync + 'static> SampledDataSource for AtTime<T> {
     fn value(&self, shutter_offset: f32) -> Value {
         let time = self.clock.now() + f64::from(shutter_offset);
-        self.values.at(time).map_or(Value::Empty, self.wrap)
+        self.values()
+            .and_then(|values| values.at(time))
+            .map_or(Value::Empty, self.wrap)
     }
 
     fn value_kind(&self) -> Option<ValueKind> {
@@ -58,29 +69,31 @@ impl<T: Clone + Send + Sync + 'static> SampledDataSource for AtTime<T> {
     }
 
     fn sample_times(&self, start: f32, end: f32) -> Option<SampleTimes> {
-        let now = self.clock.now();
-        let times: SampleTimes = self
-            .values
-            .times()
-            .into_iter()
-            .map(|t| (t - now) as f32)
-            .filter(|offset| (start..=end).contains(offset))
-            .collect();
-        (self.values.is_varying() && !times.is_empty()).then_some(times)
+        let values = self.values().filter(|values| values.is_varying())?;
+        offsets_within(values.times(), self.clock.now(), start, end)
     }
 }
 
 /// A prim's local matrix at the current time plus the shutter offset, evaluated from its ops
-/// (or matrices) on each read.
+/// (or matrices) in the store on each read.
 struct LocalAtTime {
     clock: Arc<Clock>,
-    local: Local,
+    scene: Arc<Scene>,
+    index: usize,
+}
+
+impl LocalAtTime {
+    fn local(&self) -> Option<&Local> {
+        self.scene.prims()[self.index].local.as_ref()
+    }
 }
 
 impl SampledDataSource for LocalAtTime {
     fn value(&self, shutter_offset: f32) -> Value {
         let time = self.clock.now() + f64::from(shutter_offset);
-        self.local.at(time).map_or(Value::Empty, Value::Matrix4d)
+        self.local()
+            .and_then(|local| local.at(time))
+            .map_or(Value::Empty, Value::Matrix4d)
     }
 
     fn value_kind(&self) -> Option<ValueKind> {
@@ -88,39 +101,30 @@ impl SampledDataSource for LocalAtTime {
     }
 
     fn sample_times(&self, start: f32, end: f32) -> Option<SampleTimes> {
-        let now = self.clock.now();
-        let times: SampleTimes = self
-            .local
-            .times()
-            .into_iter()
-            .map(|t| (t - now) as f32)
-            .filter(|offset| (start..=end).contains(offset))
-            .collect();
-        (self.local.is_varying() && !times.is_empty()).then_some(times)
+        let local = self.local().filter(|local| local.is_varying())?;
+        offsets_within(local.times(), self.clock.now(), start, end)
     }
 }
 
-fn sampled<T: Clone + Send + Sync + 'static>(
-    clock: &Arc<Clock>,
-    values: &Sampled<T>,
-    wrap: fn(T) -> Value,
-    kind: ValueKind,
-) -> SampledHandle {
-    Arc::new(AtTime {
-        clock: clock.clone(),
-        values: values.clone(),
-        wrap,
-        kind,
-    })
+/// The sample `times` as shutter offsets from `now` within `[start, end]`; none if empty.
+fn offsets_within(times: Vec<f64>, now: f64, start: f32, end: f32) -> Option<SampleTimes> {
+    let offsets: SampleTimes = times
+        .into_iter()
+        .map(|t| (t - now) as f32)
+        .filter(|offset| (start..=end).contains(offset))
+        .collect();
+    (!offsets.is_empty()).then_some(offsets)
 }
 
-fn prim_data(prim: &ScenePrim, clock: &Arc<Clock>) -> ContainerHandle {
+fn prim_data(scene: &Arc<Scene>, index: usize, clock: &Arc<Clock>) -> ContainerHandle {
     let t = tokens();
+    let prim = &scene.prims()[index];
     let mut entries: Vec<(hydra_core::token::Token, DataSource)> = Vec::new();
-    if let Some(local) = &prim.local {
+    if prim.local.is_some() {
         let matrix: SampledHandle = Arc::new(LocalAtTime {
             clock: clock.clone(),
-            local: local.clone(),
+            scene: scene.clone(),
+            index,
         });
         let xform = XformSchema::builder()
             .matrix(matrix)
@@ -128,8 +132,15 @@ fn prim_data(prim: &ScenePrim, clock: &Arc<Clock>) -> ContainerHandle {
             .build();
         entries.push((t.xform, DataSource::Container(xform)));
     }
-    if let Some(visibility) = &prim.visibility {
-        let visible = sampled(clock, visibility, Value::Bool, ValueKind::Bool);
+    if prim.visibility.is_some() {
+        let visible: SampledHandle = Arc::new(AtTime {
+            clock: clock.clone(),
+            scene: scene.clone(),
+            index,
+            values: |prim: &ScenePrim| prim.visibility.as_ref(),
+            wrap: Value::Bool,
+            kind: ValueKind::Bool,
+        });
         entries.push((
             t.visibility,
             VisibilitySchema::builder()
@@ -206,8 +217,13 @@ impl StageSceneIndex {
             scene
                 .prims()
                 .iter()
-                .map(|prim| {
-                    PrimEntry::new(prim.path.clone(), prim.ty, Some(prim_data(prim, &clock)))
+                .enumerate()
+                .map(|(index, prim)| {
+                    PrimEntry::new(
+                        prim.path.clone(),
+                        prim.ty,
+                        Some(prim_data(&scene, index, &clock)),
+                    )
                 })
                 .collect(),
         );

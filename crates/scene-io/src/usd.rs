@@ -27,7 +27,7 @@ use crate::xform_ops::{OpKind, OpValue, Precision};
 
 /// The deepest prim nesting a `.usda` file may have. openusd's text parser and composition
 /// recurse once per level (about 4 KiB of stack per level in a debug build); reading runs on a
-/// thread with [`READER_STACK`] bytes of stack, enough for this depth with room to spare, and a
+/// thread with a 256 MiB stack, enough for this depth with room to spare, and a
 /// deeper file is refused before parsing instead of overflowing the stack.
 pub const MAX_USDA_DEPTH: usize = 20_000;
 
