@@ -156,12 +156,7 @@ pub fn check(
     let front = FrontRenderIndex::new(Arc::new(DirtyBitsTranslator::new()));
     for prim in prims {
         let (d, id) = (delegate.clone(), prim.id.clone());
-        match prim.class {
-            PrimClass::Rprim => front.insert_rprim(prim.ty, d, id)?,
-            PrimClass::Sprim => front.insert_sprim(prim.ty, d, id)?,
-            PrimClass::Bprim => front.insert_bprim(prim.ty, d, id)?,
-            PrimClass::Instancer => front.insert_instancer(d, id)?,
-        }
+        front.insert_prim(prim.class, prim.ty, d, id)?;
     }
     let scene = front.scene_index();
     let emulated = SceneIndexAdapterSceneDelegate::new(scene.as_ref());

@@ -262,11 +262,7 @@ fn insert(
     lock(&delegate.prims).insert(prim.id.clone(), prim.fields.clone());
     let d: Arc<dyn SceneDelegate> = delegate.clone();
     let front = pipeline.front();
-    match prim.class {
-        PrimClass::Rprim => front.insert_rprim(prim.ty, d, prim.id.clone()),
-        PrimClass::Bprim => front.insert_bprim(prim.ty, d, prim.id.clone()),
-        PrimClass::Sprim | PrimClass::Instancer => front.insert_sprim(prim.ty, d, prim.id.clone()),
-    }
+    front.insert_prim(prim.class, prim.ty, d, prim.id.clone())
 }
 
 /// Replays `scenario` through the standard pipeline over the reference render delegate and

@@ -12,7 +12,7 @@ use std::path::PathBuf;
 
 use hydra::core::data_source::ContainerHandle;
 use hydra::core::filters::flattening::FlatteningSceneIndex;
-use hydra::core::legacy::{DirtyBitsTranslator, PrimClass, SceneDelegate};
+use hydra::core::legacy::{DirtyBitsTranslator, SceneDelegate};
 use hydra::core::path::Path;
 use hydra::core::scene_index::recording::RecordingObserver;
 use hydra::core::scene_index::{SceneIndex, SceneIndexHandle, SceneIndexObserver};
@@ -83,11 +83,7 @@ fn both_ways(scene: Arc<Scene>, time: f64) -> Ways {
     let delegate = SceneFileDelegate::new(scene, time);
     for (class, ty, id) in delegate.prims() {
         let d = delegate.clone();
-        match class {
-            PrimClass::Rprim => front.insert_rprim(ty, d, id),
-            _ => front.insert_sprim(ty, d, id),
-        }
-        .expect("distinct ids");
+        front.insert_prim(class, ty, d, id).expect("distinct ids");
     }
     let legacy = FlatteningSceneIndex::new(front.scene_index());
     Ways {

@@ -291,9 +291,7 @@ fn build(
             PrimClass::Rprim if id.to_string() == "/Geom/MyMesh" => {
                 front.insert_rprim_with_data(*ty, d, id.clone(), my_mesh_ported_data())
             }
-            PrimClass::Rprim => front.insert_rprim(*ty, d, id.clone()),
-            PrimClass::Bprim => front.insert_bprim(*ty, d, id.clone()),
-            PrimClass::Sprim | PrimClass::Instancer => front.insert_sprim(*ty, d, id.clone()),
+            _ => front.insert_prim(*class, *ty, d, id.clone()),
         };
         if let Err(error) = inserted {
             front.end_batch();

@@ -6,7 +6,7 @@ use std::path::Path as FilePath;
 use std::time::Duration;
 
 use clap::ValueEnum;
-use hydra::core::legacy::{DirtyBitsTranslator, PrimClass};
+use hydra::core::legacy::DirtyBitsTranslator;
 use hydra::core::scene_index::SceneIndexHandle;
 use hydra::core::sync::Arc;
 use hydra::frontend::FrontRenderIndex;
@@ -63,11 +63,7 @@ pub fn load(file: &FilePath, via: Via, time: f64) -> Result<Input, CliError> {
             front.begin_batch();
             for (class, ty, id) in delegate.prims() {
                 let d = delegate.clone();
-                let inserted = match class {
-                    PrimClass::Rprim => front.insert_rprim(ty, d, id),
-                    _ => front.insert_sprim(ty, d, id),
-                };
-                if let Err(error) = inserted {
+                if let Err(error) = front.insert_prim(class, ty, d, id) {
                     front.end_batch();
                     return Err(error.into());
                 }

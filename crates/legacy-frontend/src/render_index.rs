@@ -184,6 +184,20 @@ impl FrontRenderIndex {
         Ok(())
     }
 
+    /// Inserts a prim of `class` and type `ty` served by `delegate`: what
+    /// [`insert_rprim`](Self::insert_rprim), [`insert_sprim`](Self::insert_sprim),
+    /// [`insert_bprim`](Self::insert_bprim) and [`insert_instancer`](Self::insert_instancer)
+    /// do, chosen by `class` (for a delegate that lists its prims with their classes).
+    pub fn insert_prim(
+        &self,
+        class: PrimClass,
+        ty: Token,
+        delegate: Arc<dyn SceneDelegate>,
+        id: Path,
+    ) -> Result<(), RenderIndexError> {
+        self.insert(class, ty, delegate, id, None)
+    }
+
     /// Inserts an rprim of type `ty` (`mesh`, `basisCurves`, ...) served by `delegate`.
     #[doc(alias = "InsertRprim")]
     pub fn insert_rprim(

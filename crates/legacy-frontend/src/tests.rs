@@ -289,6 +289,23 @@ fn names_and_get_agree_for_every_type() {
         );
     }
     insta::assert_snapshot!("names_per_type", listing);
+    // Inserting by class gives the same prims as the per-class calls.
+    let by_class = self::index();
+    for (class, ty, path) in cases {
+        by_class
+            .insert_prim(class, ty, delegate.clone(), p(path))
+            .unwrap();
+    }
+    let by_class = by_class.scene_index();
+    for (_, ty, path) in cases {
+        let (ours, theirs) = (by_class.prim(&p(path)), scene.prim(&p(path)));
+        assert_eq!(ours.ty, ty);
+        assert_eq!(
+            ours.data.map(|d| d.names()),
+            theirs.data.map(|d| d.names()),
+            "{path}"
+        );
+    }
 }
 
 #[test]

@@ -7,10 +7,9 @@
 //! ([`SceneFileDelegate::set_time`]) returns the prims to mark dirty and their bits.
 
 use glam::DMat4;
-use hydra_core::legacy::translator::light_types;
 use hydra_core::legacy::{
-    CameraDirtyBits, LightDirtyBits, MeshTopology, PrimClass, PrimvarDescriptor, RprimDirtyBits,
-    SceneDelegate,
+    CameraDirtyBits, DirtyBitsTranslator, LightDirtyBits, MeshTopology, PrimClass,
+    PrimvarDescriptor, RprimDirtyBits, SceneDelegate,
 };
 use hydra_core::path::Path;
 use hydra_core::sync::{Arc, RwLock, read, write};
@@ -37,22 +36,11 @@ impl SceneFileDelegate {
 
     /// The prims to insert into a legacy render index: class, type, id.
     pub fn prims(&self) -> Vec<(PrimClass, Token, Path)> {
-        let t = tokens();
         self.scene
             .prims()
             .iter()
             .filter(|prim| !prim.ty.is_empty())
-            .map(|prim| {
-                let class = if prim.ty == t.camera
-                    || prim.ty == t.material
-                    || light_types().contains(&prim.ty)
-                {
-                    PrimClass::Sprim
-                } else {
-                    PrimClass::Rprim
-                };
-                (class, prim.ty, prim.path.clone())
-            })
+            .map(|prim| (class_of(prim.ty), prim.ty, prim.path.clone()))
             .collect()
     }
 
@@ -60,44 +48,55 @@ impl SceneFileDelegate {
     /// may change with time (its own or an ancestor's samples), the bits to mark dirty.
     pub fn set_time(&self, time: f64) -> Vec<(PrimClass, Path, u32)> {
         *write(&self.time) = time;
-        self.prims()
-            .into_iter()
-            .filter_map(|(class, _, id)| {
-                let index = self.scene.index_of(&id)?;
-                let (mut xform, mut visibility) = (false, false);
-                let mut at = Some(index);
-                while let Some(i) = at {
-                    let prim = &self.scene.prims()[i];
-                    xform |= prim.local.as_ref().is_some_and(Local::is_varying);
-                    visibility |= prim.visibility.as_ref().is_some_and(Sampled::is_varying);
-                    at = prim.parent;
+        // Parents come first in the store, so one pass carries an ancestor's samples down.
+        let prims = self.scene.prims();
+        let mut varying: Vec<(bool, bool)> = Vec::with_capacity(prims.len());
+        let mut marks = Vec::new();
+        for prim in prims {
+            let (above_xform, above_visibility) =
+                prim.parent.map_or((false, false), |p| varying[p]);
+            let xform = above_xform || prim.local.as_ref().is_some_and(Local::is_varying);
+            let visibility =
+                above_visibility || prim.visibility.as_ref().is_some_and(Sampled::is_varying);
+            varying.push((xform, visibility));
+            if prim.ty.is_empty() {
+                continue;
+            }
+            let class = class_of(prim.ty);
+            let bits = match class {
+                PrimClass::Rprim => {
+                    let mut bits = RprimDirtyBits::empty();
+                    if xform {
+                        bits |= RprimDirtyBits::TRANSFORM;
+                    }
+                    if visibility {
+                        bits |= RprimDirtyBits::VISIBILITY;
+                    }
+                    bits.bits()
                 }
-                let bits = match class {
-                    PrimClass::Rprim => {
-                        let mut bits = RprimDirtyBits::empty();
-                        if xform {
-                            bits |= RprimDirtyBits::TRANSFORM;
-                        }
-                        if visibility {
-                            bits |= RprimDirtyBits::VISIBILITY;
-                        }
-                        bits.bits()
-                    }
-                    _ => {
-                        // Camera and light transforms share bit 0.
-                        let transform =
-                            CameraDirtyBits::TRANSFORM.bits() | LightDirtyBits::TRANSFORM.bits();
-                        if xform { transform } else { 0 }
-                    }
-                };
-                (bits != 0).then_some((class, id, bits))
-            })
-            .collect()
+                _ => {
+                    // Camera and light transforms share bit 0.
+                    let transform =
+                        CameraDirtyBits::TRANSFORM.bits() | LightDirtyBits::TRANSFORM.bits();
+                    if xform { transform } else { 0 }
+                }
+            };
+            if bits != 0 {
+                marks.push((class, prim.path.clone(), bits));
+            }
+        }
+        marks
     }
 
     fn now(&self) -> f64 {
         *read(&self.time)
     }
+}
+
+/// How a legacy render index holds a prim of Hydra type `ty`: as its built-in class, and as
+/// an rprim when the type is not built in (the translator marks all its bits).
+fn class_of(ty: Token) -> PrimClass {
+    DirtyBitsTranslator::built_in_class_of(ty).unwrap_or(PrimClass::Rprim)
 }
 
 impl SceneDelegate for SceneFileDelegate {

@@ -798,16 +798,21 @@ impl DirtyBitsTranslator {
         built_in || self.custom(class, prim_type).is_some()
     }
 
-    /// The class of a prim type: built in (the nine rprims, camera, the lights, material,
-    /// coordSys, instancer, renderBuffer, renderSettings) or registered; `None` if unknown.
-    pub fn class_of(&self, prim_type: Token) -> Option<PrimClass> {
+    /// The class of a built-in prim type (the nine rprims, camera, the lights, material,
+    /// coordSys, instancer, renderBuffer, renderSettings); `None` for any other type.
+    pub fn built_in_class_of(prim_type: Token) -> Option<PrimClass> {
         if BUILT_IN.rprims.contains_key(&prim_type) {
             return Some(PrimClass::Rprim);
         }
-        let built_in = [PrimClass::Sprim, PrimClass::Instancer, PrimClass::Bprim]
+        [PrimClass::Sprim, PrimClass::Instancer, PrimClass::Bprim]
             .into_iter()
-            .find(|class| BUILT_IN.tables.contains_key(&(*class, prim_type)));
-        built_in.or_else(|| {
+            .find(|class| BUILT_IN.tables.contains_key(&(*class, prim_type)))
+    }
+
+    /// The class of a prim type: built in (the nine rprims, camera, the lights, material,
+    /// coordSys, instancer, renderBuffer, renderSettings) or registered; `None` if unknown.
+    pub fn class_of(&self, prim_type: Token) -> Option<PrimClass> {
+        DirtyBitsTranslator::built_in_class_of(prim_type).or_else(|| {
             read(&self.custom)
                 .keys()
                 .find(|(_, ty)| *ty == prim_type)
