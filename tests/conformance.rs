@@ -9,6 +9,7 @@ use hydra::core::testing::t;
 use std::collections::BTreeMap;
 
 use hydra::conformance::{self, FindingKind, PrimToCheck};
+use hydra::core::legacy::scene_delegate::interpolations;
 use hydra::prelude::*;
 use proptest::prelude::*;
 
@@ -245,7 +246,7 @@ fn primvar(index: usize) -> impl Strategy<Value = Primvar> {
                 ];
                 Primvar {
                     name: t(names[index % names.len()]),
-                    interpolation: tokens_of_interpolation(interpolation),
+                    interpolation: interpolations()[interpolation],
                     role: if index == 0 {
                         t("point")
                     } else {
@@ -257,18 +258,6 @@ fn primvar(index: usize) -> impl Strategy<Value = Primvar> {
             })
         },
     )
-}
-
-fn tokens_of_interpolation(index: usize) -> Token {
-    let t = tokens();
-    [
-        t.constant,
-        t.uniform,
-        t.varying,
-        t.vertex,
-        t.face_varying,
-        t.instance,
-    ][index]
 }
 
 fn topology() -> impl Strategy<Value = MeshTopology> {

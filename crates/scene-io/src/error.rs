@@ -60,3 +60,15 @@ pub enum LoadError {
         file: PathBuf,
     },
 }
+
+impl LoadError {
+    /// The error for `file` whose text `serde_json` could not parse.
+    pub fn json(file: &std::path::Path, error: &serde_json::Error) -> LoadError {
+        LoadError::Json {
+            file: file.to_owned(),
+            line: error.line(),
+            column: error.column(),
+            message: error.to_string(),
+        }
+    }
+}

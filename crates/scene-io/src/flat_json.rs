@@ -23,12 +23,7 @@ pub const FORMAT: &str = "hydra-oracle-scene/1";
 
 /// Parses a flat scene JSON document; `file` names it in errors.
 pub fn parse(text: &str, file: &FilePath) -> Result<Scene, LoadError> {
-    let json: Json = serde_json::from_str(text).map_err(|error| LoadError::Json {
-        file: file.to_owned(),
-        line: error.line(),
-        column: error.column(),
-        message: error.to_string(),
-    })?;
+    let json: Json = serde_json::from_str(text).map_err(|error| LoadError::json(file, &error))?;
     Reader { file, json: &json }.scene()
 }
 

@@ -157,12 +157,7 @@ pub fn load(file: &FilePath) -> Result<Scenario, LoadError> {
 
 /// Parses a scenario; `file` names it in errors.
 pub fn parse(text: &str, file: &FilePath) -> Result<Scenario, LoadError> {
-    let json: Json = serde_json::from_str(text).map_err(|error| LoadError::Json {
-        file: file.to_owned(),
-        line: error.line(),
-        column: error.column(),
-        message: error.to_string(),
-    })?;
+    let json: Json = serde_json::from_str(text).map_err(|error| LoadError::json(file, &error))?;
     let fail = |reason: String| LoadError::Format {
         file: file.to_owned(),
         reason,
