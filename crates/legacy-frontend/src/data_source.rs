@@ -7,11 +7,9 @@
 //! | `view` | `xform`, `visibility`, `purpose`, `materialBindings`, `primvars`: views of the prim |
 //! | `mesh` | the `mesh` container and its topology fields |
 //! | `params` | camera and light parameters |
-//! | `material` | the material network container |
 //! | `sampled` | sampled data sources that call the delegate on read |
 
 pub mod legacy_prim;
-mod material;
 mod mesh;
 mod params;
 mod prim;

@@ -1,14 +1,16 @@
 //! The legacy way in: a [`SceneFileDelegate`] answers the `SceneDelegate` pull API from a
 //! [`Scene`] at a current time, as a legacy application's delegate over a USD stage does:
 //! transforms are world transforms (composed up the hierarchy by USD's rules), visibility and
-//! purpose are resolved, `material_id` is the bound material (all purposes). The prims it
+//! purpose are resolved, `material_id` is the bound material (all purposes); topology, primvars
+//! (flattened by `get`, raw with their indices by `indexed_primvar`), camera and light
+//! parameters and material networks come from the store as loaded. The prims it
 //! serves are the ones Hydra draws or uses ([`SceneFileDelegate::prims`]); grouping prims
 //! (Xform, Scope) are not prims of a legacy render index. Moving the time
 //! ([`SceneFileDelegate::set_time`]) returns the prims to mark dirty and their bits.
 
-use glam::DMat4;
+use glam::{DMat4, DVec3};
 use hydra_core::legacy::{
-    CameraDirtyBits, DirtyBitsTranslator, LightDirtyBits, MeshTopology, PrimClass,
+    CameraDirtyBits, DirtyBitsTranslator, LightDirtyBits, MaterialNetwork, MeshTopology, PrimClass,
     PrimvarDescriptor, RprimDirtyBits, SceneDelegate,
 };
 use hydra_core::path::Path;
@@ -17,7 +19,7 @@ use hydra_core::token::Token;
 use hydra_core::tokens::tokens;
 use hydra_core::value::Value;
 
-use crate::scene::{Local, Sampled, Scene};
+use crate::scene::{Local, Sampled, Scene, ScenePrim, StoredPrimvar};
 
 /// A legacy delegate over a scene; see the module docs.
 pub struct SceneFileDelegate {
@@ -91,6 +93,17 @@ impl SceneFileDelegate {
     fn now(&self) -> f64 {
         *read(&self.time)
     }
+
+    fn prim(&self, id: &Path) -> Option<&ScenePrim> {
+        self.scene.index_of(id).map(|i| &self.scene.prims()[i])
+    }
+
+    fn param(&self, id: &Path, name: Token) -> Value {
+        self.prim(id)
+            .and_then(|prim| prim.param(name))
+            .cloned()
+            .unwrap_or_default()
+    }
 }
 
 /// How a legacy render index holds a prim of Hydra type `ty`: as its built-in class, and as
@@ -153,37 +166,78 @@ impl SceneDelegate for SceneFileDelegate {
     }
 
     fn mesh_topology(&self, id: &Path) -> MeshTopology {
-        let mesh = self
-            .scene
-            .index_of(id)
-            .and_then(|i| self.scene.prims()[i].mesh.clone());
-        mesh.map(|mesh| MeshTopology {
-            face_vertex_counts: mesh.face_vertex_counts,
-            face_vertex_indices: mesh.face_vertex_indices,
-            ..MeshTopology::default()
-        })
-        .unwrap_or_default()
+        self.prim(id)
+            .and_then(|prim| prim.mesh.as_ref())
+            .map(|mesh| MeshTopology {
+                scheme: mesh.subdivision_scheme,
+                orientation: mesh.orientation,
+                face_vertex_counts: mesh.face_vertex_counts.clone(),
+                face_vertex_indices: mesh.face_vertex_indices.clone(),
+                ..MeshTopology::default()
+            })
+            .unwrap_or_default()
+    }
+
+    fn double_sided(&self, id: &Path) -> bool {
+        self.prim(id)
+            .and_then(|prim| prim.mesh.as_ref())
+            .is_some_and(|mesh| mesh.double_sided)
+    }
+
+    fn extent(&self, id: &Path) -> Option<(DVec3, DVec3)> {
+        self.prim(id)?.extent
     }
 
     fn get(&self, id: &Path, key: Token) -> Value {
-        if key != tokens().points {
+        let Some(prim) = self.prim(id) else {
             return Value::Empty;
+        };
+        if key == tokens().points
+            && let Some(mesh) = &prim.mesh
+        {
+            return Value::Vec3fArray(mesh.points.clone());
         }
-        self.scene
-            .index_of(id)
-            .and_then(|i| self.scene.prims()[i].mesh.as_ref())
-            .map_or(Value::Empty, |mesh| Value::Vec3fArray(mesh.points.clone()))
+        prim.primvar(key)
+            .and_then(StoredPrimvar::flattened)
+            .unwrap_or_default()
+    }
+
+    fn indexed_primvar(&self, id: &Path, key: Token) -> Option<(Value, Arc<[i32]>)> {
+        let primvar = self.prim(id)?.primvar(key)?;
+        Some((primvar.value.clone(), primvar.indices.clone()?))
     }
 
     fn primvar_descriptors(&self, id: &Path, interpolation: Token) -> Vec<PrimvarDescriptor> {
-        let t = tokens();
-        let has_mesh = self
-            .scene
-            .index_of(id)
-            .is_some_and(|i| self.scene.prims()[i].mesh.is_some());
-        if interpolation != t.vertex || !has_mesh {
+        let Some(prim) = self.prim(id) else {
             return Vec::new();
+        };
+        let mut descriptors = Vec::new();
+        if interpolation == tokens().vertex && prim.mesh.is_some() {
+            descriptors.push(PrimvarDescriptor::points());
         }
-        vec![PrimvarDescriptor::points()]
+        descriptors.extend(
+            prim.primvars
+                .iter()
+                .filter(|primvar| primvar.interpolation == interpolation)
+                .map(|primvar| PrimvarDescriptor {
+                    name: primvar.name,
+                    interpolation: primvar.interpolation,
+                    role: primvar.role,
+                    indexed: primvar.indices.is_some(),
+                }),
+        );
+        descriptors
+    }
+
+    fn camera_param(&self, id: &Path, name: Token) -> Value {
+        self.param(id, name)
+    }
+
+    fn light_param(&self, id: &Path, name: Token) -> Value {
+        self.param(id, name)
+    }
+
+    fn material_resource(&self, id: &Path) -> Option<MaterialNetwork> {
+        self.prim(id)?.network.clone()
     }
 }

@@ -8,7 +8,7 @@
 
 use std::path::Path as FilePath;
 
-use glam::{DMat4, Vec3};
+use glam::{DMat4, DVec3, Vec3};
 use hydra_core::path::Path;
 use hydra_core::sync::Arc;
 use hydra_core::token::Token;
@@ -66,7 +66,8 @@ impl Reader<'_> {
         let mut prims: Vec<ScenePrim> = Vec::with_capacity(items.len());
         let mut seen = rustc_hash::FxHashSet::default();
         let mut warnings = Vec::new();
-        let mut collections: Vec<(usize, String, Vec<Path>, Path)> = Vec::new();
+        // (binding prim, collection target `/Owner.collection:name`, material).
+        let mut collections: Vec<(Path, String, Path)> = Vec::new();
         for (index, item) in items.iter().enumerate() {
             let at = |what: &str| format!("prims[{index}]: {what}");
             let path_text = item["path"]
@@ -158,7 +159,7 @@ impl Reader<'_> {
                         .filter_map(Json::as_str)
                         .collect();
                     let strong = binding["strength"].as_str() == Some("strongerThanDescendants");
-                    if let Some(name) = relationship.strip_prefix("material:binding:collection:") {
+                    if relationship.starts_with("material:binding:collection:") {
                         let (Some(collection), Some(material)) = (targets.first(), targets.get(1))
                         else {
                             warnings.push(Warning {
@@ -171,15 +172,7 @@ impl Reader<'_> {
                         };
                         let material = Path::parse(material)
                             .map_err(|e| self.error(at(&format!("{path}: {relationship}: {e}"))))?;
-                        let _ = collection;
-                        let includes = item["collections"][name]["includes"]
-                            .as_array()
-                            .into_iter()
-                            .flatten()
-                            .filter_map(Json::as_str)
-                            .filter_map(|p| Path::parse(p).ok())
-                            .collect();
-                        collections.push((index, name.to_owned(), includes, material));
+                        collections.push((path.clone(), (*collection).to_owned(), material));
                         continue;
                     }
                     let purpose = match relationship.as_str() {
@@ -210,23 +203,43 @@ impl Reader<'_> {
                 None => None,
                 Some(mesh) => Some(self.mesh(mesh, &path, &mut warnings)?),
             };
-            let ty = hydra_type(&file_type);
             prims.push(ScenePrim {
-                path,
-                ty,
-                file_type,
-                parent,
                 local,
                 reset_xform_stack: item["reset_xform_stack"].as_bool().unwrap_or(false),
                 visibility,
                 purpose,
                 bindings,
+                extent: item["mesh"].get("extent").and_then(extent),
                 mesh,
+                ..ScenePrim::new(path, &file_type, parent)
             });
         }
         // Collection bindings resolve onto the members (each included prim and, expanding
         // prims, its descendants) that do not bind that purpose themselves.
-        for (owner, name, includes, material) in collections {
+        // The collection is named by the binding's first target, not by the binding's name.
+        let by_path: rustc_hash::FxHashMap<&str, &Json> = items
+            .iter()
+            .filter_map(|item| Some((item["path"].as_str()?, item)))
+            .collect();
+        for (binder, collection, material) in collections {
+            let owner = collection
+                .rsplit_once(".collection:")
+                .and_then(|(owner, name)| Some(&by_path.get(owner)?["collections"][name]));
+            let Some(Json::Object(owner)) = owner else {
+                warnings.push(Warning {
+                    path: binder,
+                    message: format!("collection {collection} is not in the scene"),
+                });
+                continue;
+            };
+            let includes: Vec<Path> = owner
+                .get("includes")
+                .and_then(Json::as_array)
+                .into_iter()
+                .flatten()
+                .filter_map(Json::as_str)
+                .filter_map(|p| Path::parse(p).ok())
+                .collect();
             for prim in prims.iter_mut() {
                 let member = includes.iter().any(|root| prim.path.has_prefix(root));
                 if member && !prim.bindings.iter().any(|b| b.purpose.is_empty()) {
@@ -237,7 +250,6 @@ impl Reader<'_> {
                     });
                 }
             }
-            let _ = (owner, name);
         }
         Ok(Scene::new(prims, warnings))
     }
@@ -303,8 +315,25 @@ impl Reader<'_> {
             points,
             face_vertex_counts: counts,
             face_vertex_indices: indices,
+            // USD's fallbacks where the scene does not say.
+            orientation: mesh["orientation"]
+                .as_str()
+                .map_or(tokens().right_handed, Token::new),
+            subdivision_scheme: mesh["subdivision_scheme"]
+                .as_str()
+                .map_or(tokens().catmull_clark, Token::new),
+            double_sided: mesh["double_sided"].as_bool().unwrap_or(false),
         })
     }
+}
+
+/// An `extent` of two points, `[[x, y, z], [x, y, z]]`.
+fn extent(json: &Json) -> Option<(DVec3, DVec3)> {
+    let corner = |json: &Json| -> Option<DVec3> {
+        let xyz: Vec<f64> = json.as_array()?.iter().filter_map(number).collect();
+        (xyz.len() == 3).then(|| DVec3::new(xyz[0], xyz[1], xyz[2]))
+    };
+    Some((corner(&json[0])?, corner(&json[1])?))
 }
 
 /// The Hydra prim type of a file type: what Hydra draws or uses; empty for grouping prims.

@@ -2,10 +2,12 @@
 //! plain data that is `Send + Sync` (a file reader's own stage need not be), prims in
 //! pre-order. Only what the scene has is stored.
 
-use glam::{DMat4, Vec3};
+use glam::{DMat4, DVec3, Vec3};
+use hydra_core::legacy::MaterialNetwork;
 use hydra_core::path::Path;
 use hydra_core::sync::Arc;
 use hydra_core::token::Token;
+use hydra_core::value::Value;
 use rustc_hash::FxHashMap;
 
 use crate::xform_ops::{Op, OpKind, OpValue, Precision, local_matrix, sample, to_glam};
@@ -151,6 +153,37 @@ pub struct MeshData {
     pub face_vertex_counts: Arc<[i32]>,
     /// Point index per face vertex.
     pub face_vertex_indices: Arc<[i32]>,
+    /// `rightHanded` or `leftHanded`: which winding faces front.
+    pub orientation: Token,
+    /// `catmullClark` (USD's fallback), `loop`, `bilinear` or `none`.
+    pub subdivision_scheme: Token,
+    /// True if both sides of a face are drawn.
+    pub double_sided: bool,
+}
+
+/// A primvar as authored (other than a mesh's points, which [`MeshData`] holds).
+#[derive(Clone, Debug, PartialEq)]
+pub struct StoredPrimvar {
+    /// Its name without the `primvars:` namespace (`displayColor`, `st`, `normals`).
+    pub name: Token,
+    /// `constant`, `uniform`, `varying`, `vertex` or `faceVarying`.
+    pub interpolation: Token,
+    /// `color`, `normal`, `point`, `vector`, `textureCoordinate` or empty.
+    pub role: Token,
+    /// The value; for an indexed primvar, the values the indices pick from.
+    pub value: Value,
+    /// The indices of an indexed primvar.
+    pub indices: Option<Arc<[i32]>>,
+}
+
+impl StoredPrimvar {
+    /// The value with its indices applied (an index out of range gives `None`).
+    pub fn flattened(&self) -> Option<Value> {
+        match &self.indices {
+            None => Some(self.value.clone()),
+            Some(indices) => self.value.gather(indices).ok(),
+        }
+    }
 }
 
 /// One prim of the store.
@@ -177,6 +210,47 @@ pub struct ScenePrim {
     pub bindings: Vec<Binding>,
     /// Mesh data, for meshes.
     pub mesh: Option<MeshData>,
+    /// The authored local bounding box (`extent`), min and max.
+    pub extent: Option<(DVec3, DVec3)>,
+    /// Primvars other than points, sorted by name.
+    pub primvars: Vec<StoredPrimvar>,
+    /// Camera or light parameters by their Hydra names (`focalLength`, `intensity`), with
+    /// USD's fallbacks for the ones not authored.
+    pub params: Vec<(Token, Value)>,
+    /// A material's network (universal render context), shaders keyed by prim path.
+    pub network: Option<MaterialNetwork>,
+}
+
+impl ScenePrim {
+    /// A prim of type `file_type` at `path` with nothing authored.
+    pub fn new(path: Path, file_type: &str, parent: Option<usize>) -> ScenePrim {
+        ScenePrim {
+            path,
+            ty: crate::flat_json::hydra_type(file_type),
+            file_type: file_type.to_owned(),
+            parent,
+            local: None,
+            reset_xform_stack: false,
+            visibility: None,
+            purpose: None,
+            bindings: Vec::new(),
+            mesh: None,
+            extent: None,
+            primvars: Vec::new(),
+            params: Vec::new(),
+            network: None,
+        }
+    }
+
+    /// The primvar called `name`.
+    pub fn primvar(&self, name: Token) -> Option<&StoredPrimvar> {
+        self.primvars.iter().find(|p| p.name == name)
+    }
+
+    /// The camera or light parameter called `name`.
+    pub fn param(&self, name: Token) -> Option<&Value> {
+        self.params.iter().find(|(n, _)| *n == name).map(|(_, v)| v)
+    }
 }
 
 /// Something a load noticed and went on past: a value USD would reject, a feature not

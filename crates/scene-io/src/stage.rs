@@ -1,7 +1,7 @@
 //! The native way in: a [`StageSceneIndex`] serves a [`Scene`] as a scene index at a current
 //! time, as UsdImaging's stage scene index does. `xform`, `visibility`, `purpose`,
-//! `materialBindings` and, for meshes, `mesh` and `primvars/points` are data sources over the
-//! store; the matrix and visibility are read at the current time plus the shutter offset.
+//! `materialBindings`, `extent`, `mesh`, `primvars` (points and every stored primvar), `camera`,
+//! `light` and `material` are data sources over the store; the matrix and visibility are read at the current time plus the shutter offset.
 //! [`StageSceneIndex::set_time`] dirties exactly the `xform` and `visibility` locators of the
 //! prims whose values are time-sampled, and nothing else.
 
@@ -17,8 +17,9 @@ use hydra_core::scene_index::{
     DirtiedEntry, NoticeSender, Prim, PrimEntry, RetainedSceneIndex, SceneIndex,
 };
 use hydra_core::schema::{
-    MaterialBindingSchema, MaterialBindingsSchema, MeshSchema, MeshTopologySchema, PrimvarSchema,
-    PrimvarsSchema, PurposeSchema, VisibilitySchema, XformSchema,
+    ExtentSchema, MaterialBindingSchema, MaterialBindingsSchema, MaterialSchema, MeshSchema,
+    MeshTopologySchema, PrimvarSchema, PrimvarsSchema, PurposeSchema, VisibilitySchema,
+    XformSchema,
 };
 use hydra_core::sync::{Arc, RwLock, read, write};
 use hydra_core::tokens::tokens;
@@ -166,6 +167,12 @@ fn prim_data(scene: &Arc<Scene>, index: usize, clock: &Arc<Clock>) -> ContainerH
         }
         entries.push((t.material_bindings, DataSource::Container(builder.build())));
     }
+    if let Some((min, max)) = prim.extent {
+        entries.push((
+            t.extent,
+            ExtentSchema::builder().min(min).max(max).build().into(),
+        ));
+    }
     if let Some(mesh) = &prim.mesh {
         entries.push((
             t.mesh,
@@ -174,29 +181,69 @@ fn prim_data(scene: &Arc<Scene>, index: usize, clock: &Arc<Clock>) -> ContainerH
                     MeshTopologySchema::builder()
                         .face_vertex_counts(mesh.face_vertex_counts.clone())
                         .face_vertex_indices(mesh.face_vertex_indices.clone())
+                        .orientation(mesh.orientation)
                         .build(),
                 )
-                .build()
-                .into(),
-        ));
-        entries.push((
-            t.primvars,
-            PrimvarsSchema::builder()
-                .primvar(
-                    t.points,
-                    PrimvarSchema::builder()
-                        .primvar_value(RetainedSampled::handle(Value::Vec3fArray(
-                            mesh.points.clone(),
-                        )))
-                        .interpolation(t.vertex)
-                        .role(t.point)
-                        .build(),
-                )
+                .subdivision_scheme(mesh.subdivision_scheme)
+                .double_sided(mesh.double_sided)
                 .build()
                 .into(),
         ));
     }
+    if prim.mesh.is_some() || !prim.primvars.is_empty() {
+        entries.push((t.primvars, primvars(prim).into()));
+    }
+    if !prim.params.is_empty() {
+        let params = RetainedContainer::handle(
+            prim.params
+                .iter()
+                .map(|(name, value)| (*name, RetainedSampled::data_source(value.clone()))),
+        );
+        let kind = if prim.ty == t.camera {
+            t.camera
+        } else {
+            t.light
+        };
+        entries.push((kind, DataSource::Container(params)));
+    }
+    if let Some(network) = &prim.network {
+        entries.push((
+            t.material,
+            DataSource::Container(MaterialSchema::from_network(Some(network))),
+        ));
+    }
     RetainedContainer::handle(entries)
+}
+
+/// The `primvars` container: the mesh's points, then the stored primvars (indexed ones as
+/// values plus indices).
+fn primvars(prim: &ScenePrim) -> ContainerHandle {
+    let t = tokens();
+    let mut builder = PrimvarsSchema::builder();
+    if let Some(mesh) = &prim.mesh {
+        builder = builder.primvar(
+            t.points,
+            PrimvarSchema::builder()
+                .primvar_value(RetainedSampled::handle(Value::Vec3fArray(
+                    mesh.points.clone(),
+                )))
+                .interpolation(t.vertex)
+                .role(t.point)
+                .build(),
+        );
+    }
+    for primvar in &prim.primvars {
+        let value = RetainedSampled::handle(primvar.value.clone());
+        let schema = PrimvarSchema::builder()
+            .interpolation(primvar.interpolation)
+            .role(primvar.role);
+        let schema = match &primvar.indices {
+            Some(indices) => schema.indexed_primvar_value(value).indices(indices.clone()),
+            None => schema.primvar_value(value),
+        };
+        builder = builder.primvar(primvar.name, schema.build());
+    }
+    builder.build()
 }
 
 /// A scene served natively at a current time; see the module docs.

@@ -11,9 +11,7 @@
 
 use std::path::Path as FilePath;
 
-use glam::Vec3;
 use hydra_core::path::Path;
-use hydra_core::sync::Arc;
 use hydra_core::token::Token;
 use hydra_core::tokens::tokens;
 use openusd::sdf::Value as UsdValue;
@@ -21,9 +19,13 @@ use openusd::usd::{Collection, PrimPredicate, Stage};
 use rustc_hash::FxHashMap;
 
 use crate::error::LoadError;
-use crate::flat_json::hydra_type;
-use crate::scene::{Binding, Local, MeshData, Sampled, Scene, ScenePrim, StoredOp, Warning};
+use crate::scene::{Binding, Local, Sampled, Scene, ScenePrim, StoredOp, Warning};
 use crate::xform_ops::{OpKind, OpValue, Precision};
+
+mod geometry;
+mod network;
+mod params;
+mod values;
 
 /// The deepest prim nesting a `.usda` file may have. openusd's text parser and composition
 /// recurse once per level (about 4 KiB of stack per level in a debug build); reading runs on a
@@ -114,14 +116,7 @@ fn read_on_this_thread(file: &FilePath) -> Result<Scene, LoadError> {
         file: file.to_owned(),
         message: error.to_string(),
     })?;
-    let mut warnings: Vec<Warning> = stage
-        .composition_errors()
-        .into_iter()
-        .map(|error| Warning {
-            path: Path::root(),
-            message: format!("composition: {error}"),
-        })
-        .collect();
+    let mut warnings: Vec<Warning> = Vec::new();
     let mut paths = Vec::new();
     stage
         .traverse(PrimPredicate::DEFAULT, |path| paths.push(path.clone()))
@@ -230,22 +225,35 @@ fn read_on_this_thread(file: &FilePath) -> Result<Scene, LoadError> {
             }
         }
         let mesh = (file_type == "Mesh")
-            .then(|| mesh_of(&prim, &mut warn))
+            .then(|| geometry::mesh_of(&prim, &mut warn))
+            .flatten();
+        let primvars = if geometry::is_gprim(&file_type) {
+            geometry::primvars_of(&prim, &mut warn)
+        } else {
+            Vec::new()
+        };
+        if let Some(mesh) = &mesh {
+            geometry::check_primvars(mesh, &primvars, &mut warn);
+        }
+        let params = params::params_of(&prim, &file_type, &mut warn);
+        let network = (file_type == "Material")
+            .then(|| network::network_of(&stage, &usd_path, &mut warn))
             .flatten();
         let parent = path.parent().and_then(|p| index.get(&p).copied());
         index.insert(path.clone(), prims.len());
         usd_paths.push(usd_path);
         prims.push(ScenePrim {
-            ty: hydra_type(&file_type),
-            file_type,
-            path,
-            parent,
             local,
             reset_xform_stack: reset,
             visibility,
             purpose,
             bindings,
+            extent: geometry::extent_of(&prim),
             mesh,
+            primvars,
+            params,
+            network,
+            ..ScenePrim::new(path, &file_type, parent)
         });
     }
     // Collection bindings: a member that binds no all-purpose material itself takes the
@@ -271,6 +279,17 @@ fn read_on_this_thread(file: &FilePath) -> Result<Scene, LoadError> {
             }
         }
     }
+    // Opening is lazy: arcs are composed as the traversal reaches them, so their errors are
+    // known only now. They go first, as the load met them before the prims' own warnings.
+    let composition: Vec<Warning> = stage
+        .composition_errors()
+        .into_iter()
+        .map(|error| Warning {
+            path: site_of(&error),
+            message: format!("composition: {error}"),
+        })
+        .collect();
+    warnings.splice(0..0, composition);
     for prim in &prims {
         if let Some(local) = &prim.local {
             for message in local.warnings(0.0) {
@@ -282,6 +301,21 @@ fn read_on_this_thread(file: &FilePath) -> Result<Scene, LoadError> {
         }
     }
     Ok(Scene::new(prims, warnings))
+}
+
+/// The prim a composition error arose at (the pseudo-root for layer-level errors).
+fn site_of(error: &openusd::pcp::Error) -> Path {
+    use openusd::pcp::Error as E;
+    let site = match error {
+        E::UnresolvedLayer { site_path, .. }
+        | E::MalformedLayer { site_path, .. }
+        | E::MutedAssetPath { site_path, .. }
+        | E::InvalidPrimPath { site_path, .. }
+        | E::UnresolvedPrimPath { site_path, .. }
+        | E::MissingDefaultPrim { site_path, .. } => site_path.to_string(),
+        _ => return Path::root(),
+    };
+    Path::parse(&site).unwrap_or_else(|_| Path::root())
 }
 
 fn raw(attribute: &openusd::usd::Attribute) -> (Option<UsdValue>, Vec<(f64, UsdValue)>) {
@@ -452,38 +486,6 @@ fn op_value(kind: OpKind, value: &UsdValue) -> Option<OpValue> {
     })
 }
 
-fn mesh_of(prim: &openusd::usd::Prim, warn: &mut impl FnMut(String)) -> Option<MeshData> {
-    let ints = |name: &str| -> Option<Arc<[i32]>> {
-        match prim.attribute(name).get::<UsdValue>().ok().flatten()? {
-            UsdValue::IntVec(v) => Some(Arc::from(v)),
-            _ => None,
-        }
-    };
-    let points: Arc<[Vec3]> = match prim.attribute("points").get::<UsdValue>().ok().flatten() {
-        Some(UsdValue::Vec3fVec(points)) => {
-            points.iter().map(|p| Vec3::new(p.x, p.y, p.z)).collect()
-        }
-        _ => {
-            warn("mesh has no points".to_owned());
-            return None;
-        }
-    };
-    let counts = ints("faceVertexCounts").unwrap_or_else(|| Arc::from(Vec::new()));
-    let indices = ints("faceVertexIndices").unwrap_or_else(|| Arc::from(Vec::new()));
-    let total: i64 = counts.iter().map(|&c| i64::from(c)).sum();
-    if total != indices.len() as i64 {
-        warn(format!(
-            "face vertex counts sum to {total}, but there are {} face vertex indices",
-            indices.len()
-        ));
-    }
-    Some(MeshData {
-        points,
-        face_vertex_counts: counts,
-        face_vertex_indices: indices,
-    })
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -588,5 +590,50 @@ mod tests {
             Some(Path::parse("/Wood").expect("path"))
         );
         assert_eq!(bound("/World/Table"), None);
+    }
+
+    #[test]
+    fn unsupported_features_and_bad_values_are_warnings_naming_the_prim() {
+        let dir = std::env::temp_dir().join(format!("hydra-scene-io-warn-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).expect("dir");
+        let file = dir.join("warn.usda");
+        std::fs::write(
+            &file,
+            "#usda 1.0\ndef Material \"Mx\" (references = @./looks.mtlx@) {\n}\ndef Material \"M\" {\n token outputs:surface.connect = </M/S.outputs:surface>\n def Shader \"S\" {\n token outputs:surface\n }\n}\ndef Mesh \"Bad\" {\n point3f[] points = [(0,0,0), (1,0,0), (0,1,0)]\n int[] faceVertexCounts = [3]\n int[] faceVertexIndices = [0, 1, 7]\n color3f[] primvars:displayColor = [(1,0,0), (0,1,0)] (interpolation = \"vertex\")\n float[] primvars:w = [1, 2] (interpolation = \"uniform\")\n int[] primvars:w:indices = [5]\n}\n",
+        )
+        .expect("scene");
+        let scene = read(&file);
+        std::fs::remove_dir_all(&dir).ok();
+        let scene = scene.expect("a load goes on past warnings");
+        let warned = |path: &str, needle: &str| {
+            scene.warnings.iter().any(|w| {
+                (path.is_empty() || w.path.to_string() == path) && w.message.contains(needle)
+            })
+        };
+        assert!(warned("/Mx", "looks.mtlx"), "{:?}", scene.warnings);
+        assert!(warned("/M", "has no info:id"), "{:?}", scene.warnings);
+        assert!(
+            warned("/Bad", "index 7 is out of range"),
+            "{:?}",
+            scene.warnings
+        );
+        assert!(
+            warned("/Bad", "displayColor has 2 vertex values, the mesh needs 3"),
+            "{:?}",
+            scene.warnings
+        );
+        assert!(
+            warned("/Bad", "primvar w: index 5 is out of range"),
+            "{:?}",
+            scene.warnings
+        );
+        let bad = scene
+            .index_of(&Path::parse("/Bad").expect("path"))
+            .expect("kept");
+        assert_eq!(
+            scene.prims()[bad].primvars.len(),
+            2,
+            "values are kept as authored"
+        );
     }
 }

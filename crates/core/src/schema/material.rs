@@ -4,7 +4,9 @@
 //! `terminals` (terminal name such as `surface` → connection to a node output). The universal
 //! render context is the empty token.
 
-use crate::data_source::{ContainerHandle, SampledHandle, VectorHandle};
+use crate::data_source::retained::{RetainedContainer, RetainedSampled, RetainedVector};
+use crate::data_source::{ContainerHandle, DataSource, SampledHandle, VectorHandle};
+use crate::legacy::MaterialNetwork;
 use crate::token::Token;
 use crate::tokens::tokens;
 
@@ -50,6 +52,55 @@ fn child_container(
 }
 
 impl MaterialSchema {
+    /// The `material` container of a legacy network, as the universal render context's
+    /// network (retained: built once, nothing read lazily). `None` gives an empty container.
+    pub fn from_network(network: Option<&MaterialNetwork>) -> ContainerHandle {
+        let Some(network) = network else {
+            return RetainedContainer::empty();
+        };
+        let connection = |node: Token, output: Token| {
+            MaterialConnectionSchema::builder()
+                .upstream_node_path(node)
+                .upstream_node_output_name(output)
+                .build()
+        };
+        let nodes = network.nodes.iter().map(|node| {
+            let parameters = node.parameters.iter().map(|(name, value)| {
+                (
+                    *name,
+                    RetainedContainer::data_source([(
+                        tokens().value,
+                        RetainedSampled::data_source(value.clone()),
+                    )]),
+                )
+            });
+            let connections = node.connections.iter().map(|(input, upstream, output)| {
+                (
+                    *input,
+                    RetainedVector::data_source(vec![DataSource::Container(connection(
+                        *upstream, *output,
+                    ))]),
+                )
+            });
+            let built = MaterialNodeSchema::builder()
+                .node_identifier(node.identifier)
+                .parameters(RetainedContainer::handle(parameters))
+                .input_connections(RetainedContainer::handle(connections))
+                .build();
+            (node.name, DataSource::Container(built))
+        });
+        let terminals = network.terminals.iter().map(|(terminal, node, output)| {
+            (*terminal, DataSource::Container(connection(*node, *output)))
+        });
+        let built = MaterialNetworkSchema::builder()
+            .nodes(RetainedContainer::handle(nodes))
+            .terminals(RetainedContainer::handle(terminals))
+            .build();
+        MaterialSchema::builder()
+            .network(tokens().empty, built)
+            .build()
+    }
+
     /// The network of the first of `contexts` that has one, else the universal network.
     pub fn network_for(&self, contexts: &[Token]) -> Option<MaterialNetworkSchema> {
         contexts

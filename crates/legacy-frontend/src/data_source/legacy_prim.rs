@@ -41,13 +41,14 @@ use hydra_core::data_source::{ContainerDataSource, ContainerHandle, DataSource, 
 use hydra_core::legacy::translator::light_types;
 use hydra_core::legacy::{PrimClass, SceneDelegate};
 use hydra_core::path::Path;
-use hydra_core::schema::{ExtentSchema, InstancedBySchema, InstancerTopologySchema};
+use hydra_core::schema::{
+    ExtentSchema, InstancedBySchema, InstancerTopologySchema, MaterialSchema,
+};
 use hydra_core::sync::{Arc, OnceLock};
 use hydra_core::token::Token;
 use hydra_core::tokens::{Tokens, tokens};
 use hydra_core::value::{Value, ValueKind};
 
-use super::material::material;
 use super::mesh::Mesh;
 use super::params::{camera_param_names, light_param_names, params};
 use super::prim::{LegacyPrimDataSource, PrimHandle};
@@ -164,7 +165,9 @@ impl LegacyPrimDataSource {
             Name::Light => params(prim, light_param_names(), |d, id, name| {
                 d.light_param(id, name)
             }),
-            Name::Material => lazy(move || material(prim.delegate.material_resource(&prim.id))),
+            Name::Material => lazy(move || {
+                MaterialSchema::from_network(prim.delegate.material_resource(&prim.id).as_ref())
+            }),
             Name::InstancerTopology => {
                 lazy(move || instancer_topology(&prim.id, prim.delegate.as_ref()))
             }

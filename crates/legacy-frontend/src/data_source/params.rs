@@ -88,5 +88,7 @@ pub fn light_param_names() -> Vec<Token> {
         t.normalize,
         t.shadow_enable,
         t.texture_file,
+        t.enable_color_temperature,
+        t.color_temperature,
     ]
 }
