@@ -1,6 +1,7 @@
 //! `hydra-emu render`: a scene file synced into the reference render delegate and rasterized
-//! (z-buffer, perspective from the scene's camera or a framing one, flat shading in a colour
-//! per bound material), written as a PNG.
+//! (z-buffer, perspective from the scene's camera or a framing one, flat shading by the bound
+//! material's `diffuseColor` or the prim's `displayColor`, back faces culled unless
+//! `doubleSided`), written as a PNG.
 
 use std::io::Write;
 use std::path::PathBuf;

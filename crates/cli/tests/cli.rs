@@ -317,3 +317,54 @@ fn render_draws_the_synced_meshes_where_they_are() {
     }
     std::fs::remove_dir_all(&dir).ok();
 }
+
+#[test]
+fn render_shades_by_material_colour_and_display_color_and_culls_back_faces() {
+    let dir = std::env::temp_dir().join(format!("hydra-emu-shade-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let scene = format!(
+        "{}/../../tests/data/scenes/shading.usda",
+        env!("CARGO_MANIFEST_DIR")
+    );
+    let png_path = dir.join("shading.png");
+    let output = hydra_emu(&[
+        "render",
+        &scene,
+        "-o",
+        png_path.to_str().unwrap(),
+        "--camera",
+        "/World/Cam",
+        "--size",
+        "320x240",
+    ]);
+    assert_eq!(output.status.code(), Some(0), "{}", stderr(&output));
+    let decoder = png::Decoder::new(std::io::BufReader::new(
+        std::fs::File::open(&png_path).unwrap(),
+    ));
+    let mut reader = decoder.read_info().unwrap();
+    let mut pixels = vec![0; reader.output_buffer_size()];
+    let info = reader.next_frame(&mut pixels).unwrap();
+    let at = |x: u32, y: u32| {
+        let i = ((y * info.width + x) * 4) as usize;
+        [pixels[i], pixels[i + 1], pixels[i + 2]].map(u32::from)
+    };
+    let dominant = |x: u32, y: u32, channel: usize, what: &str| {
+        let rgb = at(x, y);
+        let others = (0..3)
+            .filter(|&c| c != channel)
+            .map(|c| rgb[c])
+            .max()
+            .unwrap();
+        assert!(rgb[channel] > 2 * others, "{what} at ({x}, {y}): {rgb:?}");
+    };
+    // The ball's material (Plastic) is red; the floor's (Green) is green.
+    dominant(230, 128, 0, "the ball, by its material's diffuseColor");
+    dominant(20, 158, 1, "the floor, by its material's diffuseColor");
+    // The box's material takes its colour from a texture, so its displayColor shows: uniform,
+    // red and blue faces. Its orientation is leftHanded while its faces wind as right-handed
+    // ones, so the faces towards the camera are back faces, culled: the inner far face (red)
+    // and the inner left face (blue) show through.
+    dominant(105, 118, 0, "the box's inner far face");
+    dominant(70, 118, 2, "the box's inner left face");
+    std::fs::remove_dir_all(&dir).ok();
+}

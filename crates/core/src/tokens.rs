@@ -124,6 +124,7 @@ well_known_tokens! {
     surface => "surface",
     displacement => "displacement",
     volume => "volume",
+    diffuse_color => "diffuseColor",
 
     // purpose values
     geometry => "geometry",

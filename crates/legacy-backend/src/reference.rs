@@ -13,10 +13,11 @@ use rustc_hash::FxHashMap;
 use glam::DMat4;
 use hydra_core::filters::implicit_surface::ImplicitSurfaceSceneIndex;
 use hydra_core::filters::registry::{InsertionPosition, SceneIndexRegistry};
+use hydra_core::legacy::scene_delegate::interpolations;
 use hydra_core::legacy::translator::{light_types, rprim_types};
 use hydra_core::legacy::{
-    BprimDirtyBits, CameraDirtyBits, LightDirtyBits, MaterialDirtyBits, RprimDirtyBits,
-    SceneDelegate, SprimDirtyBits,
+    BprimDirtyBits, CameraDirtyBits, LightDirtyBits, MaterialDirtyBits, MaterialNetwork,
+    RprimDirtyBits, SceneDelegate, SprimDirtyBits,
 };
 use hydra_core::path::Path;
 use hydra_core::sync::{Arc, Mutex, lock};
@@ -45,6 +46,14 @@ pub struct GeometryState {
     pub render_tag: Token,
     /// Bound material.
     pub material: Option<Path>,
+    /// The `displayColor` primvar, flattened (empty when the prim has none).
+    pub display_color: Value,
+    /// Its interpolation (`constant`, `uniform`, `vertex`, `varying`, `faceVarying`).
+    pub display_color_interpolation: Token,
+    /// Whether back faces are drawn.
+    pub double_sided: bool,
+    /// Which winding faces front: `rightHanded` (counter-clockwise) or `leftHanded`.
+    pub orientation: Token,
 }
 
 /// What the reference delegate holds for one sprim.
@@ -57,6 +66,8 @@ pub struct StateState {
     /// The main parameter: focal length for cameras, intensity for lights, terminal count for
     /// materials.
     pub parameter: Value,
+    /// A material's network.
+    pub network: Option<MaterialNetwork>,
 }
 
 /// Everything the reference delegate holds, plus the sync log.
@@ -202,10 +213,33 @@ impl Rprim for Registered<GeometryState> {
                 let topology = delegate.mesh_topology(id);
                 state.counts = topology.face_vertex_counts.to_vec();
                 state.indices = topology.face_vertex_indices.to_vec();
+                // The legacy API's empty orientation means right-handed.
+                state.orientation = if topology.orientation.is_empty() {
+                    t.right_handed
+                } else {
+                    topology.orientation
+                };
             }
         }
         if bits.intersects(B::POINTS | B::PRIMVAR) {
             state.points = delegate.get(id, t.points);
+        }
+        if bits.intersects(B::PRIMVAR) {
+            // As a legacy renderer finds a primvar: by its descriptor, per interpolation.
+            let interpolation = interpolations().into_iter().find(|&i| {
+                delegate
+                    .primvar_descriptors(id, i)
+                    .iter()
+                    .any(|d| d.name == t.display_color)
+            });
+            state.display_color_interpolation = interpolation.unwrap_or_default();
+            state.display_color = match interpolation {
+                Some(_) => delegate.get(id, t.display_color),
+                None => Value::Empty,
+            };
+        }
+        if bits.intersects(B::DOUBLE_SIDED) {
+            state.double_sided = delegate.double_sided(id);
         }
         if bits.intersects(B::TRANSFORM) {
             state.transform = delegate.transform(id);
@@ -244,9 +278,8 @@ impl Sprim for Registered<StateState> {
                 state.parameter = delegate.light_param(id, t.intensity);
             }
         } else if self.ty == t.material && bits.material().intersects(MaterialDirtyBits::RESOURCE) {
-            let terminals = delegate
-                .material_resource(id)
-                .map_or(0, |network| network.terminals.len());
+            state.network = delegate.material_resource(id);
+            let terminals = state.network.as_ref().map_or(0, |n| n.terminals.len());
             state.parameter = Value::Int64(terminals as i64);
         }
         drop(state);
