@@ -14,8 +14,8 @@ use std::path::Path as FilePath;
 use hydra_core::path::Path;
 use hydra_core::token::Token;
 use hydra_core::tokens::tokens;
-use openusd::sdf::Value as UsdValue;
-use openusd::usd::{Collection, PrimPredicate, Stage};
+use openusd::sdf::{Path as UsdPath, Value as UsdValue};
+use openusd::usd::Stage;
 use rustc_hash::FxHashMap;
 
 use crate::error::LoadError;
@@ -25,7 +25,10 @@ use crate::xform_ops::{OpKind, OpValue, Precision};
 mod geometry;
 mod network;
 mod params;
+mod source;
 mod values;
+
+use source::{LayerSource, PrimRef, Source, StageSource};
 
 /// The deepest prim nesting a `.usda` file may have. openusd's text parser and composition
 /// recurse once per level (about 4 KiB of stack per level in a debug build); reading runs on a
@@ -111,25 +114,47 @@ fn nesting_depth(text: &[u8]) -> usize {
 }
 
 fn read_on_this_thread(file: &FilePath) -> Result<Scene, LoadError> {
-    let text = file.to_string_lossy().into_owned();
-    let stage = Stage::open(&text).map_err(|error| LoadError::Usd {
+    let usd_error = |message: String| LoadError::Usd {
         file: file.to_owned(),
-        message: error.to_string(),
-    })?;
+        message,
+    };
+    let source: Box<dyn Source> = match arc_free_layer(file) {
+        Some(layer) => Box::new(layer),
+        None => {
+            let text = file.to_string_lossy().into_owned();
+            let stage = Stage::open(&text).map_err(|error| usd_error(error.to_string()))?;
+            Box::new(StageSource::new(stage))
+        }
+    };
+    extract(source.as_ref()).map_err(usd_error)
+}
+
+/// The file's single layer, read directly, when it composes with nothing (see
+/// [`source`]); `None` sends the file through openusd's stage, which also reports the errors
+/// of a file that does not read.
+fn arc_free_layer(file: &FilePath) -> Option<LayerSource> {
+    let data: Box<dyn openusd::sdf::AbstractData> = match file.extension()?.to_str()? {
+        "usda" => Box::new(openusd::usda::read_file(file).ok()?),
+        "usdc" => openusd::usdc::read_file(file).ok()?,
+        "usdz" => openusd::usdz::Archive::open(file)
+            .ok()?
+            .read_first_layer()
+            .ok()?,
+        _ => return None,
+    };
+    LayerSource::arc_free(data)
+}
+
+/// Reads every prim of the default traversal into the store.
+fn extract(source: &dyn Source) -> Result<Scene, String> {
     let mut warnings: Vec<Warning> = Vec::new();
-    let mut paths = Vec::new();
-    stage
-        .traverse(PrimPredicate::DEFAULT, |path| paths.push(path.clone()))
-        .map_err(|error| LoadError::Usd {
-            file: file.to_owned(),
-            message: error.to_string(),
-        })?;
+    let paths = source.traverse()?;
     let mut prims: Vec<ScenePrim> = Vec::with_capacity(paths.len());
     let mut index: FxHashMap<Path, usize> = FxHashMap::default();
     // (binding prim, collection prim, collection name, material) per collection binding.
-    let mut collections: Vec<(Path, openusd::sdf::Path, String, Path)> = Vec::new();
+    let mut collections: Vec<(Path, UsdPath, String, Path)> = Vec::new();
     // The USD path of each prim of `prims`, for membership queries.
-    let mut usd_paths: Vec<openusd::sdf::Path> = Vec::with_capacity(paths.len());
+    let mut usd_paths: Vec<UsdPath> = Vec::with_capacity(paths.len());
     for usd_path in paths {
         let text = usd_path.to_string();
         let Ok(path) = Path::parse(&text) else {
@@ -139,20 +164,18 @@ fn read_on_this_thread(file: &FilePath) -> Result<Scene, LoadError> {
             });
             continue;
         };
-        let prim = stage.prim(usd_path.clone());
-        let file_type = prim
-            .type_name()
-            .ok()
-            .flatten()
-            .map(|t| t.to_string())
-            .unwrap_or_default();
+        let prim = PrimRef {
+            source,
+            path: usd_path.clone(),
+        };
+        let file_type = prim.type_name();
         let mut warn = |message: String| {
             warnings.push(Warning {
                 path: path.clone(),
                 message,
             })
         };
-        let (local, reset) = local_of(&prim, &mut warn);
+        let (local, reset) = local_of(&prim, &file_type, &mut warn);
         let visibility =
             token_attribute(&prim, "visibility", &mut warn).map(|sampled| match sampled {
                 Sampled::Constant(t) => Sampled::Constant(t != "invisible"),
@@ -175,42 +198,32 @@ fn read_on_this_thread(file: &FilePath) -> Result<Scene, LoadError> {
             ("material:binding:preview", tokens().preview),
             ("material:binding:full", tokens().full),
         ] {
-            let relationship = prim.relationship(name);
-            let Some(target) = relationship
-                .targets()
-                .ok()
-                .and_then(|t| t.into_iter().next())
-            else {
+            let Some(target) = prim.targets(name).into_iter().next() else {
                 continue;
             };
             let Ok(target) = Path::parse(&target.to_string()) else {
                 warn(format!("{name} targets {target}, not a prim"));
                 continue;
             };
-            let strength = stage
-                .attribute(relationship.path().clone())
-                .get_metadata::<UsdValue>("bindMaterialAs")
-                .ok()
-                .flatten();
-            let strong = matches!(&strength, Some(UsdValue::Token(t)) if t.as_str() == "strongerThanDescendants")
-                || matches!(&strength, Some(UsdValue::String(s)) if s == "strongerThanDescendants");
+            let strength = prim.metadata(name, "bindMaterialAs");
+            let strong =
+                strength.as_ref().and_then(values::text) == Some("strongerThanDescendants");
             bindings.push(Binding {
                 purpose,
                 target,
                 stronger_than_descendants: strong,
             });
         }
-        for relationship in prim.relationships().unwrap_or_default() {
-            let name = relationship.path().to_string();
-            let Some((_, binding)) = name.rsplit_once(".material:binding:collection:") else {
+        for name in prim.properties() {
+            let Some(binding) = name.strip_prefix("material:binding:collection:") else {
                 continue;
             };
             // Targets: the collection (`</Prim.collection:name>`), then the material.
-            let targets = relationship.targets().unwrap_or_default();
+            let targets = prim.targets(&name);
             let collection = targets.first().and_then(|c| {
                 let text = c.to_string();
                 let (owner, name) = text.rsplit_once(".collection:")?;
-                Some((openusd::sdf::Path::new(owner).ok()?, name.to_owned()))
+                Some((UsdPath::new(owner).ok()?, name.to_owned()))
             });
             match (
                 collection,
@@ -237,7 +250,7 @@ fn read_on_this_thread(file: &FilePath) -> Result<Scene, LoadError> {
         }
         let params = params::params_of(&prim, &file_type, &mut warn);
         let network = (file_type == "Material")
-            .then(|| network::network_of(&stage, &usd_path, &mut warn))
+            .then(|| network::network_of(source, &usd_path, &mut warn))
             .flatten();
         let parent = path.parent().and_then(|p| index.get(&p).copied());
         index.insert(path.clone(), prims.len());
@@ -259,18 +272,18 @@ fn read_on_this_thread(file: &FilePath) -> Result<Scene, LoadError> {
     // Collection bindings: a member that binds no all-purpose material itself takes the
     // collection's.
     for (binder, owner, name, material) in collections {
-        let query = Collection::new(owner, name.clone()).compute_membership_query(&stage);
-        let Ok(query) = query else {
-            warnings.push(Warning {
-                path: binder,
-                message: format!("collection {name} cannot be resolved"),
-            });
-            continue;
+        let members = match source.members(&owner, &name, &usd_paths) {
+            Ok(members) => members,
+            Err(reason) => {
+                warnings.push(Warning {
+                    path: binder,
+                    message: format!("collection {name} cannot be resolved: {reason}"),
+                });
+                continue;
+            }
         };
-        for (prim, usd_path) in prims.iter_mut().zip(&usd_paths) {
-            if query.is_path_included(usd_path)
-                && !prim.bindings.iter().any(|b| b.purpose.is_empty())
-            {
+        for (prim, member) in prims.iter_mut().zip(members) {
+            if member && !prim.bindings.iter().any(|b| b.purpose.is_empty()) {
                 prim.bindings.push(Binding {
                     purpose: Token::empty(),
                     target: material.clone(),
@@ -281,15 +294,7 @@ fn read_on_this_thread(file: &FilePath) -> Result<Scene, LoadError> {
     }
     // Opening is lazy: arcs are composed as the traversal reaches them, so their errors are
     // known only now. They go first, as the load met them before the prims' own warnings.
-    let composition: Vec<Warning> = stage
-        .composition_errors()
-        .into_iter()
-        .map(|error| Warning {
-            path: site_of(&error),
-            message: format!("composition: {error}"),
-        })
-        .collect();
-    warnings.splice(0..0, composition);
+    warnings.splice(0..0, source.composition_warnings());
     for prim in &prims {
         if let Some(local) = &prim.local {
             for message in local.warnings(0.0) {
@@ -303,59 +308,33 @@ fn read_on_this_thread(file: &FilePath) -> Result<Scene, LoadError> {
     Ok(Scene::new(prims, warnings))
 }
 
-/// The prim a composition error arose at (the pseudo-root for layer-level errors).
-fn site_of(error: &openusd::pcp::Error) -> Path {
-    use openusd::pcp::Error as E;
-    let site = match error {
-        E::UnresolvedLayer { site_path, .. }
-        | E::MalformedLayer { site_path, .. }
-        | E::MutedAssetPath { site_path, .. }
-        | E::InvalidPrimPath { site_path, .. }
-        | E::UnresolvedPrimPath { site_path, .. }
-        | E::MissingDefaultPrim { site_path, .. } => site_path.to_string(),
-        _ => return Path::root(),
-    };
-    Path::parse(&site).unwrap_or_else(|_| Path::root())
-}
-
-fn raw(attribute: &openusd::usd::Attribute) -> (Option<UsdValue>, Vec<(f64, UsdValue)>) {
-    let default = attribute.get::<UsdValue>().ok().flatten();
-    let samples = attribute.time_samples().ok().flatten().unwrap_or_default();
-    (default, samples)
-}
-
 fn token_attribute(
-    prim: &openusd::usd::Prim,
+    prim: &PrimRef,
     name: &str,
     warn: &mut impl FnMut(String),
 ) -> Option<Sampled<String>> {
-    let (default, samples) = raw(&prim.attribute(name));
-    let text = |value: &UsdValue| match value {
-        UsdValue::Token(t) => Some(t.to_string()),
-        UsdValue::String(s) => Some(s.clone()),
-        _ => None,
-    };
+    let samples = prim.time_samples(name);
     if !samples.is_empty() {
         let mut out = Vec::new();
         for (time, value) in &samples {
-            match text(value) {
-                Some(t) => out.push((*time, t)),
+            match values::text(value) {
+                Some(t) => out.push((*time, t.to_owned())),
                 None => warn(format!("{name} sample at {time} is not a token")),
             }
         }
         return Some(Sampled::Samples(out));
     }
-    default.as_ref().and_then(text).map(Sampled::Constant)
+    let default = prim.default(name)?;
+    values::text(&default).map(|t| Sampled::Constant(t.to_owned()))
 }
 
 /// The ops of `xformOpOrder`, and `!resetXformStack!`.
-fn local_of(prim: &openusd::usd::Prim, warn: &mut impl FnMut(String)) -> (Option<Local>, bool) {
-    let order: Vec<String> = match prim
-        .attribute("xformOpOrder")
-        .get::<UsdValue>()
-        .ok()
-        .flatten()
-    {
+fn local_of(
+    prim: &PrimRef,
+    file_type: &str,
+    warn: &mut impl FnMut(String),
+) -> (Option<Local>, bool) {
+    let order: Vec<String> = match prim.default("xformOpOrder") {
         Some(UsdValue::TokenVec(tokens)) => tokens.iter().map(|t| t.to_string()).collect(),
         Some(UsdValue::StringVec(strings)) => strings,
         _ => Vec::new(),
@@ -374,13 +353,7 @@ fn local_of(prim: &openusd::usd::Prim, warn: &mut impl FnMut(String)) -> (Option
             ));
             continue;
         };
-        let usd_attribute = prim.attribute(attribute.as_str());
-        let type_name = usd_attribute
-            .type_name()
-            .ok()
-            .flatten()
-            .map(|t| t.to_string())
-            .unwrap_or_default();
+        let type_name = prim.value_type(&attribute);
         let precision = if type_name.contains('h') {
             Precision::Half
         } else if type_name.contains('f') {
@@ -388,9 +361,13 @@ fn local_of(prim: &openusd::usd::Prim, warn: &mut impl FnMut(String)) -> (Option
         } else {
             Precision::Double
         };
-        let (default, samples) = raw(&usd_attribute);
+        let samples = prim.time_samples(&attribute);
         let value = if samples.is_empty() {
-            match default.as_ref().and_then(|v| op_value(kind, v)) {
+            match prim
+                .default(&attribute)
+                .as_ref()
+                .and_then(|v| op_value(kind, v))
+            {
                 Some(value) => Sampled::Constant(value),
                 None => {
                     warn(format!("{attribute} has no usable value: skipped"));
@@ -417,12 +394,12 @@ fn local_of(prim: &openusd::usd::Prim, warn: &mut impl FnMut(String)) -> (Option
             value,
         });
     }
-    let local = (!order.is_empty() || prim_is_xformable(prim)).then_some(Local::Ops(ops));
+    let local = (!order.is_empty() || is_xformable(file_type)).then_some(Local::Ops(ops));
     (local, reset)
 }
 
-fn prim_is_xformable(prim: &openusd::usd::Prim) -> bool {
-    let xformable = [
+fn is_xformable(file_type: &str) -> bool {
+    const XFORMABLE: [&str; 16] = [
         "Xform",
         "Mesh",
         "Camera",
@@ -440,10 +417,7 @@ fn prim_is_xformable(prim: &openusd::usd::Prim) -> bool {
         "CylinderLight",
         "DomeLight",
     ];
-    prim.type_name()
-        .ok()
-        .flatten()
-        .is_some_and(|t| xformable.contains(&t.as_str()))
+    XFORMABLE.contains(&file_type)
 }
 
 /// An op's value widened to double; integers (openusd stores integer literals of a float
@@ -635,5 +609,48 @@ mod tests {
             2,
             "values are kept as authored"
         );
+    }
+
+    #[test]
+    fn an_arc_free_layer_reads_the_same_directly_as_through_the_stage() {
+        let data = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../tests/data");
+        let mut compared = 0;
+        for file in [
+            "oracle/a_chain1000.usda",
+            "oracle/c_extreme.usda",
+            "oracle/d_timesampled.usda",
+            "oracle/e_shading_vis_purpose.usda",
+            "scenes/shading.usda",
+            "scenes/shading.usdc",
+            "scenes/shading.usdz",
+            "scenes/composition/root.usda",
+        ] {
+            let file = data.join(file);
+            let stage = Stage::open(file.to_str().expect("utf-8")).expect("opens");
+            let through_stage = extract(&StageSource::new(stage)).expect("extracts");
+            match arc_free_layer(&file) {
+                Some(layer) => {
+                    let direct = extract(&layer).expect("extracts");
+                    assert_eq!(direct.prims().len(), through_stage.prims().len());
+                    // Compared as text: NaN values are equal there.
+                    for (a, b) in direct.prims().iter().zip(through_stage.prims()) {
+                        assert_eq!(format!("{a:?}"), format!("{b:?}"), "{}", file.display());
+                    }
+                    assert_eq!(
+                        direct.warnings,
+                        through_stage.warnings,
+                        "{}",
+                        file.display()
+                    );
+                    compared += 1;
+                }
+                None => assert!(
+                    file.ends_with("root.usda"),
+                    "{} composes nothing, so it reads directly",
+                    file.display()
+                ),
+            }
+        }
+        assert_eq!(compared, 7);
     }
 }

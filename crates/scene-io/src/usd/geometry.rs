@@ -9,49 +9,39 @@ use hydra_core::token::Token;
 use hydra_core::tokens::tokens;
 use openusd::sdf::Value as UsdValue;
 
+use super::source::PrimRef;
 use super::values::{convert, text};
 use crate::scene::{MeshData, StoredPrimvar};
 
-/// The value of `attribute`: its default, else (with a warning) its earliest time sample.
-fn value_of(
-    attribute: &openusd::usd::Attribute,
-    name: &str,
-    warn: &mut impl FnMut(String),
-) -> Option<UsdValue> {
-    let samples = attribute.time_samples().ok().flatten().unwrap_or_default();
-    if let Some((time, first)) = samples.into_iter().next() {
+/// The value of attribute `name`: its default, else (with a warning) its earliest time sample.
+fn value_of(prim: &PrimRef, name: &str, warn: &mut impl FnMut(String)) -> Option<UsdValue> {
+    if let Some((time, first)) = prim.time_samples(name).into_iter().next() {
         warn(format!(
             "{name} is time-sampled; animated geometry is not modelled: the sample at {time} is used"
         ));
         return Some(first);
     }
-    attribute.get::<UsdValue>().ok().flatten()
+    prim.default(name)
 }
 
-fn token_or(prim: &openusd::usd::Prim, name: &str, fallback: Token) -> Token {
-    prim.attribute(name)
-        .get::<UsdValue>()
-        .ok()
-        .flatten()
+fn token_or(prim: &PrimRef, name: &str, fallback: Token) -> Token {
+    prim.default(name)
         .and_then(|v| text(&v).map(Token::new))
         .unwrap_or(fallback)
 }
 
 /// A mesh's data, or `None` (with a warning) if it has no points.
-pub(super) fn mesh_of(
-    prim: &openusd::usd::Prim,
-    warn: &mut impl FnMut(String),
-) -> Option<MeshData> {
+pub(super) fn mesh_of(prim: &PrimRef, warn: &mut impl FnMut(String)) -> Option<MeshData> {
     let t = tokens();
     let mut ints = |name: &str| -> Arc<[i32]> {
-        match value_of(&prim.attribute(name), name, warn) {
+        match value_of(prim, name, warn) {
             Some(UsdValue::IntVec(v)) => Arc::from(v),
             _ => Arc::from(Vec::new()),
         }
     };
     let counts = ints("faceVertexCounts");
     let indices = ints("faceVertexIndices");
-    let points: Arc<[Vec3]> = match value_of(&prim.attribute("points"), "points", warn) {
+    let points: Arc<[Vec3]> = match value_of(prim, "points", warn) {
         Some(UsdValue::Vec3fVec(points)) => {
             points.iter().map(|p| Vec3::new(p.x, p.y, p.z)).collect()
         }
@@ -76,13 +66,7 @@ pub(super) fn mesh_of(
             points.len()
         ));
     }
-    let double_sided = matches!(
-        prim.attribute("doubleSided")
-            .get::<UsdValue>()
-            .ok()
-            .flatten(),
-        Some(UsdValue::Bool(true))
-    );
+    let double_sided = matches!(prim.default("doubleSided"), Some(UsdValue::Bool(true)));
     Some(MeshData {
         points,
         face_vertex_counts: counts,
@@ -94,8 +78,8 @@ pub(super) fn mesh_of(
 }
 
 /// The authored `extent` (two corners).
-pub(super) fn extent_of(prim: &openusd::usd::Prim) -> Option<(DVec3, DVec3)> {
-    match prim.attribute("extent").get::<UsdValue>().ok().flatten()? {
+pub(super) fn extent_of(prim: &PrimRef) -> Option<(DVec3, DVec3)> {
+    match prim.default("extent")? {
         UsdValue::Vec3fVec(corners) if corners.len() == 2 => {
             let corner = |c: &openusd::gf::Vec3f| Vec3::new(c.x, c.y, c.z).as_dvec3();
             Some((corner(&corners[0]), corner(&corners[1])))
@@ -124,24 +108,18 @@ fn role_of(type_name: &str) -> Token {
 }
 
 /// The primvars of a gprim, sorted by name.
-pub(super) fn primvars_of(
-    prim: &openusd::usd::Prim,
-    warn: &mut impl FnMut(String),
-) -> Vec<StoredPrimvar> {
+pub(super) fn primvars_of(prim: &PrimRef, warn: &mut impl FnMut(String)) -> Vec<StoredPrimvar> {
     let mut primvars = Vec::new();
     let mut normals = None;
-    for attribute in prim.attributes().unwrap_or_default() {
-        let full = attribute.path().to_string();
-        let Some((_, property)) = full.rsplit_once('.') else {
-            continue;
-        };
+    for property in prim.properties() {
+        let property = property.as_str();
         let (name, fallback_interpolation) = match property.strip_prefix("primvars:") {
             Some(name) if !name.ends_with(":indices") => (name, tokens().constant),
             Some(_) => continue,
             None if property == "normals" => ("normals", tokens().vertex),
             None => continue,
         };
-        let Some(value) = value_of(&attribute, property, warn) else {
+        let Some(value) = value_of(prim, property, warn) else {
             continue;
         };
         let Some(value) = convert(&value) else {
@@ -150,27 +128,15 @@ pub(super) fn primvars_of(
             ));
             continue;
         };
-        let interpolation = attribute
-            .get_metadata::<UsdValue>("interpolation")
-            .ok()
-            .flatten()
+        let interpolation = prim
+            .metadata(property, "interpolation")
             .and_then(|v| text(&v).map(Token::new))
             .unwrap_or(fallback_interpolation);
-        let indices = match prim
-            .attribute(format!("{property}:indices").as_str())
-            .get::<UsdValue>()
-        {
-            Ok(Some(UsdValue::IntVec(indices))) if property != "normals" => {
-                Some(Arc::from(indices))
-            }
+        let indices = match prim.default(&format!("{property}:indices")) {
+            Some(UsdValue::IntVec(indices)) if property != "normals" => Some(Arc::from(indices)),
             _ => None,
         };
-        let type_name = attribute
-            .type_name()
-            .ok()
-            .flatten()
-            .map(|t| t.to_string())
-            .unwrap_or_default();
+        let type_name = prim.value_type(property);
         let primvar = StoredPrimvar {
             name: Token::new(name),
             interpolation,

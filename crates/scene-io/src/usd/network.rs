@@ -9,16 +9,16 @@
 use hydra_core::legacy::{MaterialNetwork, MaterialNode};
 use hydra_core::token::Token;
 use openusd::sdf::{Path as UsdPath, Value as UsdValue};
-use openusd::usd::Stage;
 use rustc_hash::FxHashSet;
 
+use super::source::{self, PrimRef, Source, split};
 use super::values::{convert, text};
 
 /// Connection hops followed before a chain is taken for a cycle.
 const MAX_HOPS: usize = 64;
 
 /// Where a shader input or a terminal gets its value.
-enum Source {
+enum Producer {
     /// A shader's output: (shader prim, output name without `outputs:`).
     Output(UsdPath, String),
     /// A value (of the attribute itself or of an interface input it connects to).
@@ -27,63 +27,49 @@ enum Source {
     Nothing,
 }
 
-fn split(path: &UsdPath) -> Option<(UsdPath, String)> {
-    let text = path.to_string();
-    let (prim, property) = text.rsplit_once('.')?;
-    Some((UsdPath::new(prim).ok()?, property.to_owned()))
-}
-
-fn is_shader(stage: &Stage, prim: &UsdPath) -> bool {
-    stage
-        .prim(prim.clone())
-        .type_name()
-        .ok()
-        .flatten()
-        .is_some_and(|t| t.as_str() == "Shader")
+fn is_shader(source: &dyn Source, prim: &UsdPath) -> bool {
+    source.type_name(prim) == "Shader"
 }
 
 /// Follows `attribute`'s connections to what produces its value.
-fn resolve(stage: &Stage, attribute: &UsdPath, warn: &mut impl FnMut(String)) -> Source {
+fn resolve(source: &dyn Source, attribute: &UsdPath, warn: &mut impl FnMut(String)) -> Producer {
     let mut at = attribute.clone();
     for _ in 0..MAX_HOPS {
-        let handle = stage.attribute(at.clone());
-        let Some(source) = handle.connections().ok().and_then(|c| c.into_iter().next()) else {
-            return handle
-                .get::<UsdValue>()
-                .ok()
-                .flatten()
-                .map_or(Source::Nothing, Source::Value);
+        let Some(upstream) = source.connections(&at).into_iter().next() else {
+            return source
+                .default(&at)
+                .map_or(Producer::Nothing, Producer::Value);
         };
-        let Some((prim, property)) = split(&source) else {
-            warn(format!("{at} connects to {source}, not a property"));
-            return Source::Nothing;
+        let Some((prim, property)) = split(&upstream) else {
+            warn(format!("{at} connects to {upstream}, not a property"));
+            return Producer::Nothing;
         };
         if let Some(output) = property.strip_prefix("outputs:")
-            && is_shader(stage, &prim)
+            && is_shader(source, &prim)
         {
-            return Source::Output(prim, output.to_owned());
+            return Producer::Output(prim, output.to_owned());
         }
-        at = source;
+        at = upstream;
     }
     warn(format!(
         "{attribute}: connections loop (more than {MAX_HOPS} hops)"
     ));
-    Source::Nothing
+    Producer::Nothing
 }
 
 /// The network of the material at `material`, or `None` if no terminal reaches a shader.
 pub(super) fn network_of(
-    stage: &Stage,
+    source: &dyn Source,
     material: &UsdPath,
     warn: &mut impl FnMut(String),
 ) -> Option<MaterialNetwork> {
     let mut network = MaterialNetwork::default();
     let mut queue: Vec<UsdPath> = Vec::new();
     for terminal in ["surface", "displacement", "volume"] {
-        let Ok(attribute) = UsdPath::new(&format!("{material}.outputs:{terminal}")) else {
+        let Some(attribute) = source::property(material, &format!("outputs:{terminal}")) else {
             continue;
         };
-        if let Source::Output(shader, output) = resolve(stage, &attribute, warn) {
+        if let Producer::Output(shader, output) = resolve(source, &attribute, warn) {
             network.terminals.push((
                 Token::new(terminal),
                 Token::new(&shader.to_string()),
@@ -98,12 +84,12 @@ pub(super) fn network_of(
         if !seen.insert(name.clone()) {
             continue;
         }
-        let prim = stage.prim(shader.clone());
+        let prim = PrimRef {
+            source,
+            path: shader.clone(),
+        };
         let identifier = prim
-            .attribute("info:id")
-            .get::<UsdValue>()
-            .ok()
-            .flatten()
+            .default("info:id")
             .and_then(|v| text(&v).map(Token::new));
         let identifier = identifier.unwrap_or_else(|| {
             warn(format!(
@@ -117,16 +103,16 @@ pub(super) fn network_of(
             parameters: Vec::new(),
             connections: Vec::new(),
         };
-        for attribute in prim.attributes().unwrap_or_default() {
-            let Some((_, property)) = split(attribute.path()) else {
-                continue;
-            };
+        for property in prim.properties() {
             let Some(input) = property.strip_prefix("inputs:") else {
                 continue;
             };
+            let Some(attribute) = source::property(&shader, &property) else {
+                continue;
+            };
             let input = Token::new(input);
-            match resolve(stage, attribute.path(), warn) {
-                Source::Output(upstream, output) => {
+            match resolve(source, &attribute, warn) {
+                Producer::Output(upstream, output) => {
                     node.connections.push((
                         input,
                         Token::new(&upstream.to_string()),
@@ -134,20 +120,14 @@ pub(super) fn network_of(
                     ));
                     queue.push(upstream);
                 }
-                Source::Value(value) => match convert(&value) {
+                Producer::Value(value) => match convert(&value) {
                     Some(value) => node.parameters.push((input, value)),
                     None => warn(format!(
                         "{name}: input {input} has a value of a kind not modelled"
                     )),
                 },
-                Source::Nothing => {
-                    if let Some(value) = attribute
-                        .get::<UsdValue>()
-                        .ok()
-                        .flatten()
-                        .as_ref()
-                        .and_then(convert)
-                    {
+                Producer::Nothing => {
+                    if let Some(value) = prim.default(&property).as_ref().and_then(convert) {
                         node.parameters.push((input, value));
                     }
                 }

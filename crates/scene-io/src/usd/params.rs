@@ -7,8 +7,8 @@ use glam::{Vec2, Vec3};
 use hydra_core::token::Token;
 use hydra_core::tokens::tokens;
 use hydra_core::value::Value;
-use openusd::sdf::Value as UsdValue;
 
+use super::source::PrimRef;
 use super::values::{as_declared, convert};
 
 /// `(USD attribute, Hydra name, fallback)` of every camera parameter.
@@ -114,7 +114,7 @@ pub(super) fn is_light(file_type: &str) -> bool {
 
 /// The parameters of a camera or light prim; nothing for other types.
 pub(super) fn params_of(
-    prim: &openusd::usd::Prim,
+    prim: &PrimRef,
     file_type: &str,
     warn: &mut impl FnMut(String),
 ) -> Vec<(Token, Value)> {
@@ -127,7 +127,7 @@ pub(super) fn params_of(
     };
     let mut params = Vec::with_capacity(table.len());
     for (attribute, name, fallback) in &table {
-        let authored = prim.attribute(*attribute).get::<UsdValue>().ok().flatten();
+        let authored = prim.default(attribute);
         let value = match authored.as_ref().map(convert) {
             Some(Some(value)) => as_declared(value, fallback),
             Some(None) => {
@@ -141,24 +141,14 @@ pub(super) fn params_of(
         params.push((*name, value));
     }
     if extra_inputs {
-        for attribute in prim.attributes().unwrap_or_default() {
-            let full = attribute.path().to_string();
-            let Some((_, property)) = full.rsplit_once('.') else {
-                continue;
-            };
+        for property in prim.properties() {
             let Some(input) = property.strip_prefix("inputs:") else {
                 continue;
             };
             if table.iter().any(|(known, _, _)| *known == property) {
                 continue;
             }
-            if let Some(value) = attribute
-                .get::<UsdValue>()
-                .ok()
-                .flatten()
-                .as_ref()
-                .and_then(convert)
-            {
+            if let Some(value) = prim.default(&property).as_ref().and_then(convert) {
                 params.push((Token::new(input), value));
             }
         }
