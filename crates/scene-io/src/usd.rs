@@ -22,6 +22,7 @@ use crate::error::LoadError;
 use crate::scene::{Binding, Local, Sampled, Scene, ScenePrim, StoredOp, Warning};
 use crate::xform_ops::{OpKind, OpValue, Precision};
 
+mod depth;
 mod geometry;
 mod network;
 mod params;
@@ -30,11 +31,13 @@ mod values;
 
 use source::{LayerSource, PrimRef, Source, StageSource};
 
-/// The deepest prim nesting a `.usda` file may have. openusd's text parser and composition
-/// recurse once per level (about 4 KiB of stack per level in a debug build); reading runs on a
-/// thread with a 256 MiB stack, enough for this depth with room to spare, and a
-/// deeper file is refused before parsing instead of overflowing the stack.
-pub const MAX_USDA_DEPTH: usize = 20_000;
+/// The deepest prim nesting a USD file may have. openusd's text parser and composition
+/// recurse once per level (about 4 KiB of stack per level in a debug build) and it keeps each
+/// path as its full text; reading runs on a thread with a 256 MiB stack, enough for this depth
+/// with room to spare (a 20,000-deep chain reads in about 20 s and 2.9 GB), and a deeper root
+/// layer, text or binary, is refused before openusd reads it (see [`depth`]). Layers it
+/// references are not measured.
+pub const MAX_DEPTH: usize = 20_000;
 
 /// Stack of the thread that reads a USD file (reserved, touched only as deep as needed).
 const READER_STACK: usize = 256 << 20;
@@ -45,17 +48,22 @@ pub fn read(file: &FilePath) -> Result<Scene, LoadError> {
         file: file.to_owned(),
         source,
     })?;
-    if file.extension().is_some_and(|e| e == "usda") && metadata.is_file() {
-        let text = std::fs::read(file).map_err(|source| LoadError::Io {
+    let extension = file
+        .extension()
+        .and_then(|e| e.to_str())
+        .unwrap_or_default();
+    if metadata.is_file() && matches!(extension, "usda" | "usdc" | "usdz" | "usd") {
+        let bytes = std::fs::read(file).map_err(|source| LoadError::Io {
             file: file.to_owned(),
             source,
         })?;
-        let depth = nesting_depth(&text);
-        if depth > MAX_USDA_DEPTH {
+        if let Some(depth) = depth::depth_of(extension, &bytes)
+            && depth > MAX_DEPTH
+        {
             return Err(LoadError::TooDeep {
                 file: file.to_owned(),
                 depth,
-                limit: MAX_USDA_DEPTH,
+                limit: MAX_DEPTH,
             });
         }
     }
@@ -74,43 +82,6 @@ pub fn read(file: &FilePath) -> Result<Scene, LoadError> {
             message: "the USD reader failed (openusd panicked)".into(),
         })
     })
-}
-
-/// The deepest `{ }` nesting of a `.usda` text, outside strings and comments (an upper bound
-/// of its prim nesting: dictionaries and time samples nest too).
-fn nesting_depth(text: &[u8]) -> usize {
-    let (mut depth, mut deepest) = (0usize, 0usize);
-    let mut bytes = text.iter();
-    while let Some(&byte) = bytes.next() {
-        match byte {
-            b'{' => {
-                depth += 1;
-                deepest = deepest.max(depth);
-            }
-            b'}' => depth = depth.saturating_sub(1),
-            b'#' => {
-                for &b in bytes.by_ref() {
-                    if b == b'\n' {
-                        break;
-                    }
-                }
-            }
-            b'"' | b'\'' => {
-                let mut escaped = false;
-                for &b in bytes.by_ref() {
-                    if escaped {
-                        escaped = false;
-                    } else if b == b'\\' {
-                        escaped = true;
-                    } else if b == byte {
-                        break;
-                    }
-                }
-            }
-            _ => {}
-        }
-    }
-    deepest
 }
 
 fn read_on_this_thread(file: &FilePath) -> Result<Scene, LoadError> {
@@ -155,15 +126,34 @@ fn extract(source: &dyn Source) -> Result<Scene, String> {
     let mut collections: Vec<(Path, UsdPath, String, Path)> = Vec::new();
     // The USD path of each prim of `prims`, for membership queries.
     let mut usd_paths: Vec<UsdPath> = Vec::with_capacity(paths.len());
+    // The traversal is pre-order: the prims on the way down from the root to the current one,
+    // as (length of their path text, store index), each a prefix of `previous`, so that a
+    // prim's path is its parent's plus one name (parsing each full path would cost its depth
+    // in name lookups).
+    let mut way_down: Vec<(usize, usize)> = Vec::new();
+    let mut previous = String::new();
     for usd_path in paths {
         let text = usd_path.to_string();
-        let Ok(path) = Path::parse(&text) else {
+        while way_down.last().is_some_and(|&(len, _)| {
+            !(text.len() > len
+                && text.as_bytes()[..len] == previous.as_bytes()[..len]
+                && text.as_bytes()[len] == b'/')
+        }) {
+            way_down.pop();
+        }
+        let from_parent = way_down.last().and_then(|&(len, i)| {
+            let name = &text[len + 1..];
+            (!name.contains('/')).then(|| prims[i].path.append_child(Token::new(name)).ok())?
+        });
+        let Some(path) = from_parent.or_else(|| Path::parse(&text).ok()) else {
             warnings.push(Warning {
                 path: Path::root(),
                 message: format!("prim path {text:?} is not modelled (only prim paths are)"),
             });
             continue;
         };
+        way_down.push((text.len(), prims.len()));
+        previous.clone_from(&text);
         let prim = PrimRef {
             source,
             path: usd_path.clone(),
@@ -472,14 +462,8 @@ mod tests {
     }
 
     #[test]
-    fn nesting_ignores_braces_in_strings_and_comments() {
-        let text = b"def \"A\" { # { {\n string s = \"{ \\\" {\" def \"B\" { } }";
-        assert_eq!(nesting_depth(text), 2);
-    }
-
-    #[test]
     fn a_hierarchy_too_deep_to_parse_is_refused_before_parsing() {
-        let depth = MAX_USDA_DEPTH + 1;
+        let depth = MAX_DEPTH + 1;
         let mut text = String::from("#usda 1.0\n");
         for level in 0..depth {
             text.push_str(&format!("def Xform \"P{level}\" {{\n"));
@@ -492,6 +476,21 @@ mod tests {
             error
                 .as_deref()
                 .is_some_and(|m| m.contains("20001 levels deep")),
+            "{error:?}"
+        );
+    }
+
+    #[test]
+    fn a_binary_file_too_deep_to_read_is_refused_before_reading() {
+        let file =
+            std::env::temp_dir().join(format!("hydra-scene-io-{}-deep.usdc", std::process::id()));
+        std::fs::write(&file, depth::deep_crate(100_000)).expect("temp file");
+        let error = read(&file).err().map(|e| e.to_string());
+        std::fs::remove_file(&file).ok();
+        assert!(
+            error
+                .as_deref()
+                .is_some_and(|m| m.contains("deep.usdc") && m.contains("100000 levels deep")),
             "{error:?}"
         );
     }
