@@ -2,8 +2,10 @@
 //! a flattening scene index) of a generated 10k-prim USD scene and of the 1000-deep reference
 //! chain, the legacy way (a `SceneFileDelegate` in a front render index) over the native way
 //! (a `StageSceneIndex`); and load time per prim of a 1000-deep chain over 1000 prims at depth
-//! 1, which shows how much of openusd's depth-dependent lookup cost reaches a load (each
-//! attribute is read once). Ratios are measured in one run.
+//! 1, which shows how much of openusd's depth-dependent lookup cost reaches a load: for a file
+//! that composes nothing (its layer is read directly) and for the same files with one empty
+//! sublayer (read through openusd's composed stage, as every file with an arc is). Ratios are
+//! measured in one run.
 //! Run: `cargo bench --bench scene_files` (`-- --quick` for one repeat).
 
 use std::fmt::Write as _;
@@ -148,13 +150,29 @@ fn main() {
     const N: usize = 1_000;
     let deep = write(&dir, "deep.usda", &chains(N, N));
     let flat = write(&dir, "flat.usda", &chains(N, 1));
-    let deep_load = best(repeats, || load(&deep)).1;
-    let flat_load = best(repeats, || load(&flat)).1;
-    println!(
-        "load per prim, {N} prims: 1000 deep {:.1} us, depth 1 {:.1} us, deep over flat {:.2}",
-        deep_load.as_secs_f64() * 1e6 / N as f64,
-        flat_load.as_secs_f64() * 1e6 / N as f64,
-        deep_load.as_secs_f64() / flat_load.as_secs_f64()
-    );
+    write(&dir, "empty.usda", "#usda 1.0\n");
+    let composed = |text: String| {
+        text.replacen(
+            "#usda 1.0\n",
+            "#usda 1.0\n(\n    subLayers = [@./empty.usda@]\n)\n",
+            1,
+        )
+    };
+    let deep_composed = write(&dir, "deep_composed.usda", &composed(chains(N, N)));
+    let flat_composed = write(&dir, "flat_composed.usda", &composed(chains(N, 1)));
+    println!("load per prim, {N} prims, best of {repeats}:");
+    for (way, deep, flat) in [
+        ("layer read directly", &deep, &flat),
+        ("through openusd's stage", &deep_composed, &flat_composed),
+    ] {
+        let deep_load = best(repeats, || load(deep)).1;
+        let flat_load = best(repeats, || load(flat)).1;
+        println!(
+            "  {way:>24}: 1000 deep {:>8.1} us, depth 1 {:>6.1} us, deep over flat {:.2}",
+            deep_load.as_secs_f64() * 1e6 / N as f64,
+            flat_load.as_secs_f64() * 1e6 / N as f64,
+            deep_load.as_secs_f64() / flat_load.as_secs_f64()
+        );
+    }
     std::fs::remove_dir_all(&dir).ok();
 }
