@@ -394,3 +394,57 @@ fn the_scenes_match_usd_both_ways() {
     }
     assert!(checked >= 40, "{checked} prims checked");
 }
+
+/// The meshes of the reference scenes of `tests/data/oracle/` (points, topology, orientation,
+/// subdivision scheme, extent), from their `.usda` files, both ways.
+#[test]
+fn the_reference_scenes_meshes_match_usd_both_ways() {
+    let oracle = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("tests/data/oracle");
+    let flat = |json: &Json| -> Json {
+        json.as_array()
+            .map(|items| {
+                items
+                    .iter()
+                    .flat_map(|item| item.as_array().cloned().unwrap_or_default())
+                    .collect::<Vec<_>>()
+                    .into()
+            })
+            .unwrap_or(Json::Null)
+    };
+    let mut meshes = 0;
+    for name in [
+        "a_chain1000",
+        "c_extreme",
+        "d_timesampled",
+        "e_shading_vis_purpose",
+    ] {
+        let text = fs::read_to_string(oracle.join(format!("{name}.ref.json"))).expect("reference");
+        let reference: Json = serde_json::from_str(&text).expect("json");
+        let scene =
+            Arc::new(hydra::scene_io::load(&oracle.join(format!("{name}.usda"))).expect("loads"));
+        let (native, legacy, _front) = both_ways(&scene);
+        for expected in reference["prims"].as_array().expect("prims") {
+            let Some(mesh) = expected.get("mesh").filter(|m| m.is_object()) else {
+                continue;
+            };
+            let path = Path::parse(expected["path"].as_str().expect("path")).expect("path");
+            let usd = json!({
+                "points": flat(&mesh["points"]),
+                "counts": mesh["face_vertex_counts"],
+                "indices": mesh["face_vertex_indices"],
+                "orientation": mesh["orientation"],
+                "subdivision_scheme": mesh["subdivision_scheme"],
+                // The reference does not record it: none of these meshes authors it, and
+                // USD's fallback is single-sided.
+                "double_sided": false,
+                "extent": flat(&mesh["extent"]),
+            });
+            for (way, flat_index) in [("native", native.as_ref()), ("legacy", legacy.as_ref())] {
+                let data = flat_index.prim(&path).data.expect("data");
+                assert_eq!(mesh_json(&data), usd, "{name} {way} {path}");
+            }
+            meshes += 1;
+        }
+    }
+    assert!(meshes >= 20, "{meshes} meshes compared");
+}
