@@ -30,20 +30,15 @@ use std::cell::Cell;
 use std::sync::atomic::{AtomicBool, AtomicIsize, AtomicUsize, Ordering};
 use std::time::{Duration, Instant};
 
-use glam::{DMat4, DVec3, Vec3};
 use hydra::backend::{BackRenderIndex as BackIndex, ReferenceRenderDelegate, RenderDelegate};
-use hydra::core::legacy::{
-    DirtyBitsTranslator, MeshTopology, PrimvarDescriptor, RprimDirtyBits, SceneDelegate,
-};
+use hydra::bench::cubes::{Cubes, paths};
+use hydra::core::legacy::{DirtyBitsTranslator, RprimDirtyBits, SceneDelegate};
 use hydra::core::path::Path;
 use hydra::core::scene_index::{RetainedSceneIndex, SceneIndexHandle};
 use hydra::core::sync::Arc;
-use hydra::core::token::Token;
 use hydra::core::tokens::tokens;
-use hydra::core::value::Value;
 use hydra::frontend::FrontRenderIndex as FrontIndex;
 use rayon::prelude::*;
-use rustc_hash::FxHashMap;
 
 /// Counts live heap bytes on the side of `System`. Each thread counts in its own cache line
 /// (one stripe per thread, summed when read): a single shared counter would be a contended
@@ -103,106 +98,6 @@ static ALLOCATOR: Counting = Counting;
 /// phases, after the sync threads are done).
 fn live() -> isize {
     LIVE.iter().map(|s| s.0.load(Ordering::Relaxed)).sum()
-}
-
-/// The peer's cube: shared topology and points, a transform per prim.
-struct Cubes {
-    transforms: std::sync::RwLock<FxHashMap<Path, DMat4>>,
-    topology: MeshTopology,
-    points: Value,
-    color: Value,
-    opacity: Value,
-}
-
-impl Cubes {
-    fn new(paths: &[Path]) -> Cubes {
-        let transforms = paths
-            .iter()
-            .enumerate()
-            .map(|(i, p)| {
-                (
-                    p.clone(),
-                    DMat4::from_translation(DVec3::new(i as f64, 0.0, 0.0)),
-                )
-            })
-            .collect();
-        let points: Vec<Vec3> = (0..8)
-            .map(|i| Vec3::new((i & 1) as f32, ((i >> 1) & 1) as f32, ((i >> 2) & 1) as f32))
-            .collect();
-        Cubes {
-            transforms: std::sync::RwLock::new(transforms),
-            topology: MeshTopology {
-                scheme: tokens().catmull_clark,
-                orientation: tokens().right_handed,
-                face_vertex_counts: Arc::from(vec![4; 6]),
-                face_vertex_indices: Arc::from(vec![
-                    0, 1, 3, 2, 4, 6, 7, 5, 0, 4, 5, 1, 2, 3, 7, 6, 0, 2, 6, 4, 1, 5, 7, 3,
-                ]),
-                hole_indices: Arc::from(Vec::new()),
-            },
-            points: Value::from(points),
-            color: Value::Vec3f(Vec3::new(0.8, 0.2, 0.2)),
-            opacity: Value::Float(1.0),
-        }
-    }
-}
-
-impl SceneDelegate for Cubes {
-    fn transform(&self, id: &Path) -> DMat4 {
-        self.transforms
-            .read()
-            .expect("no writer panicked")
-            .get(id)
-            .copied()
-            .unwrap_or(DMat4::IDENTITY)
-    }
-
-    fn mesh_topology(&self, _id: &Path) -> MeshTopology {
-        self.topology.clone()
-    }
-
-    fn get(&self, _id: &Path, key: Token) -> Value {
-        let t = tokens();
-        if key == t.points {
-            self.points.clone()
-        } else if key == t.display_color {
-            self.color.clone()
-        } else if key == t.display_opacity {
-            self.opacity.clone()
-        } else {
-            Value::Empty
-        }
-    }
-
-    fn primvar_descriptors(&self, _id: &Path, interpolation: Token) -> Vec<PrimvarDescriptor> {
-        let t = tokens();
-        if interpolation == t.vertex {
-            vec![PrimvarDescriptor::points()]
-        } else if interpolation == t.constant {
-            vec![
-                PrimvarDescriptor {
-                    name: t.display_color,
-                    interpolation,
-                    role: t.color,
-                    indexed: false,
-                },
-                PrimvarDescriptor {
-                    name: t.display_opacity,
-                    interpolation,
-                    role: Token::empty(),
-                    indexed: false,
-                },
-            ]
-        } else {
-            Vec::new()
-        }
-    }
-}
-
-fn paths(n: usize) -> Vec<Path> {
-    (0..n)
-        .map(|i| Path::parse(&format!("/World/G{}/Cube{i}", i / 1000)).expect("path"))
-        .collect()
 }
 
 struct Phases {

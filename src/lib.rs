@@ -16,6 +16,7 @@
 //! # Ok::<(), hydra::core::path::PathError>(())
 //! ```
 
+pub mod bench;
 pub mod conformance;
 pub mod pipeline;
 pub mod prelude;

@@ -39,6 +39,15 @@ pub enum CliError {
     /// A native scene index refused an edit.
     #[error(transparent)]
     Native(#[from] hydra::core::scene_index::RetainedSceneIndexError),
+    /// A thread count `bench` cannot use.
+    #[error("bad thread count {threads}: give 1 to 1024")]
+    BadThreads {
+        /// The count given.
+        threads: usize,
+    },
+    /// The report could not be measured.
+    #[error(transparent)]
+    Bench(#[from] hydra::bench::BenchError),
     /// A scene file that could not be loaded.
     #[error(transparent)]
     Load(#[from] hydra::scene_io::LoadError),

@@ -1,6 +1,6 @@
 //! `hydra-emu`, the command line of hydra-emu: `demo` runs a built-in scene through the whole
 //! mixed pipeline and shows what each edit does at every stage; `translate` shows the other side
-//! of the dirty-bits ↔ locators translation; `inspect` and `flatten` read a scene file; `replay` prints a scenario's transcript; `render` draws a scene file to a PNG. Errors
+//! of the dirty-bits ↔ locators translation; `inspect` and `flatten` read a scene file; `replay` prints a scenario's transcript; `render` draws a scene file to a PNG; `bench` measures the speed / accuracy report. Errors
 //! are one line on stderr and exit code 2.
 //!
 //! ```text
@@ -8,6 +8,7 @@
 //! cargo run --release -- translate --prim-type mesh --bits DirtyPoints,DirtyTransform
 //! ```
 
+mod bench;
 mod demo;
 mod error;
 mod flatten;
@@ -50,6 +51,9 @@ enum Command {
     Replay(replay::Args),
     /// Sync a scene file into the reference render delegate and rasterize it to a PNG.
     Render(render::Args),
+    /// Measure the speed / accuracy report: emulated against direct, native and the
+    /// standard chain, scaling, translation throughput.
+    Bench(bench::Args),
 }
 
 fn main() -> ExitCode {
@@ -76,6 +80,7 @@ fn main() -> ExitCode {
         Command::Flatten(args) => flatten::run(args, &mut stdout).map(|()| ExitCode::SUCCESS),
         Command::Replay(args) => replay::run(args, &mut stdout).map(|()| ExitCode::SUCCESS),
         Command::Render(args) => render::run(args, &mut stdout).map(|()| ExitCode::SUCCESS),
+        Command::Bench(args) => bench::run(args, &mut stdout).map(|()| ExitCode::SUCCESS),
     };
     let _ = stdout.flush();
     match result {

@@ -368,3 +368,12 @@ fn render_shades_by_material_colour_and_display_color_and_culls_back_faces() {
     dominant(70, 118, 2, "the box's inner left face");
     std::fs::remove_dir_all(&dir).ok();
 }
+
+#[test]
+fn bench_refuses_a_thread_count_it_cannot_use() {
+    let output = hydra_emu(&["bench", "--quick", "--threads", "0"]);
+    assert_eq!(output.status.code(), Some(2));
+    assert_eq!(stderr(&output).lines().count(), 1, "{}", stderr(&output));
+    assert!(stderr(&output).contains("bad thread count 0"));
+    assert!(stdout(&output).is_empty());
+}

@@ -1,0 +1,379 @@
+//! The speed / accuracy report behind `hydra-emu bench`: the headline comparisons, each
+//! measured side by side in one process so that the ratios hold on a noisy machine.
+//!
+//! The scenario is the C++ peer's (cubes of 8 points and 6 quads, [`cubes`]); the baseline of
+//! every emulation ratio is the porting kit's emulation switch turned off (a full render index
+//! fed by the legacy delegate, not a bare loop). Every figure is the best of
+//! [`Options::repeats`] runs, and says what it measured. [`check`] runs the same code paths at
+//! a tiny size and compares what each way synced, so `cargo test` keeps them honest without
+//! timing anything.
+//!
+//! ```
+//! let report = hydra::bench::run(&hydra::bench::Options::tiny(), &mut |_| {})?;
+//! assert!(report.figure("emulated_over_direct_sync").is_some());
+//! # Ok::<(), hydra::bench::BenchError>(())
+//! ```
+
+pub mod cubes;
+pub mod peer;
+pub mod sync;
+pub mod translation;
+
+use std::time::Duration;
+
+use hydra_core::path::Path;
+
+use sync::{Run, Way};
+
+/// What to measure at which size.
+#[derive(Clone, Debug)]
+pub struct Options {
+    /// Cubes of the main comparisons.
+    pub prims: usize,
+    /// Cubes of the scaling comparison (against `prims`).
+    pub large: usize,
+    /// Runs per figure; the best counts.
+    pub repeats: usize,
+    /// Sync threads of the main comparisons (one-thread figures are measured beside them).
+    pub threads: usize,
+    /// Rounds of the translation throughput.
+    pub rounds: usize,
+}
+
+impl Options {
+    /// The full report: 100k cubes, scaling to 1M, best of 3.
+    pub fn full(threads: usize) -> Options {
+        Options {
+            prims: 100_000,
+            large: 1_000_000,
+            repeats: 3,
+            threads,
+            rounds: 200_000,
+        }
+    }
+
+    /// A quick report (under a minute on 2 cores): 50k cubes, scaling to 500k, best of 3.
+    pub fn quick(threads: usize) -> Options {
+        Options {
+            prims: 50_000,
+            large: 500_000,
+            repeats: 3,
+            threads,
+            rounds: 50_000,
+        }
+    }
+
+    /// The code paths at a size that only checks they run (tests, doc examples).
+    pub fn tiny() -> Options {
+        Options {
+            prims: 40,
+            large: 80,
+            repeats: 1,
+            threads: 2,
+            rounds: 10,
+        }
+    }
+}
+
+/// One figure of the report.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Figure {
+    /// Its key (`emulated_over_direct_sync`).
+    pub key: &'static str,
+    /// Its value (a ratio, or a rate per second).
+    pub value: f64,
+    /// What was measured, with the absolute times behind a ratio.
+    pub detail: String,
+    /// The bar it is held to, if any.
+    pub bar: Option<&'static str>,
+}
+
+/// The report: figures in a stable order.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Report {
+    /// The figures.
+    pub figures: Vec<Figure>,
+}
+
+impl Report {
+    /// The figure called `key`.
+    pub fn figure(&self, key: &str) -> Option<&Figure> {
+        self.figures.iter().find(|f| f.key == key)
+    }
+
+    /// The report as a table, one figure a line.
+    pub fn table(&self) -> String {
+        let width = self.figures.iter().map(|f| f.key.len()).max().unwrap_or(0);
+        let mut out = String::new();
+        for figure in &self.figures {
+            let value = if figure.value >= 1e5 {
+                format!("{:.3e}", figure.value)
+            } else {
+                format!("{:.2}", figure.value)
+            };
+            let bar = figure
+                .bar
+                .map(|b| format!("   (bar: {b})"))
+                .unwrap_or_default();
+            out.push_str(&format!(
+                "{:width$}  {value:>10}  {}{bar}\n",
+                figure.key, figure.detail
+            ));
+        }
+        out
+    }
+}
+
+/// Why a report could not be made.
+#[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
+pub enum BenchError {
+    /// A thread pool of the asked size could not be built.
+    #[error("cannot start {threads} sync threads: {reason}")]
+    Threads {
+        /// The threads asked for.
+        threads: usize,
+        /// Why.
+        reason: String,
+    },
+    /// Two ways synced different states: the figures would compare different work.
+    #[error("the {a:?} and {b:?} ways synced different states")]
+    Mismatch {
+        /// One way.
+        a: Way,
+        /// The other.
+        b: Way,
+    },
+}
+
+fn pool(threads: usize) -> Result<rayon::ThreadPool, BenchError> {
+    rayon::ThreadPoolBuilder::new()
+        .num_threads(threads)
+        .build()
+        .map_err(|error| BenchError::Threads {
+            threads,
+            reason: error.to_string(),
+        })
+}
+
+/// The best of `repeats` runs of `way` over `n` cubes on `pool`, by each phase separately.
+fn best(way: Way, n: usize, repeats: usize, pool: &rayon::ThreadPool) -> Run {
+    let paths = cubes::paths(n);
+    let mut best: Option<Run> = None;
+    for _ in 0..repeats.max(1) {
+        let run = pool.install(|| sync::run(way, &paths));
+        best = Some(match best {
+            None => run,
+            Some(b) => Run {
+                populate: b.populate.min(run.populate),
+                first_sync: b.first_sync.min(run.first_sync),
+                mark_all: b.mark_all.min(run.mark_all),
+                sync_all: b.sync_all.min(run.sync_all),
+                synced: b.synced,
+            },
+        });
+    }
+    best.expect("at least one run")
+}
+
+fn ns_per(time: Duration, n: usize) -> f64 {
+    time.as_secs_f64() * 1e9 / n.max(1) as f64
+}
+
+fn ratio(a: Duration, b: Duration) -> f64 {
+    a.as_secs_f64() / b.as_secs_f64().max(1e-12)
+}
+
+/// What a render delegate holds, without its sync log (the ways sync in different orders).
+fn state(run: &Run) -> &std::collections::BTreeMap<Path, peer::Pulled> {
+    &run.synced
+}
+
+/// Runs every way at `n` cubes and checks they synced the same state.
+pub fn check(n: usize) -> Result<(), BenchError> {
+    let pool = pool(2)?;
+    let runs: Vec<(Way, Run)> = [Way::Direct, Way::Emulated, Way::Native, Way::Standard]
+        .into_iter()
+        .map(|way| (way, best(way, n, 1, &pool)))
+        .collect();
+    let (first, reference) = &runs[0];
+    for (way, run) in &runs[1..] {
+        if state(run) != state(reference) {
+            return Err(BenchError::Mismatch { a: *first, b: *way });
+        }
+    }
+    Ok(())
+}
+
+/// Measures the report; `progress` hears the name of each step before it runs.
+pub fn run(options: &Options, progress: &mut dyn FnMut(&str)) -> Result<Report, BenchError> {
+    let (n, repeats, threads) = (options.prims, options.repeats, options.threads.max(1));
+    let many = pool(threads)?;
+    let one = pool(1)?;
+    let mut figures = Vec::new();
+    let mut add = |key, value, detail: String, bar| {
+        figures.push(Figure {
+            key,
+            value,
+            detail,
+            bar,
+        })
+    };
+    progress("direct and emulated sync");
+    let direct = best(Way::Direct, n, repeats, &many);
+    let emulated = best(Way::Emulated, n, repeats, &many);
+    let native = best(Way::Native, n, repeats, &many);
+    for (way, run) in [(Way::Emulated, &emulated), (Way::Native, &native)] {
+        if state(run) != state(&direct) {
+            return Err(BenchError::Mismatch {
+                a: Way::Direct,
+                b: way,
+            });
+        }
+    }
+    let setting = format!("{n} cubes, best of {repeats}, {threads} sync threads");
+    add(
+        "emulated_over_direct_sync",
+        ratio(emulated.first_sync, direct.first_sync),
+        format!(
+            "first sync, {setting}: direct {:.0} ns/prim, emulated {:.0} ns/prim",
+            ns_per(direct.first_sync, n),
+            ns_per(emulated.first_sync, n)
+        ),
+        Some("at most 2, aim 1.2"),
+    );
+    progress("one-thread sync");
+    let direct_1 = best(Way::Direct, n, repeats, &one);
+    let emulated_1 = best(Way::Emulated, n, repeats, &one);
+    add(
+        "emulated_over_direct_sync_1thread",
+        ratio(emulated_1.first_sync, direct_1.first_sync),
+        format!(
+            "first sync, {n} cubes, best of {repeats}, 1 thread: direct {:.0} ns/prim, emulated {:.0} ns/prim",
+            ns_per(direct_1.first_sync, n),
+            ns_per(emulated_1.first_sync, n)
+        ),
+        Some("at most 2, aim 1.2"),
+    );
+    add(
+        "native_over_direct_sync",
+        ratio(native.first_sync, direct.first_sync),
+        format!(
+            "first sync, {setting}: native scene index into the backend {:.0} ns/prim",
+            ns_per(native.first_sync, n)
+        ),
+        None,
+    );
+    add(
+        "populate_emulated_over_direct",
+        ratio(emulated.populate, direct.populate),
+        format!(
+            "(a) insert {setting}: direct {:.0} ns/prim, emulated {:.0} ns/prim",
+            ns_per(direct.populate, n),
+            ns_per(emulated.populate, n)
+        ),
+        Some("at most 1.5"),
+    );
+    add(
+        "mark_all_emulated_over_direct",
+        ratio(emulated.mark_all, direct.mark_all),
+        format!(
+            "(c) mark all dirty, {setting}: direct {:.0} ns/prim, emulated {:.0} ns/prim",
+            ns_per(direct.mark_all, n),
+            ns_per(emulated.mark_all, n)
+        ),
+        None,
+    );
+    add(
+        "sync_all_emulated_over_direct",
+        ratio(emulated.sync_all, direct.sync_all),
+        format!(
+            "(c) sync all after mark all, {setting}: direct {:.0} ns/prim, emulated {:.0} ns/prim",
+            ns_per(direct.sync_all, n),
+            ns_per(emulated.sync_all, n)
+        ),
+        None,
+    );
+    progress("standard chain");
+    let standard = best(Way::Standard, n, repeats, &many);
+    if state(&standard) != state(&direct) {
+        return Err(BenchError::Mismatch {
+            a: Way::Direct,
+            b: Way::Standard,
+        });
+    }
+    add(
+        "standard_chain_over_minimal_sync",
+        ratio(standard.first_sync, emulated.first_sync),
+        format!(
+            "first sync, {setting}: frontend straight to backend {:.0} ns/prim, through merging, flattening and dependency forwarding {:.0} ns/prim",
+            ns_per(emulated.first_sync, n),
+            ns_per(standard.first_sync, n)
+        ),
+        Some("at most 1.5"),
+    );
+    progress("scaling");
+    let large = options.large;
+    let emulated_large = best(Way::Emulated, large, 1, &many);
+    add(
+        "sync_1m_over_100k_per_prim",
+        ns_per(emulated_large.first_sync, large) / ns_per(emulated.first_sync, n),
+        format!(
+            "emulated first sync per prim, {large} cubes (one run) over {n}: {:.0} over {:.0} ns/prim",
+            ns_per(emulated_large.first_sync, large),
+            ns_per(emulated.first_sync, n)
+        ),
+        Some("at most 1.3"),
+    );
+    drop(emulated_large);
+    progress("translation");
+    let (to_locators, to_bits) = translation::throughput(options.rounds, repeats);
+    add(
+        "bits_to_locators_per_s",
+        to_locators,
+        "mesh bit sets of 1 to 6 bits translated to locator sets, per second".to_owned(),
+        Some("at least 2e7"),
+    );
+    add(
+        "locators_to_bits_per_s",
+        to_bits,
+        "mesh locator sets of 1 to 6 locators translated to bits, per second".to_owned(),
+        Some("at least 1e7"),
+    );
+    Ok(Report { figures })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn every_way_syncs_the_same_state() {
+        check(60).expect("the same synced state");
+    }
+
+    #[test]
+    fn the_report_has_every_figure_it_promises() {
+        let report = run(&Options::tiny(), &mut |_| {}).expect("a report");
+        for key in [
+            "emulated_over_direct_sync",
+            "emulated_over_direct_sync_1thread",
+            "native_over_direct_sync",
+            "populate_emulated_over_direct",
+            "mark_all_emulated_over_direct",
+            "sync_all_emulated_over_direct",
+            "standard_chain_over_minimal_sync",
+            "sync_1m_over_100k_per_prim",
+            "bits_to_locators_per_s",
+            "locators_to_bits_per_s",
+        ] {
+            let figure = report.figure(key).unwrap_or_else(|| panic!("{key}"));
+            assert!(
+                figure.value.is_finite() && figure.value > 0.0,
+                "{key}: {}",
+                figure.value
+            );
+        }
+        assert_eq!(report.table().lines().count(), report.figures.len());
+    }
+}
