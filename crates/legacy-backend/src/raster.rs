@@ -229,8 +229,14 @@ pub fn render(
                 Value::Double(f) if f > 0.0 => f,
                 _ => 50.0,
             };
-            // A 24 mm vertical aperture (USD's default is 15.29; 24 frames more).
-            (state.transform, 2.0 * (12.0 / focal).atan())
+            // The camera's vertical aperture; 24 where it has none (USD's fallback is 15.29;
+            // a legacy delegate that serves no parameters frames more with 24).
+            let aperture = match state.vertical_aperture {
+                Value::Float(a) if a > 0.0 => f64::from(a),
+                Value::Double(a) if a > 0.0 => a,
+                _ => 24.0,
+            };
+            (state.transform, 2.0 * (aperture / 2.0 / focal).atan())
         }
         None => (
             framing(&triangles, 45f64.to_radians(), aspect),
@@ -389,6 +395,7 @@ mod tests {
                 ty: tokens().camera,
                 transform: DMat4::from_translation(DVec3::new(0.0, 0.0, 10.0)),
                 parameter: Value::Float(50.0),
+                vertical_aperture: Value::Float(24.0),
                 network: None,
             },
         );

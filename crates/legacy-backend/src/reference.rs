@@ -66,6 +66,8 @@ pub struct StateState {
     /// The main parameter: focal length for cameras, intensity for lights, terminal count for
     /// materials.
     pub parameter: Value,
+    /// A camera's vertical aperture (in the focal length's unit).
+    pub vertical_aperture: Value,
     /// A material's network.
     pub network: Option<MaterialNetwork>,
 }
@@ -269,6 +271,7 @@ impl Sprim for Registered<StateState> {
             }
             if bits.camera().intersects(CameraDirtyBits::PARAMS) {
                 state.parameter = delegate.camera_param(id, t.focal_length);
+                state.vertical_aperture = delegate.camera_param(id, t.vertical_aperture);
             }
         } else if light_types().contains(&self.ty) {
             if bits.light().intersects(LightDirtyBits::TRANSFORM) {
