@@ -15,12 +15,14 @@
 //! ```
 
 pub mod cubes;
+pub mod filters;
 pub mod peer;
 pub mod sync;
 pub mod translation;
 
 use std::time::Duration;
 
+use hydra_core::filters::flattening::Precision;
 use hydra_core::path::Path;
 
 use sync::{Run, Way};
@@ -326,6 +328,71 @@ pub fn run(options: &Options, progress: &mut dyn FnMut(&str)) -> Result<Report, 
         Some("at most 1.3"),
     );
     drop(emulated_large);
+    progress("flattening");
+    let (wide, wide_paths) = filters::wide_scene(100, 100);
+    let (deep, deep_paths) = filters::chain_scene(1000);
+    let wide_f64 = filters::flatten_all(&wide, &wide_paths, Precision::F64, repeats);
+    let wide_f32 = filters::flatten_all(&wide, &wide_paths, Precision::F32, repeats);
+    let deep_f64 = filters::flatten_all(&deep, &deep_paths, Precision::F64, repeats * 4);
+    let local = filters::local_reads(&wide, &wide_paths, repeats);
+    add(
+        "flatten_deep_over_wide_per_prim",
+        deep_f64 / wide_f64,
+        format!(
+            "cold flatten per prim, f64: 1000-deep chain {deep_f64:.0} ns over a wide scene of {} prims {wide_f64:.0} ns",
+            wide_paths.len()
+        ),
+        Some("at most 2"),
+    );
+    add(
+        "flatten_over_input_read",
+        wide_f64 / local,
+        format!(
+            "cold flatten per prim ({wide_f64:.0} ns) over reading each local matrix from the input ({local:.0} ns), wide scene"
+        ),
+        Some("at most 3, aim 2"),
+    );
+    add(
+        "flatten_f64_over_f32_time",
+        wide_f64 / wide_f32,
+        format!("cold flatten per prim, wide scene: f64 {wide_f64:.0} ns, f32 {wide_f32:.0} ns"),
+        None,
+    );
+    progress("edits");
+    let groups = (n / 100).max(2);
+    let (root_n, sent_n) = filters::root_edit(groups, 100, repeats);
+    let (root_2n, sent_2n) = filters::root_edit(groups * 2, 100, repeats);
+    add(
+        "root_edit_2n_over_n",
+        root_2n / root_n,
+        format!(
+            "root xform edit over cached prims: {sent_n} entries {:.1} ns each, {sent_2n} entries {:.1} ns each",
+            root_n / sent_n.max(1) as f64,
+            root_2n / sent_2n.max(1) as f64
+        ),
+        Some("1.6 to 2.4"),
+    );
+    let edits = (n / 5).clamp(10, 20_000);
+    let leaf_small = filters::leaf_edit(100, 100, edits);
+    let large_groups = (large / 1000).max(2);
+    let leaf_large = filters::leaf_edit(large_groups, 1000, edits);
+    add(
+        "leaf_edit_1m_over_10k",
+        leaf_large / leaf_small,
+        format!(
+            "leaf xform edit and re-read, best of 5 runs of {edits}: {} prims {leaf_large:.0} ns over 10101 prims {leaf_small:.0} ns",
+            large_groups * 1001 + 1
+        ),
+        Some("at most 1.5"),
+    );
+    let steps = filters::pass_through_chain(10_000, 8, repeats);
+    add(
+        "notice_entry_filter_steps_per_s",
+        steps,
+        "a 10k-entry dirtied batch through 8 pass-through filters, entry-filter steps per second (each filter hands the batch on whole, without touching its entries)"
+            .to_owned(),
+        Some("at least 1e7"),
+    );
     progress("translation");
     let (to_locators, to_bits) = translation::throughput(options.rounds, repeats);
     add(
@@ -366,6 +433,12 @@ mod tests {
             "sync_1m_over_100k_per_prim",
             "bits_to_locators_per_s",
             "locators_to_bits_per_s",
+            "flatten_deep_over_wide_per_prim",
+            "flatten_over_input_read",
+            "flatten_f64_over_f32_time",
+            "root_edit_2n_over_n",
+            "leaf_edit_1m_over_10k",
+            "notice_entry_filter_steps_per_s",
         ] {
             let figure = report.figure(key).unwrap_or_else(|| panic!("{key}"));
             assert!(
