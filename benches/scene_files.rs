@@ -8,98 +8,19 @@
 //! measured in one run.
 //! Run: `cargo bench --bench scene_files` (`-- --quick` for one repeat).
 
-use std::fmt::Write as _;
-use std::path::{Path as FilePath, PathBuf};
-use std::time::{Duration, Instant};
+use std::path::PathBuf;
+use std::time::Duration;
 
-use hydra::core::filters::flattening::FlatteningSceneIndex;
-use hydra::core::legacy::DirtyBitsTranslator;
-use hydra::core::scene_index::{PrimView, SceneIndex, SceneIndexHandle};
+use hydra::bench::scene_files::{self, chains, flatten, wide_scene};
 use hydra::core::sync::Arc;
-use hydra::frontend::FrontRenderIndex;
-use hydra::scene_io::stage::read_matrix;
-use hydra::scene_io::{Scene, SceneFileDelegate, StageSceneIndex};
+use hydra::scene_io::Scene;
 
-/// 100 groups of 99 meshes with translate / rotate ops (10,000 prims with the groups and root).
-fn wide_scene() -> String {
-    let mut text = String::from("#usda 1.0\ndef Xform \"World\" {\n");
-    for g in 0..100 {
-        let _ = writeln!(
-            text,
-            "def Xform \"G{g}\" {{\n double3 xformOp:translate = ({g}, 0, 0)\n float xformOp:rotateZ = {}\n uniform token[] xformOpOrder = [\"xformOp:translate\", \"xformOp:rotateZ\"]",
-            g * 3
-        );
-        for m in 0..99 {
-            let _ = writeln!(
-                text,
-                " def Mesh \"M{m}\" {{\n  double3 xformOp:translate = (0, {m}, 0)\n  uniform token[] xformOpOrder = [\"xformOp:translate\"]\n  point3f[] points = [(0,0,0), (1,0,0), (0,1,0)]\n  int[] faceVertexCounts = [3]\n  int[] faceVertexIndices = [0, 1, 2]\n }}"
-            );
-        }
-        text.push_str("}\n");
-    }
-    text.push_str("}\n");
-    text
+fn write(dir: &std::path::Path, name: &str, text: &str) -> PathBuf {
+    scene_files::write(dir, name, text).expect("write the generated scene")
 }
 
-/// `count` Xforms with a translate op, nested `depth` deep per chain (depth 1: siblings).
-fn chains(count: usize, depth: usize) -> String {
-    let mut text = String::from("#usda 1.0\n");
-    let mut open = 0;
-    for i in 0..count {
-        if i % depth == 0 {
-            text.push_str(&"}\n".repeat(open));
-            open = 0;
-        }
-        let _ = writeln!(
-            text,
-            "def Xform \"P{i}\" {{\n double3 xformOp:translate = (1, 0, 0)\n uniform token[] xformOpOrder = [\"xformOp:translate\"]"
-        );
-        open += 1;
-    }
-    text.push_str(&"}\n".repeat(open));
-    text
-}
-
-fn write(dir: &FilePath, name: &str, text: &str) -> PathBuf {
-    let file = dir.join(name);
-    std::fs::write(&file, text).expect("write the generated scene");
-    file
-}
-
-fn load(file: &FilePath) -> (Arc<Scene>, Duration) {
-    let start = Instant::now();
-    let scene = hydra::scene_io::load(file).expect("the scene loads");
-    (Arc::new(scene), start.elapsed())
-}
-
-/// Builds one way over `scene` and reads every prim's flattened world matrix.
-fn flatten(scene: &Arc<Scene>, legacy: bool) -> Duration {
-    let start = Instant::now();
-    let (input, _front): (SceneIndexHandle, Option<FrontRenderIndex>) = if legacy {
-        let front = FrontRenderIndex::new(Arc::new(DirtyBitsTranslator::new()));
-        let delegate = SceneFileDelegate::new(scene.clone(), 0.0);
-        front.begin_batch();
-        for (class, ty, id) in delegate.prims() {
-            front
-                .insert_prim(class, ty, delegate.clone(), id)
-                .expect("distinct ids");
-        }
-        front.end_batch();
-        (front.scene_index(), Some(front))
-    } else {
-        (StageSceneIndex::new(scene.clone(), 0.0), None)
-    };
-    let flat = FlatteningSceneIndex::new(input);
-    let mut read = 0usize;
-    for path in PrimView::new(flat.as_ref(), hydra::core::path::Path::root()) {
-        if let Some(data) = flat.prim(&path).data
-            && read_matrix(&data, 0.0).is_some()
-        {
-            read += 1;
-        }
-    }
-    assert!(read > 0);
-    start.elapsed()
+fn load(file: &std::path::Path) -> (Arc<Scene>, Duration) {
+    scene_files::load(file).expect("the scene loads")
 }
 
 fn best<T>(repeats: usize, mut run: impl FnMut() -> (T, Duration)) -> (T, Duration) {

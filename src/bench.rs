@@ -17,6 +17,8 @@
 pub mod cubes;
 pub mod filters;
 pub mod peer;
+pub mod precision;
+pub mod scene_files;
 pub mod sync;
 pub mod translation;
 
@@ -138,6 +140,17 @@ pub enum BenchError {
         /// Why.
         reason: String,
     },
+    /// The generated scene file could not be written.
+    #[error("cannot write a scratch scene under {dir}: {reason}")]
+    Scratch {
+        /// The directory.
+        dir: std::path::PathBuf,
+        /// Why.
+        reason: String,
+    },
+    /// The generated scene file did not load.
+    #[error(transparent)]
+    Load(#[from] hydra_scene_io::LoadError),
     /// Two ways synced different states: the figures would compare different work.
     #[error("the {a:?} and {b:?} ways synced different states")]
     Mismatch {
@@ -171,6 +184,7 @@ fn best(way: Way, n: usize, repeats: usize, pool: &rayon::ThreadPool) -> Run {
                 first_sync: b.first_sync.min(run.first_sync),
                 mark_all: b.mark_all.min(run.mark_all),
                 sync_all: b.sync_all.min(run.sync_all),
+                one_edit: b.one_edit.min(run.one_edit),
                 synced: b.synced,
             },
         });
@@ -296,6 +310,17 @@ pub fn run(options: &Options, progress: &mut dyn FnMut(&str)) -> Result<Report, 
         ),
         None,
     );
+    add(
+        "one_edit_emulated_over_direct",
+        ratio(emulated.one_edit, direct.one_edit),
+        format!(
+            "(d) one transform edit and sync, mean of {}, {setting}: direct {:.2} us, emulated {:.2} us",
+            sync::EDITS,
+            direct.one_edit.as_secs_f64() * 1e6,
+            emulated.one_edit.as_secs_f64() * 1e6
+        ),
+        None,
+    );
     progress("standard chain");
     let standard = best(Way::Standard, n, repeats, &many);
     if state(&standard) != state(&direct) {
@@ -358,6 +383,23 @@ pub fn run(options: &Options, progress: &mut dyn FnMut(&str)) -> Result<Report, 
         format!("cold flatten per prim, wide scene: f64 {wide_f64:.0} ns, f32 {wide_f32:.0} ns"),
         None,
     );
+    let deep_error = precision::max_relative_error(precision::chain(1000));
+    add(
+        "flatten_f32_max_rel_error",
+        deep_error,
+        "f32 flatten of a 1000-deep chain (0.3 degree rotations, 1.0005 scales): largest entry error relative to max(1, largest entry), against f64 (USD's result)".to_owned(),
+        None,
+    );
+    let far = precision::far_errors(1e6);
+    add(
+        "flatten_f32_max_rel_error_far",
+        far.relative,
+        format!(
+            "f32 flatten of a prim 1 mm off a parent 1e6 from the origin: relative error {:.1e}, but {:.3} scene units of position error (the offset is 0.001); a camera-relative cast (f64, minus the camera, then f32) errs by {:.1e}",
+            far.relative, far.absolute, far.camera_relative
+        ),
+        None,
+    );
     progress("edits");
     let groups = (n / 100).max(2);
     let (root_n, sent_n) = filters::root_edit(groups, 100, repeats);
@@ -392,6 +434,40 @@ pub fn run(options: &Options, progress: &mut dyn FnMut(&str)) -> Result<Report, 
         "a 10k-entry dirtied batch through 8 pass-through filters, entry-filter steps per second (each filter hands the batch on whole, without touching its entries)"
             .to_owned(),
         Some("at least 1e7"),
+    );
+    progress("scene files");
+    let dir = std::env::temp_dir().join(format!("hydra-emu-bench-{}", std::process::id()));
+    let file = std::fs::create_dir_all(&dir)
+        .and_then(|()| scene_files::write(&dir, "wide.usda", &scene_files::wide_scene()))
+        .map_err(|error| BenchError::Scratch {
+            dir: dir.clone(),
+            reason: error.to_string(),
+        })?;
+    let loaded = (0..repeats.max(1))
+        .map(|_| scene_files::load(&file))
+        .collect::<Result<Vec<_>, _>>();
+    std::fs::remove_dir_all(&dir).ok();
+    let loaded = loaded?;
+    let load_time = loaded.iter().map(|(_, t)| *t).min().unwrap_or_default();
+    let scene = loaded[0].0.clone();
+    let fastest = |legacy| {
+        (0..repeats.max(1))
+            .map(|_| scene_files::flatten(&scene, legacy))
+            .min()
+            .unwrap_or_default()
+    };
+    let (native_flatten, legacy_flatten) = (fastest(false), fastest(true));
+    add(
+        "usd_load_legacy_over_native",
+        ratio(load_time + legacy_flatten, load_time + native_flatten),
+        format!(
+            "a generated USD scene of {} prims, load ({:.0} ms) plus a full flatten: the legacy way ({:.1} ms of flatten) over the native way ({:.1} ms)",
+            scene.prims().len(),
+            load_time.as_secs_f64() * 1e3,
+            legacy_flatten.as_secs_f64() * 1e3,
+            native_flatten.as_secs_f64() * 1e3
+        ),
+        None,
     );
     progress("translation");
     let (to_locators, to_bits) = translation::throughput(options.rounds, repeats);
@@ -429,13 +505,17 @@ mod tests {
             "populate_emulated_over_direct",
             "mark_all_emulated_over_direct",
             "sync_all_emulated_over_direct",
+            "one_edit_emulated_over_direct",
             "standard_chain_over_minimal_sync",
             "sync_1m_over_100k_per_prim",
             "bits_to_locators_per_s",
             "locators_to_bits_per_s",
+            "usd_load_legacy_over_native",
             "flatten_deep_over_wide_per_prim",
             "flatten_over_input_read",
             "flatten_f64_over_f32_time",
+            "flatten_f32_max_rel_error",
+            "flatten_f32_max_rel_error_far",
             "root_edit_2n_over_n",
             "leaf_edit_1m_over_10k",
             "notice_entry_filter_steps_per_s",

@@ -1,6 +1,7 @@
 //! The peer's phases over the cubes, one way at a time, into the peer's render delegate
 //! ([`PullRenderDelegate`]): (a) populate (insert every cube),
-//! (b) first sync, (c) mark every rprim dirty and sync them all. The ways:
+//! (b) first sync, (c) mark every rprim dirty and sync them all, (d) one transform edit and
+//! sync, repeated. The ways:
 //!
 //! - **direct**: the front and back render indices with emulation off (the porting kit's
 //!   switch): the front hands prims and bits straight to the back, each prim syncs from the
@@ -49,9 +50,14 @@ pub struct Run {
     pub mark_all: Duration,
     /// (c) Syncing them all again (zero for the native way).
     pub sync_all: Duration,
+    /// (d) One transform edit and sync, per edit (mean of [`EDITS`]; zero for the native way).
+    pub one_edit: Duration,
     /// What the render delegate holds after the first sync (before phase c).
     pub synced: std::collections::BTreeMap<Path, Pulled>,
 }
+
+/// Single edits timed in phase (d).
+pub const EDITS: usize = 200;
 
 /// The legacy half of a way: where cubes are inserted and marked.
 enum Built {
@@ -123,7 +129,8 @@ pub fn run(way: Way, paths: &[Path]) -> Run {
         Built::Pipeline(pipeline) => Some(pipeline.front()),
         Built::Native(..) => None,
     };
-    let (mut mark_all, mut sync_all) = (Duration::ZERO, Duration::ZERO);
+    let (mut mark_all, mut sync_all, mut one_edit) =
+        (Duration::ZERO, Duration::ZERO, Duration::ZERO);
     if let Some(front) = front {
         let start = Instant::now();
         front
@@ -133,12 +140,22 @@ pub fn run(way: Way, paths: &[Path]) -> Run {
         let start = Instant::now();
         back.sync_all();
         sync_all = start.elapsed();
+        let start = Instant::now();
+        for k in 0..EDITS {
+            let id = &paths[k * paths.len() / EDITS];
+            front
+                .mark_rprim_dirty(id, RprimDirtyBits::TRANSFORM)
+                .expect("an inserted cube");
+            back.sync_all();
+        }
+        one_edit = start.elapsed() / EDITS as u32;
     }
     Run {
         populate,
         first_sync,
         mark_all,
         sync_all,
+        one_edit,
         synced,
     }
 }
