@@ -17,6 +17,7 @@
 pub mod cubes;
 pub mod filters;
 pub mod peer;
+pub mod plot;
 pub mod precision;
 pub mod scene_files;
 pub mod sync;
@@ -110,7 +111,8 @@ impl Report {
         let width = self.figures.iter().map(|f| f.key.len()).max().unwrap_or(0);
         let mut out = String::new();
         for figure in &self.figures {
-            let value = if figure.value >= 1e5 {
+            let value = if figure.value >= 1e5 || (figure.value != 0.0 && figure.value.abs() < 1e-2)
+            {
                 format!("{:.3e}", figure.value)
             } else {
                 format!("{:.2}", figure.value)
@@ -486,6 +488,76 @@ pub fn run(options: &Options, progress: &mut dyn FnMut(&str)) -> Result<Report, 
     Ok(Report { figures })
 }
 
+/// The report's curves: first-sync cost per prim against scene size (1k to
+/// [`Options::large`] by decades) for the direct, emulated and native ways, and f32's position
+/// error against distance from the origin, with the camera-relative cast beside it.
+pub fn plots(
+    options: &Options,
+    progress: &mut dyn FnMut(&str),
+) -> Result<Vec<(&'static str, plot::Chart)>, BenchError> {
+    let many = pool(options.threads.max(1))?;
+    let mut sizes: Vec<usize> = std::iter::successors(Some(1_000usize), |s| s.checked_mul(10))
+        .take_while(|&s| s <= options.large)
+        .collect();
+    if sizes.len() < 2 {
+        sizes = vec![options.prims, options.large];
+    }
+    let mut curves = Vec::new();
+    for (way, name) in [
+        (Way::Direct, "direct (emulation off)"),
+        (Way::Emulated, "emulated"),
+        (Way::Native, "native"),
+    ] {
+        let mut points = Vec::new();
+        for &n in &sizes {
+            progress(&format!("{name}, {n} cubes"));
+            let repeats = if n >= 1_000_000 { 1 } else { options.repeats };
+            let run = best(way, n, repeats, &many);
+            points.push((n as f64, ns_per(run.first_sync, n)));
+        }
+        curves.push(plot::Series {
+            name: name.to_owned(),
+            points,
+        });
+    }
+    let sync = plot::Chart {
+        title: format!(
+            "First sync per cube, {} sync threads, best of {}",
+            options.threads, options.repeats
+        ),
+        x_label: "cubes".to_owned(),
+        y_label: "ns per cube".to_owned(),
+        log_x: true,
+        log_y: false,
+        series: curves,
+    };
+    let errors: Vec<(f64, precision::FarErrors)> = precision::distances()
+        .into_iter()
+        .map(|d| (d, precision::far_errors(d)))
+        .collect();
+    let error = plot::Chart {
+        title: "Position error of a prim 1 mm off a distant parent".to_owned(),
+        x_label: "distance from the origin (scene units)".to_owned(),
+        y_label: "absolute error (scene units)".to_owned(),
+        log_x: true,
+        log_y: true,
+        series: vec![
+            plot::Series {
+                name: "f32 flatten".to_owned(),
+                points: errors.iter().map(|(d, e)| (*d, e.absolute)).collect(),
+            },
+            plot::Series {
+                name: "camera-relative".to_owned(),
+                points: errors
+                    .iter()
+                    .map(|(d, e)| (*d, e.camera_relative))
+                    .collect(),
+            },
+        ],
+    };
+    Ok(vec![("sync_cost_per_prim", sync), ("f32_error", error)])
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -528,5 +600,18 @@ mod tests {
             );
         }
         assert_eq!(report.table().lines().count(), report.figures.len());
+    }
+
+    #[test]
+    fn the_plots_draw_every_curve() {
+        let charts = plots(&Options::tiny(), &mut |_| {}).expect("plots");
+        assert_eq!(charts.len(), 2);
+        let (_, sync) = &charts[0];
+        assert_eq!(sync.series.len(), 3);
+        assert!(sync.series.iter().all(|s| s.points.len() == 2));
+        let (_, error) = &charts[1];
+        // f32 loses the whole millimetre far out (1e7); the camera-relative cast keeps it.
+        let far = |series: usize| error.series[series].points.last().expect("a point").1;
+        assert!(far(0) > 0.0009 && far(1) < 1e-9, "{} {}", far(0), far(1));
     }
 }

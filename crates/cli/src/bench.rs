@@ -20,6 +20,10 @@ pub struct Args {
     /// Sync threads of the main comparisons (one-thread figures are measured beside them).
     #[arg(long, default_value_t = 2)]
     threads: usize,
+    /// Also write the curves as SVG charts into this directory (cost per prim against size,
+    /// f32 error against distance).
+    #[arg(long)]
+    plots: Option<std::path::PathBuf>,
 }
 
 /// Measures the report and writes it to `out`.
@@ -36,6 +40,16 @@ pub fn run(args: &Args, out: &mut impl Write) -> Result<(), CliError> {
     };
     let bar = progress("measuring".to_owned());
     let report = hydra::bench::run(&options, &mut |step| bar.set_message(step.to_owned()))?;
+    if let Some(dir) = &args.plots {
+        let charts = hydra::bench::plots(&options, &mut |step| bar.set_message(step.to_owned()))?;
+        let write_error = |file: std::path::PathBuf, source| CliError::Write { file, source };
+        std::fs::create_dir_all(dir).map_err(|source| write_error(dir.clone(), source))?;
+        for (name, chart) in charts {
+            let file = dir.join(format!("{name}.svg"));
+            std::fs::write(&file, chart.svg())
+                .map_err(|source| write_error(file.clone(), source))?;
+        }
+    }
     bar.finish_and_clear();
     if args.json {
         let mut object = serde_json::Map::new();
