@@ -1,11 +1,14 @@
 //! `hydra-emu bench`: the speed / accuracy report ([`hydra::bench`]), as a table or one JSON
-//! object (each figure's key with its value, and `details` with what each measured).
+//! object (each figure's key with its value, and `details` with what each measured), plus the
+//! peak memory of the direct and emulated ways, each measured in a child process
+//! ([`crate::memory`]).
 
 use std::io::Write;
 
 use clap::Args as ClapArgs;
 
 use crate::error::CliError;
+use crate::memory::{self, WayArg};
 use crate::scene::progress;
 
 /// The arguments of `bench`.
@@ -39,7 +42,35 @@ pub fn run(args: &Args, out: &mut impl Write) -> Result<(), CliError> {
         hydra::bench::Options::full(args.threads)
     };
     let bar = progress("measuring".to_owned());
-    let report = hydra::bench::run(&options, &mut |step| bar.set_message(step.to_owned()))?;
+    let mut report = hydra::bench::run(&options, &mut |step| bar.set_message(step.to_owned()))?;
+    bar.set_message("peak memory".to_owned());
+    let n = options.prims;
+    if let (Some((direct, _)), Some((emulated, _))) = (
+        memory::measure(WayArg::Direct, n),
+        memory::measure(WayArg::Emulated, n),
+    ) {
+        let mib = |bytes: u64| bytes as f64 / (1024.0 * 1024.0);
+        report.figures.push(hydra::bench::Figure {
+            key: "shim_bytes_per_prim",
+            value: (emulated as f64 - direct as f64) / n as f64,
+            detail: format!(
+                "peak RSS of {n} cubes through populate, first sync, mark all and sync all, each way in a process of its own: direct {:.1} MiB, emulated {:.1} MiB",
+                mib(direct),
+                mib(emulated)
+            ),
+            bar: Some("at most 512"),
+        });
+        report.figures.push(hydra::bench::Figure {
+            key: "peak_rss_emulated_over_direct",
+            value: emulated as f64 / direct as f64,
+            detail: format!(
+                "peak RSS, {n} cubes: direct {:.1} MiB, emulated {:.1} MiB",
+                mib(direct),
+                mib(emulated)
+            ),
+            bar: None,
+        });
+    }
     if let Some(dir) = &args.plots {
         let charts = hydra::bench::plots(&options, &mut |step| bar.set_message(step.to_owned()))?;
         let write_error = |file: std::path::PathBuf, source| CliError::Write { file, source };

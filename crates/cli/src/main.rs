@@ -13,6 +13,7 @@ mod demo;
 mod error;
 mod flatten;
 mod inspect;
+mod memory;
 mod render;
 mod replay;
 mod scene;
@@ -54,6 +55,10 @@ enum Command {
     /// Measure the speed / accuracy report: emulated against direct, native and the
     /// standard chain, scaling, translation throughput.
     Bench(bench::Args),
+    /// Run one way of the bench in this process and print its peak resident set (used by
+    /// `bench`).
+    #[command(hide = true)]
+    BenchMemory(memory::Args),
 }
 
 fn main() -> ExitCode {
@@ -81,6 +86,7 @@ fn main() -> ExitCode {
         Command::Replay(args) => replay::run(args, &mut stdout).map(|()| ExitCode::SUCCESS),
         Command::Render(args) => render::run(args, &mut stdout).map(|()| ExitCode::SUCCESS),
         Command::Bench(args) => bench::run(args, &mut stdout).map(|()| ExitCode::SUCCESS),
+        Command::BenchMemory(args) => memory::run(args, &mut stdout).map(|()| ExitCode::SUCCESS),
     };
     let _ = stdout.flush();
     match result {

@@ -377,3 +377,15 @@ fn bench_refuses_a_thread_count_it_cannot_use() {
     assert!(stderr(&output).contains("bad thread count 0"));
     assert!(stdout(&output).is_empty());
 }
+
+#[test]
+fn bench_memory_reports_the_peak_resident_set_of_one_way() {
+    let output = hydra_emu(&["bench-memory", "--way", "emulated", "--prims", "200"]);
+    assert_eq!(output.status.code(), Some(0), "{}", stderr(&output));
+    let numbers: Vec<u64> = stdout(&output)
+        .split_whitespace()
+        .map(|n| n.parse().expect("a byte count"))
+        .collect();
+    assert_eq!(numbers.len(), 2, "{}", stdout(&output));
+    assert!(numbers[0] >= numbers[1] && numbers[1] > 0, "{numbers:?}");
+}

@@ -35,7 +35,8 @@ use source::{LayerSource, PrimRef, Source, StageSource};
 /// recurse once per level (about 4 KiB of stack per level in a debug build) and it keeps each
 /// path as its full text; reading runs on a thread with a 256 MiB stack, enough for this depth
 /// with room to spare (a 20,000-deep chain reads in about 20 s and 2.9 GB), and a deeper root
-/// layer, text or binary, is refused before openusd reads it (see [`depth`]). Layers it
+/// layer, text or binary, is refused before openusd reads it (a `.usda` by its braces, a
+/// `.usdc` by its path table, a `.usdz` by its root layer). Layers it
 /// references are not measured.
 pub const MAX_DEPTH: usize = 20_000;
 
