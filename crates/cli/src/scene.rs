@@ -48,8 +48,9 @@ pub fn load(file: &FilePath, via: Via, time: f64) -> Result<Input, CliError> {
     let loaded = hydra::scene_io::load(file);
     bar.finish_and_clear();
     let scene = Arc::new(loaded?);
+    // Warnings go to stderr, one a line, whatever the subcommand: a load never drops them.
     for warning in &scene.warnings {
-        tracing::warn!(path = %warning.path, "{}", warning.message);
+        eprintln!("hydra-emu: warning: {}: {}", warning.path, warning.message);
     }
     Ok(match via {
         Via::Native => Input {

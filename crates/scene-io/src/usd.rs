@@ -94,7 +94,7 @@ fn read_on_this_thread(file: &FilePath) -> Result<Scene, LoadError> {
         Some(layer) => Box::new(layer),
         None => {
             let text = file.to_string_lossy().into_owned();
-            let stage = Stage::open(&text).map_err(|error| usd_error(error.to_string()))?;
+            let stage = Stage::open(&text).map_err(|error| usd_error(format!("{error:#}")))?;
             Box::new(StageSource::new(stage))
         }
     };

@@ -78,7 +78,7 @@ impl Source for StageSource {
         let mut paths = Vec::new();
         self.stage
             .traverse(PrimPredicate::DEFAULT, |path| paths.push(path.clone()))
-            .map_err(|error| error.to_string())?;
+            .map_err(|error| format!("{error:#}"))?;
         Ok(paths)
     }
 
@@ -147,7 +147,7 @@ impl Source for StageSource {
     fn members(&self, owner: &UsdPath, name: &str, paths: &[UsdPath]) -> Result<Vec<bool>, String> {
         let query = Collection::new(owner.clone(), name.to_owned())
             .compute_membership_query(&self.stage)
-            .map_err(|error| error.to_string())?;
+            .map_err(|error| format!("{error:#}"))?;
         Ok(paths
             .iter()
             .map(|path| query.is_path_included(path))
