@@ -43,6 +43,25 @@ pub fn run(args: &Args, out: &mut impl Write) -> Result<(), CliError> {
     };
     let bar = progress("measuring".to_owned());
     let mut report = hydra::bench::run(&options, &mut |step| bar.set_message(step.to_owned()))?;
+    bar.set_message("over-invalidation".to_owned());
+    let demo = crate::demo::run(&mut std::io::sink())?;
+    let (extra, needed, missing) = demo.invalidation.iter().fold((0, 0, 0), |(e, n, m), edit| {
+        (e + edit.extra, n + edit.needed, m + edit.missing)
+    });
+    let per_kind: Vec<String> = demo
+        .invalidation
+        .iter()
+        .map(|edit| format!("{} {}/{}", edit.kind, edit.extra, edit.needed))
+        .collect();
+    report.figures.push(hydra::bench::Figure {
+        key: "over_invalidation",
+        value: extra as f64 / needed.max(1) as f64,
+        detail: format!(
+            "over the demo's edits, prims re-synced and bits delivered beyond what each needed, over what it needed (0 is exact; {missing} needed bits missing): {}",
+            per_kind.join(", ")
+        ),
+        bar: None,
+    });
     bar.set_message("peak memory".to_owned());
     let n = options.prims;
     if let (Some((direct, _)), Some((emulated, _))) = (

@@ -309,11 +309,65 @@ fn build(
     })
 }
 
-/// One scripted edit: what it is, and what it does to the pipeline (returning the bits it
-/// announced, as text lines).
+/// One scripted edit: what it is, what it does to the pipeline (returning the bits it
+/// announced, as text lines), and what an exact renderer update needs: the prims to re-sync
+/// and their bits (`None`: every bit, a prim new to the renderer).
 struct Edit {
     kind: &'static str,
     apply: fn(&mut Script) -> Result<Vec<String>, CliError>,
+    needed: fn() -> Vec<(Path, Option<u32>)>,
+}
+
+/// How much an edit's sync went beyond what it needed: prims re-synced that needed nothing
+/// plus bits delivered beyond the needed ones (`extra`), against the prims and bits needed (a
+/// prim new to the renderer counts once: it needs a full sync, whatever its bits).
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct Invalidation {
+    /// The edit.
+    pub kind: &'static str,
+    /// Prims and bits beyond what was needed.
+    pub extra: usize,
+    /// Prims and bits needed.
+    pub needed: usize,
+    /// Needed bits that were not delivered (a lost update if not caught later).
+    pub missing: usize,
+}
+
+/// Compares what one edit's sync delivered (`log`) with what it `needed`.
+fn invalidation(
+    kind: &'static str,
+    needed: &[(Path, Option<u32>)],
+    log: &[(Path, u32)],
+) -> Invalidation {
+    let delivered = |id: &Path| {
+        log.iter()
+            .filter(|(p, _)| p == id)
+            .fold(0u32, |b, (_, bits)| b | bits)
+    };
+    let mut result = Invalidation {
+        kind,
+        extra: 0,
+        needed: 0,
+        missing: 0,
+    };
+    for (id, bits) in needed {
+        let got = delivered(id);
+        let want = bits.unwrap_or(got);
+        // A prim new to the renderer needs one full sync, counted as one.
+        result.needed += 1 + bits.map_or(0, |b| b.count_ones() as usize);
+        result.missing += (want & !got).count_ones() as usize;
+        result.extra += (got & !want).count_ones() as usize;
+    }
+    let mut others: Vec<&Path> = log
+        .iter()
+        .map(|(id, _)| id)
+        .filter(|id| !needed.iter().any(|(n, _)| n == *id))
+        .collect();
+    others.dedup();
+    for id in others {
+        result.extra += 1 + delivered(id).count_ones() as usize;
+    }
+    result
 }
 
 /// The running demo: its pipeline and the scene lists a fresh build replays.
@@ -343,6 +397,13 @@ fn edits() -> Vec<Edit> {
     vec![
         Edit {
             kind: "move a parent",
+            needed: || {
+                let t = RprimDirtyBits::TRANSFORM.bits();
+                vec![
+                    (path("/World/Arm/Hand/Cube"), Some(t)),
+                    (path("/World/Arm/Hand/Finger"), Some(t)),
+                ]
+            },
             apply: |s| {
                 s.state().arm_x += 2.0;
                 s.built.pipeline.front().begin_batch();
@@ -356,6 +417,7 @@ fn edits() -> Vec<Edit> {
         },
         Edit {
             kind: "change points",
+            needed: || vec![(path("/Geom/MyMesh"), Some(RprimDirtyBits::POINTS.bits()))],
             apply: |s| {
                 s.state().points_scale = 2.0;
                 Ok(vec![s.mark_rprim("/Geom/MyMesh", RprimDirtyBits::POINTS)?])
@@ -363,6 +425,13 @@ fn edits() -> Vec<Edit> {
         },
         Edit {
             kind: "hide a prim",
+            needed: || {
+                let v = RprimDirtyBits::VISIBILITY.bits();
+                vec![
+                    (path("/World/Arm/Hand/Cube"), Some(v)),
+                    (path("/World/Arm/Hand/Finger"), Some(v)),
+                ]
+            },
             apply: |s| {
                 s.state().hand_hidden = true;
                 s.built.pipeline.front().begin_batch();
@@ -376,6 +445,12 @@ fn edits() -> Vec<Edit> {
         },
         Edit {
             kind: "rebind the material",
+            needed: || {
+                vec![(
+                    path("/Geom/MyMesh"),
+                    Some(RprimDirtyBits::MATERIAL_ID.bits()),
+                )]
+            },
             apply: |s| {
                 s.state().bound = "/Materials/Plastic";
                 Ok(vec![
@@ -385,6 +460,14 @@ fn edits() -> Vec<Edit> {
         },
         Edit {
             kind: "edit the material",
+            // A legacy renderer needs the material's parameters only; its meshes keep their
+            // binding.
+            needed: || {
+                vec![(
+                    path("/Materials/Plastic"),
+                    Some(MaterialDirtyBits::PARAMS.bits()),
+                )]
+            },
             apply: |s| {
                 s.state().plastic_roughness = 0.9;
                 let id = path("/Materials/Plastic");
@@ -398,6 +481,7 @@ fn edits() -> Vec<Edit> {
         },
         Edit {
             kind: "remove a subtree",
+            needed: Vec::new,
             apply: |s| {
                 let front = s.built.pipeline.front();
                 front.begin_batch();
@@ -418,6 +502,8 @@ fn edits() -> Vec<Edit> {
         },
         Edit {
             kind: "rename a prim",
+            // The renderer meets the new name as a new prim.
+            needed: || vec![(path("/Procedural/Pill"), None)],
             apply: |s| {
                 let (old, new) = (path("/Procedural/Capsule"), path("/Procedural/Pill"));
                 s.built.native.rename_prim(&old, &new)?;
@@ -431,6 +517,12 @@ fn edits() -> Vec<Edit> {
         },
         Edit {
             kind: "advance time",
+            needed: || {
+                vec![(
+                    path("/Anim/Spinner"),
+                    Some(RprimDirtyBits::TRANSFORM.bits()),
+                )]
+            },
             apply: |s| {
                 s.state().time = 0.5;
                 Ok(vec![
@@ -445,6 +537,8 @@ fn edits() -> Vec<Edit> {
 pub struct Outcome {
     /// Prims whose synced state differs from a fresh sync of the final scene.
     pub lost: usize,
+    /// Per edit, how far its sync went beyond what it needed.
+    pub invalidation: Vec<Invalidation>,
 }
 
 /// The prims whose state differs between two render delegates' holdings.
@@ -536,6 +630,7 @@ pub fn run(out: &mut impl Write) -> Result<Outcome, CliError> {
         translator: DirtyBitsTranslator::new(),
     };
     let mut summary: Vec<(&str, usize, usize, usize)> = Vec::new();
+    let mut invalidations = Vec::new();
     let edits = edits();
     for (n, edit) in edits.iter().enumerate() {
         let bits_in = (edit.apply)(&mut script)?;
@@ -572,6 +667,7 @@ pub fn run(out: &mut impl Write) -> Result<Outcome, CliError> {
         }
         let _ = writeln!(text);
         summary.push((edit.kind, bits_in.len(), terminal_entries, log.len()));
+        invalidations.push(invalidation(edit.kind, &(edit.needed)(), &log));
     }
     let final_state = script.state().clone();
     let fresh = build(final_state, &script.legacy, &script.natives)?;
@@ -583,19 +679,54 @@ pub fn run(out: &mut impl Write) -> Result<Outcome, CliError> {
     let _ = writeln!(text, "summary");
     let _ = writeln!(
         text,
-        "  {:<22} {:>8} {:>16} {:>10}",
-        "edit", "in", "terminal entries", "re-synced"
+        "  {:<22} {:>8} {:>16} {:>10} {:>20}",
+        "edit", "in", "terminal entries", "re-synced", "beyond need / need"
     );
     let mut resynced = 0;
-    for (kind, bits, entries, synced) in &summary {
+    for ((kind, bits, entries, synced), over) in summary.iter().zip(&invalidations) {
         resynced += synced;
-        let _ = writeln!(text, "  {kind:<22} {bits:>8} {entries:>16} {synced:>10}");
+        let ratio = format!("{} / {}", over.extra, over.needed);
+        let _ = writeln!(
+            text,
+            "  {kind:<22} {bits:>8} {entries:>16} {synced:>10} {ratio:>20}"
+        );
     }
+    let _ = writeln!(
+        text,
+        "  (beyond need: prims re-synced that needed nothing, and bits beyond the needed ones)"
+    );
     let _ = writeln!(
         text,
         "demo: {} edits, {resynced} prims re-synced, {lost} lost updates",
         edits.len()
     );
     out.write_all(text.as_bytes())?;
-    Ok(Outcome { lost })
+    Ok(Outcome {
+        lost,
+        invalidation: invalidations,
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn invalidation_counts_what_went_beyond_the_need_and_what_fell_short() {
+        let (a, b) = (path("/A"), path("/B"));
+        let t = RprimDirtyBits::TRANSFORM.bits();
+        let v = RprimDirtyBits::VISIBILITY.bits();
+        let exact = invalidation("exact", &[(a.clone(), Some(t))], &[(a.clone(), t)]);
+        assert_eq!((exact.extra, exact.needed, exact.missing), (0, 2, 0));
+        let over = invalidation(
+            "over",
+            &[(a.clone(), Some(t))],
+            &[(a.clone(), t | v), (b.clone(), v)],
+        );
+        assert_eq!((over.extra, over.needed, over.missing), (3, 2, 0));
+        let short = invalidation("short", &[(a.clone(), Some(t | v))], &[(a.clone(), t)]);
+        assert_eq!((short.extra, short.needed, short.missing), (0, 3, 1));
+        let new = invalidation("new", &[(b.clone(), None)], &[(b, t | v)]);
+        assert_eq!((new.extra, new.needed, new.missing), (0, 1, 0));
+    }
 }
