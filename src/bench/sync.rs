@@ -68,6 +68,12 @@ enum Built {
 
 /// Runs `way` over the cubes `paths` on the calling thread's rayon pool.
 pub fn run(way: Way, paths: &[Path]) -> Run {
+    run_observed(way, paths, &mut || {})
+}
+
+/// [`run`], calling `after_first_sync` while everything the way built is alive, after its
+/// first sync (where a memory probe measures what the way holds).
+pub fn run_observed(way: Way, paths: &[Path], after_first_sync: &mut dyn FnMut()) -> Run {
     let delegate: Arc<dyn SceneDelegate> = Arc::new(Cubes::new(paths));
     let natives = (way == Way::Native).then(|| native_prims(paths));
     let render = PullRenderDelegate::new();
@@ -123,6 +129,7 @@ pub fn run(way: Way, paths: &[Path]) -> Run {
     let start = Instant::now();
     back.sync_all();
     let first_sync = start.elapsed();
+    after_first_sync();
     let synced = render.snapshot();
     let front = match &built {
         Built::Front(front, _) => Some(front),

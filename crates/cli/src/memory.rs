@@ -1,7 +1,8 @@
-//! Peak memory of one way through the pipeline, measured in a process of its own: `bench`
-//! runs `hydra-emu bench-memory --way W --prims N` once per way and reads back the child's
-//! peak resident set (`VmHWM` of `/proc/self/status`), so that the ways do not share an
-//! allocator's leftovers. Linux only (elsewhere the figure is left out of the report).
+//! Memory of one way through the pipeline, measured in a process of its own: `bench` runs
+//! `hydra-emu bench-memory --way W --prims N` once per way and reads back the child's peak
+//! resident set (`VmHWM` of `/proc/self/status`) and its live heap after the first sync
+//! (glibc's `mallinfo2`: bytes in use, small and mapped), so that the ways do not share an
+//! allocator's leftovers. Linux with glibc only (elsewhere the figures are left out).
 
 use std::io::Write;
 use std::process::Command;
@@ -51,21 +52,62 @@ fn peak_rss() -> Option<u64> {
     Some(kib * 1024)
 }
 
-/// Runs the way (populate, first sync, mark all, sync all) and prints the peak RSS in bytes.
+/// glibc's heap statistics (`struct mallinfo2`).
+#[cfg(all(target_os = "linux", target_env = "gnu"))]
+#[repr(C)]
+struct MallInfo2 {
+    arena: usize,
+    ordblks: usize,
+    smblks: usize,
+    hblks: usize,
+    hblkhd: usize,
+    usmblks: usize,
+    fsmblks: usize,
+    uordblks: usize,
+    fordblks: usize,
+    keepcost: usize,
+}
+
+#[cfg(all(target_os = "linux", target_env = "gnu"))]
+#[allow(unsafe_code)]
+unsafe extern "C" {
+    fn mallinfo2() -> MallInfo2;
+}
+
+/// Heap bytes in use (allocated small blocks plus mapped large ones).
+#[cfg(all(target_os = "linux", target_env = "gnu"))]
+#[allow(unsafe_code)]
+fn live_heap() -> Option<u64> {
+    // SAFETY: mallinfo2 takes no arguments, returns a plain struct by value and only reads the
+    // allocator's own counters (glibc 2.33 and later).
+    let info = unsafe { mallinfo2() };
+    Some((info.uordblks + info.hblkhd) as u64)
+}
+
+#[cfg(not(all(target_os = "linux", target_env = "gnu")))]
+fn live_heap() -> Option<u64> {
+    None
+}
+
+/// Runs the way (populate, first sync, mark all, sync all) and prints its peak RSS and the
+/// live heap it added by the end of the first sync, in bytes.
 pub fn run(args: &Args, out: &mut impl Write) -> Result<(), CliError> {
     let paths = hydra::bench::cubes::paths(args.prims);
-    let before = peak_rss();
-    let run = sync::run(args.way.way(), &paths);
+    let before = live_heap();
+    let mut after = None;
+    let run = sync::run_observed(args.way.way(), &paths, &mut || after = live_heap());
     drop(run);
-    match (before, peak_rss()) {
-        (Some(before), Some(after)) => writeln!(out, "{after} {before}")?,
+    match (peak_rss(), before, after) {
+        (Some(peak), Some(before), Some(after)) => {
+            writeln!(out, "{peak} {}", after.saturating_sub(before))?
+        }
         _ => writeln!(out, "unknown")?,
     }
     Ok(())
 }
 
-/// The peak RSS in bytes of a child process running `way` over `prims` cubes, and the peak
-/// before it built anything; `None` where it cannot be measured.
+/// The peak RSS of a child process running `way` over `prims` cubes and the live heap the
+/// way added by its first sync, in bytes; `None` where they cannot be measured.
 pub fn measure(way: WayArg, prims: usize) -> Option<(u64, u64)> {
     let exe = std::env::current_exe().ok()?;
     let name = match way {

@@ -379,7 +379,7 @@ fn bench_refuses_a_thread_count_it_cannot_use() {
 }
 
 #[test]
-fn bench_memory_reports_the_peak_resident_set_of_one_way() {
+fn bench_memory_reports_the_peak_resident_set_and_live_heap_of_one_way() {
     let output = hydra_emu(&["bench-memory", "--way", "emulated", "--prims", "200"]);
     assert_eq!(output.status.code(), Some(0), "{}", stderr(&output));
     let numbers: Vec<u64> = stdout(&output)
@@ -387,5 +387,6 @@ fn bench_memory_reports_the_peak_resident_set_of_one_way() {
         .map(|n| n.parse().expect("a byte count"))
         .collect();
     assert_eq!(numbers.len(), 2, "{}", stdout(&output));
-    assert!(numbers[0] >= numbers[1] && numbers[1] > 0, "{numbers:?}");
+    // Peak RSS, then the live heap the way added: both present, the heap below the peak.
+    assert!(numbers[0] > numbers[1] && numbers[1] > 0, "{numbers:?}");
 }
