@@ -101,6 +101,16 @@ pub fn run(args: &Args, out: &mut impl Write) -> Result<(), CliError> {
             bar: None,
         });
     }
+    if let Some(dir) = &args.plots {
+        let charts = hydra::bench::plots(&options, &mut |step| bar.set_message(step.to_owned()))?;
+        let write_error = |file: std::path::PathBuf, source| CliError::Write { file, source };
+        std::fs::create_dir_all(dir).map_err(|source| write_error(dir.clone(), source))?;
+        for (name, chart) in charts {
+            let file = dir.join(format!("{name}.svg"));
+            std::fs::write(&file, chart.svg())
+                .map_err(|source| write_error(file.clone(), source))?;
+        }
+    }
     bar.finish_and_clear();
     if args.json {
         let mut object = serde_json::Map::new();
