@@ -194,6 +194,35 @@ fn best(way: Way, n: usize, repeats: usize, pool: &rayon::ThreadPool) -> Run {
     best.expect("at least one run")
 }
 
+fn figure(key: &'static str, value: f64, detail: String, bar: Option<&'static str>) -> Figure {
+    Figure {
+        key,
+        value,
+        detail,
+        bar,
+    }
+}
+
+/// The emulated way's time over the direct way's for one phase of `n` cubes, with both per
+/// prim after `what`.
+fn emulated_over_direct(
+    key: &'static str,
+    what: String,
+    (emulated, direct, n): (Duration, Duration, usize),
+    bar: Option<&'static str>,
+) -> Figure {
+    figure(
+        key,
+        ratio(emulated, direct),
+        format!(
+            "{what}: direct {:.0} ns/prim, emulated {:.0} ns/prim",
+            ns_per(direct, n),
+            ns_per(emulated, n)
+        ),
+        bar,
+    )
+}
+
 fn ns_per(time: Duration, n: usize) -> f64 {
     time.as_secs_f64() * 1e9 / n.max(1) as f64
 }
@@ -229,14 +258,6 @@ pub fn run(options: &Options, progress: &mut dyn FnMut(&str)) -> Result<Report, 
     let many = pool(threads)?;
     let one = pool(1)?;
     let mut figures = Vec::new();
-    let mut add = |key, value, detail: String, bar| {
-        figures.push(Figure {
-            key,
-            value,
-            detail,
-            bar,
-        })
-    };
     progress("direct and emulated sync");
     let direct = best(Way::Direct, n, repeats, &many);
     let emulated = best(Way::Emulated, n, repeats, &many);
@@ -250,30 +271,22 @@ pub fn run(options: &Options, progress: &mut dyn FnMut(&str)) -> Result<Report, 
         }
     }
     let setting = format!("{n} cubes, best of {repeats}, {threads} sync threads");
-    add(
+    figures.push(emulated_over_direct(
         "emulated_over_direct_sync",
-        ratio(emulated.first_sync, direct.first_sync),
-        format!(
-            "first sync, {setting}: direct {:.0} ns/prim, emulated {:.0} ns/prim",
-            ns_per(direct.first_sync, n),
-            ns_per(emulated.first_sync, n)
-        ),
+        format!("first sync, {setting}"),
+        (emulated.first_sync, direct.first_sync, n),
         Some("at most 2, aim 1.2"),
-    );
+    ));
     progress("one-thread sync");
     let direct_1 = best(Way::Direct, n, repeats, &one);
     let emulated_1 = best(Way::Emulated, n, repeats, &one);
-    add(
+    figures.push(emulated_over_direct(
         "emulated_over_direct_sync_1thread",
-        ratio(emulated_1.first_sync, direct_1.first_sync),
-        format!(
-            "first sync, {n} cubes, best of {repeats}, 1 thread: direct {:.0} ns/prim, emulated {:.0} ns/prim",
-            ns_per(direct_1.first_sync, n),
-            ns_per(emulated_1.first_sync, n)
-        ),
+        format!("first sync, {n} cubes, best of {repeats}, 1 thread"),
+        (emulated_1.first_sync, direct_1.first_sync, n),
         Some("at most 2, aim 1.2"),
-    );
-    add(
+    ));
+    figures.push(figure(
         "native_over_direct_sync",
         ratio(native.first_sync, direct.first_sync),
         format!(
@@ -281,38 +294,26 @@ pub fn run(options: &Options, progress: &mut dyn FnMut(&str)) -> Result<Report, 
             ns_per(native.first_sync, n)
         ),
         None,
-    );
-    add(
+    ));
+    figures.push(emulated_over_direct(
         "populate_emulated_over_direct",
-        ratio(emulated.populate, direct.populate),
-        format!(
-            "(a) insert {setting}: direct {:.0} ns/prim, emulated {:.0} ns/prim",
-            ns_per(direct.populate, n),
-            ns_per(emulated.populate, n)
-        ),
+        format!("(a) insert {setting}"),
+        (emulated.populate, direct.populate, n),
         Some("at most 1.5"),
-    );
-    add(
+    ));
+    figures.push(emulated_over_direct(
         "mark_all_emulated_over_direct",
-        ratio(emulated.mark_all, direct.mark_all),
-        format!(
-            "(c) mark all dirty, {setting}: direct {:.0} ns/prim, emulated {:.0} ns/prim",
-            ns_per(direct.mark_all, n),
-            ns_per(emulated.mark_all, n)
-        ),
+        format!("(c) mark all dirty, {setting}"),
+        (emulated.mark_all, direct.mark_all, n),
         None,
-    );
-    add(
+    ));
+    figures.push(emulated_over_direct(
         "sync_all_emulated_over_direct",
-        ratio(emulated.sync_all, direct.sync_all),
-        format!(
-            "(c) sync all after mark all, {setting}: direct {:.0} ns/prim, emulated {:.0} ns/prim",
-            ns_per(direct.sync_all, n),
-            ns_per(emulated.sync_all, n)
-        ),
+        format!("(c) sync all after mark all, {setting}"),
+        (emulated.sync_all, direct.sync_all, n),
         None,
-    );
-    add(
+    ));
+    figures.push(figure(
         "one_edit_emulated_over_direct",
         ratio(emulated.one_edit, direct.one_edit),
         format!(
@@ -322,7 +323,7 @@ pub fn run(options: &Options, progress: &mut dyn FnMut(&str)) -> Result<Report, 
             emulated.one_edit.as_secs_f64() * 1e6
         ),
         None,
-    );
+    ));
     progress("standard chain");
     let standard = best(Way::Standard, n, repeats, &many);
     if state(&standard) != state(&direct) {
@@ -331,7 +332,7 @@ pub fn run(options: &Options, progress: &mut dyn FnMut(&str)) -> Result<Report, 
             b: Way::Standard,
         });
     }
-    add(
+    figures.push(figure(
         "standard_chain_over_minimal_sync",
         ratio(standard.first_sync, emulated.first_sync),
         format!(
@@ -340,11 +341,11 @@ pub fn run(options: &Options, progress: &mut dyn FnMut(&str)) -> Result<Report, 
             ns_per(standard.first_sync, n)
         ),
         Some("at most 1.5"),
-    );
+    ));
     progress("scaling");
     let large = options.large;
     let emulated_large = best(Way::Emulated, large, 1, &many);
-    add(
+    figures.push(figure(
         "sync_1m_over_100k_per_prim",
         ns_per(emulated_large.first_sync, large) / ns_per(emulated.first_sync, n),
         format!(
@@ -353,7 +354,7 @@ pub fn run(options: &Options, progress: &mut dyn FnMut(&str)) -> Result<Report, 
             ns_per(emulated.first_sync, n)
         ),
         Some("at most 1.3"),
-    );
+    ));
     drop(emulated_large);
     progress("flattening");
     let (wide, wide_paths) = filters::wide_scene(100, 100);
@@ -362,7 +363,7 @@ pub fn run(options: &Options, progress: &mut dyn FnMut(&str)) -> Result<Report, 
     let wide_f32 = filters::flatten_all(&wide, &wide_paths, Precision::F32, repeats);
     let deep_f64 = filters::flatten_all(&deep, &deep_paths, Precision::F64, repeats * 4);
     let local = filters::local_reads(&wide, &wide_paths, repeats);
-    add(
+    figures.push(figure(
         "flatten_deep_over_wide_per_prim",
         deep_f64 / wide_f64,
         format!(
@@ -370,30 +371,30 @@ pub fn run(options: &Options, progress: &mut dyn FnMut(&str)) -> Result<Report, 
             wide_paths.len()
         ),
         Some("at most 2"),
-    );
-    add(
+    ));
+    figures.push(figure(
         "flatten_over_input_read",
         wide_f64 / local,
         format!(
             "cold flatten per prim ({wide_f64:.0} ns) over reading each local matrix from the input ({local:.0} ns), wide scene"
         ),
         Some("at most 3, aim 2"),
-    );
-    add(
+    ));
+    figures.push(figure(
         "flatten_f64_over_f32_time",
         wide_f64 / wide_f32,
         format!("cold flatten per prim, wide scene: f64 {wide_f64:.0} ns, f32 {wide_f32:.0} ns"),
         None,
-    );
+    ));
     let deep_error = precision::max_relative_error(precision::chain(1000));
-    add(
+    figures.push(figure(
         "flatten_f32_max_rel_error",
         deep_error,
         "f32 flatten of a 1000-deep chain (0.3 degree rotations, 1.0005 scales): largest entry error relative to max(1, largest entry), against f64 (USD's result)".to_owned(),
         None,
-    );
+    ));
     let far = precision::far_errors(1e6);
-    add(
+    figures.push(figure(
         "flatten_f32_max_rel_error_far",
         far.relative,
         format!(
@@ -401,12 +402,12 @@ pub fn run(options: &Options, progress: &mut dyn FnMut(&str)) -> Result<Report, 
             far.relative, far.absolute, far.camera_relative
         ),
         None,
-    );
+    ));
     progress("edits");
     let groups = (n / 100).max(2);
     let (root_n, sent_n) = filters::root_edit(groups, 100, repeats);
     let (root_2n, sent_2n) = filters::root_edit(groups * 2, 100, repeats);
-    add(
+    figures.push(figure(
         "root_edit_2n_over_n",
         root_2n / root_n,
         format!(
@@ -415,12 +416,12 @@ pub fn run(options: &Options, progress: &mut dyn FnMut(&str)) -> Result<Report, 
             root_2n / sent_2n.max(1) as f64
         ),
         Some("1.6 to 2.4"),
-    );
+    ));
     let edits = (n / 5).clamp(10, 20_000);
     let leaf_small = filters::leaf_edit(100, 100, edits);
     let large_groups = (large / 1000).max(2);
     let leaf_large = filters::leaf_edit(large_groups, 1000, edits);
-    add(
+    figures.push(figure(
         "leaf_edit_1m_over_10k",
         leaf_large / leaf_small,
         format!(
@@ -428,15 +429,15 @@ pub fn run(options: &Options, progress: &mut dyn FnMut(&str)) -> Result<Report, 
             large_groups * 1001 + 1
         ),
         Some("at most 1.5"),
-    );
+    ));
     let steps = filters::pass_through_chain(10_000, 8, repeats);
-    add(
+    figures.push(figure(
         "notice_entry_filter_steps_per_s",
         steps,
         "a 10k-entry dirtied batch through 8 pass-through filters, entry-filter steps per second (each filter hands the batch on whole, without touching its entries)"
             .to_owned(),
         Some("at least 1e7"),
-    );
+    ));
     progress("scene files");
     let dir = std::env::temp_dir().join(format!("hydra-emu-bench-{}", std::process::id()));
     let file = std::fs::create_dir_all(&dir)
@@ -459,7 +460,7 @@ pub fn run(options: &Options, progress: &mut dyn FnMut(&str)) -> Result<Report, 
             .unwrap_or_default()
     };
     let (native_flatten, legacy_flatten) = (fastest(false), fastest(true));
-    add(
+    figures.push(figure(
         "usd_load_legacy_over_native",
         ratio(load_time + legacy_flatten, load_time + native_flatten),
         format!(
@@ -470,21 +471,21 @@ pub fn run(options: &Options, progress: &mut dyn FnMut(&str)) -> Result<Report, 
             native_flatten.as_secs_f64() * 1e3
         ),
         None,
-    );
+    ));
     progress("translation");
     let (to_locators, to_bits) = translation::throughput(options.rounds, repeats);
-    add(
+    figures.push(figure(
         "bits_to_locators_per_s",
         to_locators,
         "mesh bit sets of 1 to 6 bits translated to locator sets, per second".to_owned(),
         Some("at least 2e7"),
-    );
-    add(
+    ));
+    figures.push(figure(
         "locators_to_bits_per_s",
         to_bits,
         "mesh locator sets of 1 to 6 locators translated to bits, per second".to_owned(),
         Some("at least 1e7"),
-    );
+    ));
     Ok(Report { figures })
 }
 

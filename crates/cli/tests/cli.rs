@@ -18,6 +18,21 @@ fn stderr(output: &Output) -> String {
     String::from_utf8_lossy(&output.stderr).into_owned()
 }
 
+/// A PNG the binary wrote, decoded.
+fn decode(file: &std::path::Path) -> hydra::backend::raster::Image {
+    let decoder = png::Decoder::new(std::io::BufReader::new(
+        std::fs::File::open(file).expect("the PNG was written"),
+    ));
+    let mut reader = decoder.read_info().expect("a PNG");
+    let mut rgba = vec![0; reader.output_buffer_size()];
+    let info = reader.next_frame(&mut rgba).expect("one frame");
+    hydra::backend::raster::Image {
+        width: info.width,
+        height: info.height,
+        rgba,
+    }
+}
+
 #[test]
 fn the_demo_loses_no_update_and_says_so_last() {
     let output = hydra_emu(&["demo"]);
@@ -268,17 +283,9 @@ fn render_draws_the_synced_meshes_where_they_are() {
         "120x60",
     ]);
     assert_eq!(output.status.code(), Some(0), "{}", stderr(&output));
-    let decoder = png::Decoder::new(std::io::BufReader::new(
-        std::fs::File::open(&png_path).unwrap(),
-    ));
-    let mut reader = decoder.read_info().unwrap();
-    let mut pixels = vec![0; reader.output_buffer_size()];
-    let info = reader.next_frame(&mut pixels).unwrap();
-    assert_eq!((info.width, info.height), (120, 60));
-    let at = |x: u32, y: u32| {
-        let i = ((y * info.width + x) * 4) as usize;
-        [pixels[i], pixels[i + 1], pixels[i + 2], pixels[i + 3]]
-    };
+    let image = decode(&png_path);
+    assert_eq!((image.width, image.height), (120, 60));
+    let at = |x: u32, y: u32| image.pixel(x, y);
     let background = [24, 24, 28, 255];
     assert_eq!(at(0, 0), background, "a corner is empty");
     assert_eq!(at(60, 30), background, "between the quads is empty");
@@ -338,15 +345,10 @@ fn render_shades_by_material_colour_and_display_color_and_culls_back_faces() {
         "320x240",
     ]);
     assert_eq!(output.status.code(), Some(0), "{}", stderr(&output));
-    let decoder = png::Decoder::new(std::io::BufReader::new(
-        std::fs::File::open(&png_path).unwrap(),
-    ));
-    let mut reader = decoder.read_info().unwrap();
-    let mut pixels = vec![0; reader.output_buffer_size()];
-    let info = reader.next_frame(&mut pixels).unwrap();
+    let image = decode(&png_path);
     let at = |x: u32, y: u32| {
-        let i = ((y * info.width + x) * 4) as usize;
-        [pixels[i], pixels[i + 1], pixels[i + 2]].map(u32::from)
+        let [r, g, b, _] = image.pixel(x, y);
+        [r, g, b].map(u32::from)
     };
     let dominant = |x: u32, y: u32, channel: usize, what: &str| {
         let rgb = at(x, y);
