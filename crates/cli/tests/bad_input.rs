@@ -241,3 +241,33 @@ fn a_hierarchy_100000_deep_is_refused_before_it_is_read() {
     assert_eq!(stderr.lines().count(), 1, "{stderr}");
     assert!(stderr.contains("100000 levels deep"), "{stderr}");
 }
+
+#[test]
+fn non_finite_numbers_load_and_flow_through_as_usd_computes_them() {
+    // USD accepts NaN and infinity in matrices and points and composes them by IEEE
+    // arithmetic; so does the store (no warning: the values are what the file says), and the
+    // JSON writes them as "nan", "inf" and "-inf".
+    let json = loads_with_warnings("non_finite.scene.json", &[]);
+    let world = |path: &str| {
+        prims(&json)
+            .into_iter()
+            .find(|p| p["path"] == path)
+            .map(|p| p["world"].clone())
+            .expect("the prim")
+    };
+    let root = world("/World");
+    assert_eq!(
+        (&root[0], &root[5], &root[10], &root[15]),
+        (
+            &serde_json::json!("nan"),
+            &serde_json::json!("inf"),
+            &serde_json::json!("-inf"),
+            &serde_json::json!(1.0)
+        )
+    );
+    // NaN times the child's zeros is NaN: the child's whole 3x3 and translation.
+    let child = world("/World/Mesh");
+    for k in [0, 1, 2, 4, 5, 6, 8, 9, 10, 12, 13, 14] {
+        assert_eq!(child[k], "nan", "entry {k}");
+    }
+}
