@@ -16,7 +16,6 @@ use hydra_core::token::Token;
 use hydra_core::tokens::tokens;
 use openusd::sdf::{Path as UsdPath, Value as UsdValue};
 use openusd::usd::Stage;
-use rustc_hash::FxHashMap;
 
 use crate::error::LoadError;
 use crate::scene::{Binding, Local, Sampled, Scene, ScenePrim, StoredOp, Warning};
@@ -53,6 +52,8 @@ pub fn read(file: &FilePath) -> Result<Scene, LoadError> {
         .extension()
         .and_then(|e| e.to_str())
         .unwrap_or_default();
+    // The root layer's bytes, read once: measured here, then parsed on the reader thread.
+    let mut root = None;
     if metadata.is_file() && matches!(extension, "usda" | "usdc" | "usdz" | "usd") {
         let bytes = std::fs::read(file).map_err(|source| LoadError::Io {
             file: file.to_owned(),
@@ -67,12 +68,16 @@ pub fn read(file: &FilePath) -> Result<Scene, LoadError> {
                 limit: MAX_DEPTH,
             });
         }
+        root = Some(bytes);
     }
     let owned = file.to_owned();
+    let extension = extension.to_owned();
     let reader = std::thread::Builder::new()
         .name("usd-reader".into())
         .stack_size(READER_STACK)
-        .spawn(move || read_on_this_thread(&owned))
+        .spawn(move || {
+            read_on_this_thread(&owned, root.and_then(|b| arc_free_layer(&extension, b)))
+        })
         .map_err(|source| LoadError::Io {
             file: file.to_owned(),
             source,
@@ -85,12 +90,13 @@ pub fn read(file: &FilePath) -> Result<Scene, LoadError> {
     })
 }
 
-fn read_on_this_thread(file: &FilePath) -> Result<Scene, LoadError> {
+/// Reads `file` from `layer` when its root layer composes nothing, else through a stage.
+fn read_on_this_thread(file: &FilePath, layer: Option<LayerSource>) -> Result<Scene, LoadError> {
     let usd_error = |message: String| LoadError::Usd {
         file: file.to_owned(),
         message,
     };
-    let source: Box<dyn Source> = match arc_free_layer(file) {
+    let source: Box<dyn Source> = match layer {
         Some(layer) => Box::new(layer),
         None => {
             let text = file.to_string_lossy().into_owned();
@@ -101,14 +107,14 @@ fn read_on_this_thread(file: &FilePath) -> Result<Scene, LoadError> {
     extract(source.as_ref()).map_err(usd_error)
 }
 
-/// The file's single layer, read directly, when it composes with nothing (see
-/// [`source`]); `None` sends the file through openusd's stage, which also reports the errors
-/// of a file that does not read.
-fn arc_free_layer(file: &FilePath) -> Option<LayerSource> {
-    let data: Box<dyn openusd::sdf::AbstractData> = match file.extension()?.to_str()? {
-        "usda" => Box::new(openusd::usda::read_file(file).ok()?),
-        "usdc" => openusd::usdc::read_file(file).ok()?,
-        "usdz" => openusd::usdz::Archive::open(file)
+/// A file's single layer (its `bytes`, of format `extension`), read directly, when it
+/// composes with nothing (see [`source`]); `None` sends the file through openusd's stage,
+/// which also reports the errors of a file that does not read.
+fn arc_free_layer(extension: &str, bytes: Vec<u8>) -> Option<LayerSource> {
+    let data: Box<dyn openusd::sdf::AbstractData> = match extension {
+        "usda" => Box::new(openusd::usda::parse(std::str::from_utf8(&bytes).ok()?).ok()?),
+        "usdc" => Box::new(openusd::usdc::CrateData::open(std::io::Cursor::new(bytes), true).ok()?),
+        "usdz" => openusd::usdz::Archive::from_reader(std::io::Cursor::new(bytes))
             .ok()?
             .read_first_layer()
             .ok()?,
@@ -122,7 +128,6 @@ fn extract(source: &dyn Source) -> Result<Scene, String> {
     let mut warnings: Vec<Warning> = Vec::new();
     let paths = source.traverse()?;
     let mut prims: Vec<ScenePrim> = Vec::with_capacity(paths.len());
-    let mut index: FxHashMap<Path, usize> = FxHashMap::default();
     // (binding prim, collection prim, collection name, material) per collection binding.
     let mut collections: Vec<(Path, UsdPath, String, Path)> = Vec::new();
     // The USD path of each prim of `prims`, for membership queries.
@@ -144,9 +149,16 @@ fn extract(source: &dyn Source) -> Result<Scene, String> {
         }
         let from_parent = way_down.last().and_then(|&(len, i)| {
             let name = &text[len + 1..];
-            (!name.contains('/')).then(|| prims[i].path.append_child(Token::new(name)).ok())?
+            let child = (!name.contains('/'))
+                .then(|| prims[i].path.append_child(Token::new(name)).ok())??;
+            Some((child, i))
         });
-        let Some(path) = from_parent.or_else(|| Path::parse(&text).ok()) else {
+        // Without a parent in the store, the prim is a child of the pseudo-root (or its
+        // parent was left out, and so is it: its path does not parse either).
+        let found = from_parent
+            .map(|(path, parent)| (path, Some(parent)))
+            .or_else(|| Some((Path::parse(&text).ok()?, None)));
+        let Some((path, parent)) = found else {
             warnings.push(Warning {
                 path: Path::root(),
                 message: format!("prim path {text:?} is not modelled (only prim paths are)"),
@@ -155,10 +167,7 @@ fn extract(source: &dyn Source) -> Result<Scene, String> {
         };
         way_down.push((text.len(), prims.len()));
         previous.clone_from(&text);
-        let prim = PrimRef {
-            source,
-            path: usd_path.clone(),
-        };
+        let prim = PrimRef::new(source, usd_path.clone());
         let file_type = prim.type_name();
         let mut warn = |message: String| {
             warnings.push(Warning {
@@ -210,7 +219,7 @@ fn extract(source: &dyn Source) -> Result<Scene, String> {
                 continue;
             };
             // Targets: the collection (`</Prim.collection:name>`), then the material.
-            let targets = prim.targets(&name);
+            let targets = prim.targets(name);
             let collection = targets.first().and_then(|c| {
                 let text = c.to_string();
                 let (owner, name) = text.rsplit_once(".collection:")?;
@@ -243,8 +252,6 @@ fn extract(source: &dyn Source) -> Result<Scene, String> {
         let network = (file_type == "Material")
             .then(|| network::network_of(source, &usd_path, &mut warn))
             .flatten();
-        let parent = path.parent().and_then(|p| index.get(&p).copied());
-        index.insert(path.clone(), prims.len());
         usd_paths.push(usd_path);
         prims.push(ScenePrim {
             local,
@@ -628,7 +635,12 @@ mod tests {
             let file = data.join(file);
             let stage = Stage::open(file.to_str().expect("utf-8")).expect("opens");
             let through_stage = extract(&StageSource::new(stage)).expect("extracts");
-            match arc_free_layer(&file) {
+            let extension = file
+                .extension()
+                .and_then(|e| e.to_str())
+                .unwrap_or_default();
+            let bytes = std::fs::read(&file).expect("the scene file");
+            match arc_free_layer(extension, bytes) {
                 Some(layer) => {
                     let direct = extract(&layer).expect("extracts");
                     assert_eq!(direct.prims().len(), through_stage.prims().len());

@@ -84,10 +84,7 @@ pub(super) fn network_of(
         if !seen.insert(name.clone()) {
             continue;
         }
-        let prim = PrimRef {
-            source,
-            path: shader.clone(),
-        };
+        let prim = PrimRef::new(source, shader.clone());
         let identifier = prim
             .default("info:id")
             .and_then(|v| text(&v).map(Token::new));
@@ -107,7 +104,7 @@ pub(super) fn network_of(
             let Some(input) = property.strip_prefix("inputs:") else {
                 continue;
             };
-            let Some(attribute) = source::property(&shader, &property) else {
+            let Some(attribute) = source::property(&shader, property) else {
                 continue;
             };
             let input = Token::new(input);
@@ -127,7 +124,7 @@ pub(super) fn network_of(
                     )),
                 },
                 Producer::Nothing => {
-                    if let Some(value) = prim.default(&property).as_ref().and_then(convert) {
+                    if let Some(value) = prim.default(property).as_ref().and_then(convert) {
                         node.parameters.push((input, value));
                     }
                 }

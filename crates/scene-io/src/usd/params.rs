@@ -148,7 +148,7 @@ pub(super) fn params_of(
             if table.iter().any(|(known, _, _)| *known == property) {
                 continue;
             }
-            if let Some(value) = prim.default(&property).as_ref().and_then(convert) {
+            if let Some(value) = prim.default(property).as_ref().and_then(convert) {
                 params.push((Token::new(input), value));
             }
         }

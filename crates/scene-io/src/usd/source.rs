@@ -367,15 +367,23 @@ impl Source for LayerSource {
     }
 }
 
-/// One prim of a [`Source`], read by property name.
+/// One prim of a [`Source`], read by property name; its property names are listed once.
 pub(super) struct PrimRef<'a> {
-    /// Where it is read from.
-    pub source: &'a dyn Source,
-    /// Its path.
-    pub path: UsdPath,
+    source: &'a dyn Source,
+    path: UsdPath,
+    properties: std::cell::OnceCell<Vec<String>>,
 }
 
-impl PrimRef<'_> {
+impl<'a> PrimRef<'a> {
+    /// The prim at `path` of `source`.
+    pub fn new(source: &'a dyn Source, path: UsdPath) -> PrimRef<'a> {
+        PrimRef {
+            source,
+            path,
+            properties: std::cell::OnceCell::new(),
+        }
+    }
+
     fn at(&self, name: &str) -> Option<UsdPath> {
         property(&self.path, name)
     }
@@ -385,9 +393,10 @@ impl PrimRef<'_> {
         self.source.type_name(&self.path)
     }
 
-    /// Its property names.
-    pub fn properties(&self) -> Vec<String> {
-        self.source.properties(&self.path)
+    /// Its property names (listed on the first call).
+    pub fn properties(&self) -> &[String] {
+        self.properties
+            .get_or_init(|| self.source.properties(&self.path))
     }
 
     /// The default value of attribute `name`.
