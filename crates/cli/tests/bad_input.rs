@@ -271,3 +271,158 @@ fn non_finite_numbers_load_and_flow_through_as_usd_computes_them() {
         assert_eq!(child[k], "nan", "entry {k}");
     }
 }
+
+/// A JSON number or one of "nan", "inf", "-inf", as the flatten output and the reference
+/// write them, compared bit for bit (NaN equal to NaN).
+fn same_number(ours: &serde_json::Value, usd: &serde_json::Value) -> bool {
+    let value = |v: &serde_json::Value| match v {
+        serde_json::Value::String(s) => s.parse::<f64>().ok(),
+        other => other.as_f64(),
+    };
+    match (value(ours), value(usd)) {
+        (Some(a), Some(b)) => a.to_bits() == b.to_bits() || (a.is_nan() && b.is_nan()),
+        _ => false,
+    }
+}
+
+#[test]
+fn non_finite_numbers_in_every_usd_field_compose_as_usd_composes_them() {
+    // Every op kind with a NaN or an infinity (translate, rotate, scale, a matrix, a sample
+    // between a finite and a NaN time sample), NaN and infinities in points, normals, extent,
+    // primvars, camera, light and shader parameters. Worlds equal what Pixar's USD computes
+    // (`make_refs.py`) at each time, both ways in; nothing warns, the render runs.
+    let name = "non_finite.usda";
+    let reference: serde_json::Value = serde_json::from_str(
+        &std::fs::read_to_string(bad("non_finite.usda.ref.json")).expect("reference"),
+    )
+    .expect("reference JSON");
+    for via in ["native", "legacy"] {
+        for time in ["1.0", "1.5", "2.0"] {
+            let output = Command::new(env!("CARGO_BIN_EXE_hydra-emu"))
+                .args(["flatten", "--time", time, "--via", via])
+                .arg(bad(name))
+                .output()
+                .expect("the binary runs");
+            assert_eq!(output.status.code(), Some(0));
+            assert!(output.stderr.is_empty(), "no warnings");
+            let json: serde_json::Value = serde_json::from_slice(&output.stdout).expect("JSON");
+            let ours = prims(&json);
+            // The legacy way inserts only the prims a render index keeps (mesh, camera,
+            // light, material).
+            assert_eq!(ours.len(), if via == "native" { 12 } else { 4 });
+            for prim in ours {
+                let path = prim["path"].as_str().expect("path");
+                let usd = reference["worlds"][path][time].as_array().expect(path);
+                let world = prim["world"].as_array().expect("world");
+                assert!(
+                    world.iter().zip(usd).all(|(a, b)| same_number(a, b)),
+                    "{via} {path} at {time}: {world:?} against USD's {usd:?}"
+                );
+            }
+        }
+    }
+    let scene = hydra::scene_io::load(&bad(name)).expect("loads");
+    assert!(scene.warnings.is_empty(), "{:?}", scene.warnings);
+    let param = |path: &str, name: &str| {
+        let prim = scene
+            .prims()
+            .iter()
+            .find(|p| p.path.to_string() == path)
+            .expect(path);
+        let value = prim
+            .params
+            .iter()
+            .find(|(n, _)| n.as_str() == name)
+            .map(|(_, v)| v.clone())
+            .expect(name);
+        match value {
+            hydra::core::value::Value::Float(x) => serde_json::json!(x.to_string().to_lowercase()),
+            other => panic!("{path} {name}: {other:?}"),
+        }
+    };
+    for (path, name) in [
+        ("/World/Cam", "focalLength"),
+        ("/World/Cam", "horizontalAperture"),
+        ("/World/Light", "intensity"),
+        ("/World/Light", "radius"),
+    ] {
+        assert!(
+            same_number(&param(path, name), &reference["params"][name]),
+            "{path} {name}"
+        );
+    }
+    let mesh = scene
+        .prims()
+        .iter()
+        .find(|p| p.path.to_string() == "/World/Mesh")
+        .and_then(|p| p.mesh.as_ref())
+        .expect("the mesh");
+    assert!(mesh.points[0].x.is_nan() && mesh.points[1].y == f32::INFINITY);
+    let png = std::env::temp_dir().join(format!("hydra-emu-nan-{}.png", std::process::id()));
+    for camera in [None, Some("/World/Cam")] {
+        let mut render = Command::new(env!("CARGO_BIN_EXE_hydra-emu"));
+        render.arg("render").arg(bad(name)).arg("-o").arg(&png);
+        if let Some(camera) = camera {
+            render.args(["--camera", camera]);
+        }
+        let output = render.output().expect("the binary runs");
+        assert_eq!(
+            output.status.code(),
+            Some(0),
+            "{}",
+            String::from_utf8_lossy(&output.stderr)
+        );
+    }
+    std::fs::remove_file(&png).ok();
+}
+
+#[test]
+fn a_million_siblings_load_and_flatten() {
+    // One parent with 1,000,000 children: nothing is quadratic in the number of siblings
+    // (the suite's time bounds it) and every child is kept, in file order.
+    let file = std::env::temp_dir().join(format!("hydra-emu-wide-{}.usda", std::process::id()));
+    let count = 1_000_000;
+    let mut text = String::from("#usda 1.0\ndef Xform \"World\"\n{\n");
+    for k in 0..count - 1 {
+        text.push_str(&format!("    def Xform \"P{k}\" {{}}\n"));
+    }
+    text.push_str(&format!(
+        "    def Xform \"P{}\" {{\n        double3 xformOp:translate = (7, 0, 0)\n        uniform token[] xformOpOrder = [\"xformOp:translate\"]\n    }}\n",
+        count - 1
+    ));
+    text.push_str("}\n");
+    std::fs::write(&file, text).expect("temp file");
+    let last = format!("/World/P{}", count - 1);
+    let inspect = {
+        let (file, last) = (file.clone(), last.clone());
+        std::thread::spawn(move || {
+            Command::new(env!("CARGO_BIN_EXE_hydra-emu"))
+                .args(["inspect", "--stage", "flattened", "--prim", &last])
+                .arg(&file)
+                .output()
+                .expect("the binary runs")
+        })
+    };
+    let loaded = hydra::scene_io::load(&file);
+    let output = inspect.join().expect("the inspect thread");
+    std::fs::remove_file(&file).ok();
+    let stdout = String::from_utf8_lossy(&output.stdout);
+    assert_eq!(
+        output.status.code(),
+        Some(0),
+        "{}",
+        String::from_utf8_lossy(&output.stderr)
+    );
+    assert!(
+        stdout.contains(&last) && stdout.contains("7.0, 0.0, 0.0, 1.0]"),
+        "{stdout}"
+    );
+    let scene = loaded.expect("loads");
+    assert!(scene.warnings.is_empty(), "{:?}", &scene.warnings[..3]);
+    let prims = scene.prims();
+    assert_eq!(prims.len(), count + 1);
+    assert_eq!(prims[count].path.to_string(), last);
+    assert_eq!(prims[count].parent, Some(0));
+    let world = scene.world(count, 0.0).expect("a world");
+    assert_eq!(world.w_axis.x, 7.0);
+}

@@ -23,6 +23,12 @@
 //! The index keeps a queue of dirty paths per pass, so a sync costs what is dirty, not the
 //! scene's size; each worker syncs its prims where they live in the table (each prim's state has
 //! its own lock, taken by the one worker that syncs it), so nothing per prim runs serially.
+//!
+//! A change never waits for a sync: notices and direct edits that arrive while a sync holds the
+//! table (from another thread while a slow delegate holds the sync up, or from a render
+//! delegate editing the scene inside its own sync) are queued in arrival order and applied
+//! when the sync ends, so they dirty the prims for the next sync; one that arrives while its
+//! prim is being synced is not wiped by that sync's cleaning.
 
 use std::panic::{AssertUnwindSafe, catch_unwind};
 
@@ -35,7 +41,7 @@ use hydra_core::path::Path;
 use hydra_core::scene_index::{
     AddedEntry, DirtiedEntry, RemovedEntry, SceneIndex, SceneIndexHandle, SceneIndexObserver,
 };
-use hydra_core::sync::{Arc, Mutex, Weak, lock};
+use hydra_core::sync::{Arc, Mutex, MutexGuard, Weak, lock, try_lock};
 use hydra_core::token::Token;
 use rayon::prelude::*;
 use rustc_hash::FxHashMap;
@@ -103,6 +109,56 @@ struct Inner {
     translator: Arc<DirtyBitsTranslator>,
     classes: FxHashMap<Token, PrimClass>,
     table: Mutex<Table>,
+    /// Changes that arrived while the table was held, in arrival order; see [`Inner::submit`].
+    deferred: Mutex<Vec<Deferred>>,
+}
+
+/// A change to the table, as a notice or the direct input brings it.
+enum Change<'a> {
+    Added(&'a [AddedEntry]),
+    Removed(&'a [RemovedEntry]),
+    Dirtied(&'a [DirtiedEntry]),
+    Insert(Token, &'a Path, Arc<dyn SceneDelegate>),
+    Remove(&'a Path),
+    Mark(&'a Path, u32),
+}
+
+/// A [`Change`] kept until the table is free.
+enum Deferred {
+    Added(Vec<AddedEntry>),
+    Removed(Vec<RemovedEntry>),
+    Dirtied(Vec<DirtiedEntry>),
+    Insert(Token, Path, Arc<dyn SceneDelegate>),
+    Remove(Path),
+    Mark(Path, u32),
+}
+
+impl Change<'_> {
+    fn to_deferred(&self) -> Deferred {
+        match self {
+            Change::Added(entries) => Deferred::Added(entries.to_vec()),
+            Change::Removed(entries) => Deferred::Removed(entries.to_vec()),
+            Change::Dirtied(entries) => Deferred::Dirtied(entries.to_vec()),
+            Change::Insert(ty, id, delegate) => {
+                Deferred::Insert(*ty, (*id).clone(), delegate.clone())
+            }
+            Change::Remove(id) => Deferred::Remove((*id).clone()),
+            Change::Mark(id, bits) => Deferred::Mark((*id).clone(), *bits),
+        }
+    }
+}
+
+impl Deferred {
+    fn as_change(&self) -> Change<'_> {
+        match self {
+            Deferred::Added(entries) => Change::Added(entries),
+            Deferred::Removed(entries) => Change::Removed(entries),
+            Deferred::Dirtied(entries) => Change::Dirtied(entries),
+            Deferred::Insert(ty, id, delegate) => Change::Insert(*ty, id, delegate.clone()),
+            Deferred::Remove(id) => Change::Remove(id),
+            Deferred::Mark(id, bits) => Change::Mark(id, *bits),
+        }
+    }
 }
 
 /// What one [`BackRenderIndex::sync_all`] did.
@@ -155,16 +211,15 @@ struct DirectInput {
 impl DirectSink for DirectInput {
     fn insert(&self, _class: PrimClass, ty: Token, id: &Path, delegate: Arc<dyn SceneDelegate>) {
         // The render delegate's supported types decide the class, as for the scene's prims.
-        let mut table = lock(&self.inner.table);
-        self.inner.put(&mut table, id, ty, Some(delegate));
+        self.inner.submit(Change::Insert(ty, id, delegate));
     }
 
     fn remove(&self, id: &Path) {
-        lock(&self.inner.table).remove_one(id);
+        self.inner.submit(Change::Remove(id));
     }
 
     fn mark_dirty(&self, id: &Path, bits: u32) {
-        lock(&self.inner.table).mark(id, bits);
+        self.inner.submit(Change::Mark(id, bits));
     }
 }
 
@@ -198,8 +253,57 @@ impl Inner {
         Some((class, Synced { prim, dirty }))
     }
 
-    fn added(&self, entries: &[AddedEntry]) {
+    /// Applies `change` now if no one holds the table, or else defers it to whoever holds it
+    /// next (every holder catches up first: [`Inner::table`]; a sync catches up again before
+    /// it lets go). A change never waits for a sync: edits made while a slow delegate holds a
+    /// sync up, or by a render delegate from inside its own sync (whose thread already holds
+    /// the table), are queued for the next sync, never lost, never deadlocked. The deferred
+    /// queue's lock is never held while waiting for the table, so the two cannot deadlock.
+    fn submit(&self, change: Change<'_>) {
+        let mut deferred = lock(&self.deferred);
+        if deferred.is_empty()
+            && let Some(mut table) = try_lock(&self.table)
+        {
+            drop(deferred);
+            self.apply(&mut table, change);
+            self.catch_up(&mut table);
+            return;
+        }
+        deferred.push(change.to_deferred());
+    }
+
+    /// The table, with every deferred change applied.
+    fn table(&self) -> MutexGuard<'_, Table> {
         let mut table = lock(&self.table);
+        self.catch_up(&mut table);
+        table
+    }
+
+    /// Applies the deferred changes, in the order they arrived.
+    fn catch_up(&self, table: &mut Table) {
+        loop {
+            let changes = std::mem::take(&mut *lock(&self.deferred));
+            if changes.is_empty() {
+                return;
+            }
+            for change in &changes {
+                self.apply(table, change.as_change());
+            }
+        }
+    }
+
+    fn apply(&self, table: &mut Table, change: Change<'_>) {
+        match change {
+            Change::Added(entries) => self.added(table, entries),
+            Change::Removed(entries) => self.removed(table, entries),
+            Change::Dirtied(entries) => self.dirtied(table, entries),
+            Change::Insert(ty, id, delegate) => self.put(table, id, ty, Some(delegate)),
+            Change::Remove(id) => table.remove_one(id),
+            Change::Mark(id, bits) => table.mark(id, bits),
+        }
+    }
+
+    fn added(&self, table: &mut Table, entries: &[AddedEntry]) {
         for entry in entries {
             let resync = table
                 .entries
@@ -214,7 +318,7 @@ impl Inner {
                 // Same unsupported type: still nothing to sync.
                 Some(None) => {}
                 // A new path, or another type: a new prim (replacing the old one, if any).
-                None => self.put(&mut table, &entry.path, entry.ty, None),
+                None => self.put(table, &entry.path, entry.ty, None),
             }
         }
     }
@@ -244,8 +348,7 @@ impl Inner {
         }
     }
 
-    fn removed(&self, entries: &[RemovedEntry]) {
-        let mut table = lock(&self.table);
+    fn removed(&self, table: &mut Table, entries: &[RemovedEntry]) {
         for entry in entries {
             if entry.path.is_root() {
                 *table = Table::default();
@@ -255,8 +358,7 @@ impl Inner {
         }
     }
 
-    fn dirtied(&self, entries: &[DirtiedEntry]) {
-        let mut table = lock(&self.table);
+    fn dirtied(&self, table: &mut Table, entries: &[DirtiedEntry]) {
         for entry in entries {
             let Some(Entry {
                 ty,
@@ -375,19 +477,19 @@ impl Table {
 impl SceneIndexObserver for Observer {
     fn prims_added(&self, _sender: &dyn SceneIndex, entries: &[AddedEntry]) {
         if let Some(inner) = self.inner.upgrade() {
-            inner.added(entries);
+            inner.submit(Change::Added(entries));
         }
     }
 
     fn prims_removed(&self, _sender: &dyn SceneIndex, entries: &[RemovedEntry]) {
         if let Some(inner) = self.inner.upgrade() {
-            inner.removed(entries);
+            inner.submit(Change::Removed(entries));
         }
     }
 
     fn prims_dirtied(&self, _sender: &dyn SceneIndex, entries: &[DirtiedEntry]) {
         if let Some(inner) = self.inner.upgrade() {
-            inner.dirtied(entries);
+            inner.submit(Change::Dirtied(entries));
         }
     }
 }
@@ -421,6 +523,7 @@ impl BackRenderIndex {
             translator,
             classes,
             table: Mutex::new(Table::default()),
+            deferred: Mutex::new(Vec::new()),
         });
         let observer: Arc<dyn SceneIndexObserver> = Arc::new(Observer {
             inner: Arc::downgrade(&inner),
@@ -433,7 +536,7 @@ impl BackRenderIndex {
                     path,
                 })
                 .collect();
-        inner.added(&existing);
+        inner.submit(Change::Added(&existing));
         BackRenderIndex { inner, observer }
     }
 
@@ -459,7 +562,7 @@ impl BackRenderIndex {
 
     /// The type and, if it has a prim, the class of `id`.
     pub fn prim_type(&self, id: &Path) -> Option<(Token, Option<PrimClass>)> {
-        lock(&self.inner.table)
+        self.inner.table()
             .entries
             .get(id)
             .map(|e| (e.ty, e.prim.as_ref().map(|(class, _)| *class)))
@@ -467,7 +570,7 @@ impl BackRenderIndex {
 
     /// Number of prims (supported types only).
     pub fn prim_count(&self) -> usize {
-        lock(&self.inner.table)
+        self.inner.table()
             .entries
             .values()
             .filter(|e| e.prim.is_some())
@@ -476,7 +579,7 @@ impl BackRenderIndex {
 
     /// The pending dirty bits of `id`.
     pub fn dirty_bits(&self, id: &Path) -> Option<u32> {
-        lock(&self.inner.table)
+        self.inner.table()
             .entries
             .get(id)
             .map(|e| e.prim.as_ref().map_or(0, |(_, state)| lock(state).dirty))
@@ -491,7 +594,7 @@ impl BackRenderIndex {
     #[doc(alias = "SyncAll")]
     pub fn sync_all(&self) -> SyncStats {
         let scene = self.inner.scene.as_ref();
-        let mut table = lock(&self.inner.table);
+        let mut table = self.inner.table();
         let mut synced = [0; 3];
         let mut failed = Vec::new();
         for (pass, count) in synced.iter_mut().enumerate() {
@@ -514,6 +617,7 @@ impl BackRenderIndex {
             }
             table.dirty[pass] = requeued;
         }
+        self.inner.catch_up(&mut table);
         let [sprims, bprims, rprims] = synced;
         SyncStats {
             rprims,
