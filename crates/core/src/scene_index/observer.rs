@@ -13,6 +13,7 @@
 
 use std::any::Any;
 use std::cell::RefCell;
+use std::collections::VecDeque;
 use std::panic::{AssertUnwindSafe, catch_unwind, resume_unwind};
 
 use smallvec::SmallVec;
@@ -67,6 +68,114 @@ pub struct NoticeSender {
     slots: Mutex<Vec<Arc<Slot>>>,
 }
 
+/// A notice a sender was asked to send while it was delivering on the same thread.
+enum Queued {
+    Added(Vec<AddedEntry>),
+    Removed(Vec<RemovedEntry>),
+    Dirtied(Vec<DirtiedEntry>),
+    Renamed(Vec<RenamedEntry>),
+}
+
+/// A notice to send, borrowed.
+#[derive(Clone, Copy)]
+enum Notice<'a> {
+    Added(&'a [AddedEntry]),
+    Removed(&'a [RemovedEntry]),
+    Dirtied(&'a [DirtiedEntry]),
+    Renamed(&'a [RenamedEntry]),
+}
+
+impl Notice<'_> {
+    fn is_empty(self) -> bool {
+        match self {
+            Notice::Added(entries) => entries.is_empty(),
+            Notice::Removed(entries) => entries.is_empty(),
+            Notice::Dirtied(entries) => entries.is_empty(),
+            Notice::Renamed(entries) => entries.is_empty(),
+        }
+    }
+
+    fn to_queued(self) -> Queued {
+        match self {
+            Notice::Added(entries) => Queued::Added(entries.to_vec()),
+            Notice::Removed(entries) => Queued::Removed(entries.to_vec()),
+            Notice::Dirtied(entries) => Queued::Dirtied(entries.to_vec()),
+            Notice::Renamed(entries) => Queued::Renamed(entries.to_vec()),
+        }
+    }
+}
+
+impl Queued {
+    fn as_notice(&self) -> Notice<'_> {
+        match self {
+            Queued::Added(entries) => Notice::Added(entries),
+            Queued::Removed(entries) => Notice::Removed(entries),
+            Queued::Dirtied(entries) => Notice::Dirtied(entries),
+            Queued::Renamed(entries) => Notice::Renamed(entries),
+        }
+    }
+}
+
+/// The senders delivering on this thread (by address) and what each was asked to send
+/// meanwhile.
+type Delivering = Vec<(usize, VecDeque<Queued>)>;
+
+crate::sync::thread_local! {
+    static DELIVERING: RefCell<Delivering> = const { RefCell::new(Vec::new()) };
+}
+
+/// Marks a sender as delivering on this thread until dropped (also when unwinding).
+struct DeliveringGuard(usize);
+
+impl DeliveringGuard {
+    /// Marks `address` as delivering, or gives `None` if it is already (a nested send).
+    fn enter(address: usize) -> Option<DeliveringGuard> {
+        DELIVERING.with(|delivering| {
+            let mut delivering = delivering.borrow_mut();
+            if delivering.iter().any(|(sender, _)| *sender == address) {
+                return None;
+            }
+            delivering.push((address, VecDeque::new()));
+            Some(DeliveringGuard(address))
+        })
+    }
+
+    /// Queues `notice` for the delivering sender at `address`.
+    fn queue(address: usize, notice: Notice<'_>) {
+        DELIVERING.with(|delivering| {
+            if let Some((_, queue)) = delivering
+                .borrow_mut()
+                .iter_mut()
+                .find(|(sender, _)| *sender == address)
+            {
+                queue.push_back(notice.to_queued());
+            }
+        });
+    }
+
+    /// The next queued notice of this sender.
+    fn next(&self) -> Option<Queued> {
+        DELIVERING.with(|delivering| {
+            delivering
+                .borrow_mut()
+                .iter_mut()
+                .find(|(sender, _)| *sender == self.0)
+                .and_then(|(_, queue)| queue.pop_front())
+        })
+    }
+}
+
+impl Drop for DeliveringGuard {
+    fn drop(&mut self) {
+        DELIVERING.with(|delivering| {
+            let mut delivering = delivering.borrow_mut();
+            if let Some(at) = delivering.iter().position(|(sender, _)| *sender == self.0) {
+                delivering.remove(at);
+            }
+        });
+    }
+}
+
 impl NoticeSender {
     /// An empty observer list.
     pub fn new() -> NoticeSender {
@@ -108,49 +217,63 @@ impl NoticeSender {
             .any(|slot| slot.observer.strong_count() > 0)
     }
 
-    fn each(&self, mut deliver: impl FnMut(&dyn SceneIndexObserver)) {
-        let snapshot: SmallVec<[Arc<Slot>; 4]> = lock(&self.slots).iter().cloned().collect();
+    /// Sends `notice`, or queues it if this sender is delivering on this thread already (see
+    /// the module docs); the outermost send delivers the queue before it returns.
+    fn send(&self, sender: &dyn SceneIndex, notice: Notice<'_>) {
+        if notice.is_empty() {
+            return;
+        }
+        let address = std::ptr::from_ref(self) as usize;
+        let Some(guard) = DeliveringGuard::enter(address) else {
+            DeliveringGuard::queue(address, notice);
+            return;
+        };
         deliver_all(|| {
-            for slot in snapshot {
-                if !slot.active.load(Ordering::Acquire) {
-                    continue;
-                }
-                if let Some(observer) = slot.observer.upgrade() {
-                    let delivered = catch_unwind(AssertUnwindSafe(|| deliver(observer.as_ref())));
-                    if let Err(panic) = delivered {
-                        defer_panic(panic);
-                    }
-                }
+            self.each(sender, notice);
+            while let Some(next) = guard.next() {
+                self.each(sender, next.as_notice());
             }
         });
     }
 
+    fn each(&self, sender: &dyn SceneIndex, notice: Notice<'_>) {
+        let snapshot: SmallVec<[Arc<Slot>; 4]> = lock(&self.slots).iter().cloned().collect();
+        for slot in snapshot {
+            if !slot.active.load(Ordering::Acquire) {
+                continue;
+            }
+            if let Some(observer) = slot.observer.upgrade() {
+                let delivered = catch_unwind(AssertUnwindSafe(|| match notice {
+                    Notice::Added(entries) => observer.prims_added(sender, entries),
+                    Notice::Removed(entries) => observer.prims_removed(sender, entries),
+                    Notice::Dirtied(entries) => observer.prims_dirtied(sender, entries),
+                    Notice::Renamed(entries) => observer.prims_renamed(sender, entries),
+                }));
+                if let Err(panic) = delivered {
+                    defer_panic(panic);
+                }
+            }
+        }
+    }
+
     /// Sends Added entries (nothing for an empty list).
     pub fn send_added(&self, sender: &dyn SceneIndex, entries: &[AddedEntry]) {
-        if !entries.is_empty() {
-            self.each(|observer| observer.prims_added(sender, entries));
-        }
+        self.send(sender, Notice::Added(entries));
     }
 
     /// Sends Removed entries (nothing for an empty list).
     pub fn send_removed(&self, sender: &dyn SceneIndex, entries: &[RemovedEntry]) {
-        if !entries.is_empty() {
-            self.each(|observer| observer.prims_removed(sender, entries));
-        }
+        self.send(sender, Notice::Removed(entries));
     }
 
     /// Sends Dirtied entries (nothing for an empty list).
     pub fn send_dirtied(&self, sender: &dyn SceneIndex, entries: &[DirtiedEntry]) {
-        if !entries.is_empty() {
-            self.each(|observer| observer.prims_dirtied(sender, entries));
-        }
+        self.send(sender, Notice::Dirtied(entries));
     }
 
     /// Sends Renamed entries (nothing for an empty list).
     pub fn send_renamed(&self, sender: &dyn SceneIndex, entries: &[RenamedEntry]) {
-        if !entries.is_empty() {
-            self.each(|observer| observer.prims_renamed(sender, entries));
-        }
+        self.send(sender, Notice::Renamed(entries));
     }
 }
 
@@ -161,7 +284,7 @@ struct Delivery {
     panic: Option<Box<dyn Any + Send>>,
 }
 
-thread_local! {
+crate::sync::thread_local! {
     static DELIVERY: RefCell<Delivery> = RefCell::default();
 }
 
@@ -348,5 +471,83 @@ mod tests {
             recorder.take_transcript(),
             "removed /Old\n--\nadded /New (mesh)\n--\ndirtied /Kept { xform }\n"
         );
+    }
+    /// On the first Added of `/X`, removes it and adds `/Y` (nested edits); or, as a
+    /// registrar, adds one observer and removes another.
+    struct Editing {
+        scene: Arc<RetainedSceneIndex>,
+        done: AtomicBool,
+        register: Option<Arc<dyn SceneIndexObserver>>,
+        unregister: Option<Arc<dyn SceneIndexObserver>>,
+    }
+
+    impl SceneIndexObserver for Editing {
+        fn prims_added(&self, sender: &dyn SceneIndex, entries: &[AddedEntry]) {
+            if self.done.swap(true, Ordering::SeqCst) {
+                return;
+            }
+            if let Some(new) = &self.register {
+                sender.add_observer(new);
+            }
+            if let Some(old) = &self.unregister {
+                sender.remove_observer(old);
+            }
+            if self.register.is_none() && entries.iter().any(|e| e.path == p("/X")) {
+                // The scene already answers with the new state inside the notice.
+                assert!(self.scene.contains(&p("/X")));
+                self.scene.remove_prims(vec![p("/X")]).unwrap();
+                self.scene
+                    .add_prims(vec![PrimEntry::new(p("/Y"), tokens().mesh, None)]);
+                assert!(!self.scene.contains(&p("/X")) && self.scene.contains(&p("/Y")));
+            }
+        }
+        fn prims_removed(&self, _: &dyn SceneIndex, _: &[RemovedEntry]) {}
+        fn prims_dirtied(&self, _: &dyn SceneIndex, _: &[DirtiedEntry]) {}
+    }
+
+    #[test]
+    fn edits_made_inside_a_notice_reach_every_observer_after_it_in_order() {
+        let scene = RetainedSceneIndex::new();
+        let before = RecordingObserver::new();
+        let after = RecordingObserver::new();
+        let editing: Arc<dyn SceneIndexObserver> = Arc::new(Editing {
+            scene: scene.clone(),
+            done: AtomicBool::new(false),
+            register: None,
+            unregister: None,
+        });
+        let before_handle: Arc<dyn SceneIndexObserver> = before.clone();
+        let after_handle: Arc<dyn SceneIndexObserver> = after.clone();
+        observe(scene.as_ref(), &before_handle);
+        observe(scene.as_ref(), &editing);
+        observe(scene.as_ref(), &after_handle);
+        scene.add_prims(vec![PrimEntry::new(p("/X"), tokens().mesh, None)]);
+        let expected = "added /X (mesh)\n--\nremoved /X\n--\nadded /Y (mesh)\n";
+        assert_eq!(before.take_transcript(), expected);
+        assert_eq!(after.take_transcript(), expected, "not Removed before Added");
+        assert!(!scene.contains(&p("/X")));
+    }
+
+    #[test]
+    fn observers_added_and_removed_inside_a_notice() {
+        // One removed inside a notice hears nothing more, not even the rest of that notice;
+        // one added inside it hears the notices sent after.
+        let scene = RetainedSceneIndex::new();
+        let removed = RecordingObserver::new();
+        let added = RecordingObserver::new();
+        let removed_handle: Arc<dyn SceneIndexObserver> = removed.clone();
+        let added_handle: Arc<dyn SceneIndexObserver> = added.clone();
+        let registrar: Arc<dyn SceneIndexObserver> = Arc::new(Editing {
+            scene: scene.clone(),
+            done: AtomicBool::new(false),
+            register: Some(added_handle),
+            unregister: Some(removed_handle.clone()),
+        });
+        observe(scene.as_ref(), &registrar);
+        observe(scene.as_ref(), &removed_handle);
+        scene.add_prims(vec![PrimEntry::new(p("/A"), tokens().mesh, None)]);
+        scene.add_prims(vec![PrimEntry::new(p("/B"), tokens().mesh, None)]);
+        assert_eq!(removed.take_transcript(), "");
+        assert_eq!(added.take_transcript(), "added /B (mesh)\n");
     }
 }
