@@ -10,10 +10,10 @@ use std::time::Duration;
 use glam::{DMat4, DVec3, Vec3};
 use hydra::core::legacy::{MeshTopology, PrimvarDescriptor, RprimDirtyBits, SceneDelegate};
 use hydra::core::path::Path;
+use hydra::core::scene_index::recording::RecordingObserver;
 use hydra::core::scene_index::{
     AddedEntry, DirtiedEntry, RemovedEntry, SceneIndex, SceneIndexObserver,
 };
-use hydra::core::scene_index::recording::RecordingObserver;
 use hydra::core::sync::{Arc, AtomicBool, AtomicU64, Mutex, Ordering, lock};
 use hydra::core::token::Token;
 use hydra::core::tokens::tokens;

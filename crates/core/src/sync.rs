@@ -17,17 +17,17 @@
 pub use shuttle::sync::atomic::{AtomicBool, AtomicU64, Ordering};
 #[cfg(feature = "shuttle")]
 pub use shuttle::sync::{Mutex, MutexGuard, RwLock, RwLockReadGuard, RwLockWriteGuard};
-#[cfg(not(feature = "shuttle"))]
-pub use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
-pub use std::sync::{Arc, LazyLock, OnceLock, Weak};
 /// Thread-local storage, shuttle's under the checker (its threads share one OS thread).
 #[cfg(feature = "shuttle")]
 pub use shuttle::thread_local;
+#[cfg(not(feature = "shuttle"))]
+pub use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
+pub use std::sync::{Arc, LazyLock, OnceLock, Weak};
+#[cfg(not(feature = "shuttle"))]
+pub use std::sync::{Mutex, MutexGuard, RwLock, RwLockReadGuard, RwLockWriteGuard};
 /// Thread-local storage, shuttle's under the checker (its threads share one OS thread).
 #[cfg(not(feature = "shuttle"))]
 pub use std::thread_local;
-#[cfg(not(feature = "shuttle"))]
-pub use std::sync::{Mutex, MutexGuard, RwLock, RwLockReadGuard, RwLockWriteGuard};
 
 /// Locks outside the modelled protocol: short critical sections that take no other lock.
 pub mod leaf {

@@ -562,7 +562,8 @@ impl BackRenderIndex {
 
     /// The type and, if it has a prim, the class of `id`.
     pub fn prim_type(&self, id: &Path) -> Option<(Token, Option<PrimClass>)> {
-        self.inner.table()
+        self.inner
+            .table()
             .entries
             .get(id)
             .map(|e| (e.ty, e.prim.as_ref().map(|(class, _)| *class)))
@@ -570,7 +571,8 @@ impl BackRenderIndex {
 
     /// Number of prims (supported types only).
     pub fn prim_count(&self) -> usize {
-        self.inner.table()
+        self.inner
+            .table()
             .entries
             .values()
             .filter(|e| e.prim.is_some())
@@ -579,7 +581,8 @@ impl BackRenderIndex {
 
     /// The pending dirty bits of `id`.
     pub fn dirty_bits(&self, id: &Path) -> Option<u32> {
-        self.inner.table()
+        self.inner
+            .table()
             .entries
             .get(id)
             .map(|e| e.prim.as_ref().map_or(0, |(_, state)| lock(state).dirty))

@@ -524,7 +524,11 @@ mod tests {
         scene.add_prims(vec![PrimEntry::new(p("/X"), tokens().mesh, None)]);
         let expected = "added /X (mesh)\n--\nremoved /X\n--\nadded /Y (mesh)\n";
         assert_eq!(before.take_transcript(), expected);
-        assert_eq!(after.take_transcript(), expected, "not Removed before Added");
+        assert_eq!(
+            after.take_transcript(),
+            expected,
+            "not Removed before Added"
+        );
         assert!(!scene.contains(&p("/X")));
     }
 
