@@ -158,13 +158,13 @@ impl SceneDelegate for Blocking {
     }
 
     fn mesh_topology(&self, id: &Path) -> MeshTopology {
-        if id == &path("/World/Slow") {
-            if let Some(started) = lock(&self.started).take() {
-                started.send(()).expect("the test waits");
-                lock(&self.release)
-                    .recv_timeout(Duration::from_secs(60))
-                    .expect("released while the edits still ran");
-            }
+        if id == &path("/World/Slow")
+            && let Some(started) = lock(&self.started).take()
+        {
+            started.send(()).expect("the test waits");
+            lock(&self.release)
+                .recv_timeout(Duration::from_secs(60))
+                .expect("released while the edits still ran");
         }
         triangle()
     }

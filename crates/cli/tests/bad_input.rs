@@ -180,6 +180,16 @@ fn a_mesh_whose_indices_and_primvars_disagree_loads_with_warnings() {
 }
 
 #[test]
+fn a_prim_defined_twice_in_one_layer_is_refused() {
+    // As USD's parser: "Duplicate prim 'Ball'".
+    refused(
+        "duplicate_prim.usda",
+        Refused::Usd,
+        "prim /World/Ball is defined twice",
+    );
+}
+
+#[test]
 fn a_reference_cycle_between_layers_loads_with_a_composition_warning() {
     let json = loads_with_warnings("cycle_a.usda", &[("/", "composition arc cycle at /A")]);
     assert_eq!(prims(&json)[0]["path"], "/A");

@@ -21,6 +21,8 @@ use crate::error::LoadError;
 use crate::scene::{Binding, Local, Sampled, Scene, ScenePrim, StoredOp, Warning};
 use crate::xform_ops::{OpKind, OpValue, Precision};
 
+mod bounds;
+mod crate_layout;
 mod depth;
 mod geometry;
 mod network;
@@ -58,6 +60,14 @@ pub fn read(file: &FilePath) -> Result<Scene, LoadError> {
         let bytes = std::fs::read(file).map_err(|source| LoadError::Io {
             file: file.to_owned(),
             source,
+        })?;
+        let layer = match extension {
+            "usdz" => depth::first_in_package(&bytes).map_or(&bytes[..], |(_, inner)| inner),
+            _ => &bytes[..],
+        };
+        bounds::check(layer).map_err(|message| LoadError::Usd {
+            file: file.to_owned(),
+            message,
         })?;
         if let Some(depth) = depth::depth_of(extension, &bytes)
             && depth > MAX_DEPTH
@@ -137,6 +147,7 @@ fn extract(source: &dyn Source) -> Result<Scene, String> {
     // prim's path is its parent's plus one name (parsing each full path would cost its depth
     // in name lookups).
     let mut way_down: Vec<(usize, usize)> = Vec::new();
+    let mut seen: rustc_hash::FxHashSet<Path> = rustc_hash::FxHashSet::default();
     let mut previous = String::new();
     for usd_path in paths {
         let text = usd_path.to_string();
@@ -165,6 +176,11 @@ fn extract(source: &dyn Source) -> Result<Scene, String> {
             });
             continue;
         };
+        if !seen.insert(path.clone()) {
+            // USD's parser refuses such a layer ("Duplicate prim"); openusd lists the prim
+            // twice.
+            return Err(format!("prim {path} is defined twice"));
+        }
         way_down.push((text.len(), prims.len()));
         previous.clone_from(&text);
         let prim = PrimRef::new(source, usd_path.clone());

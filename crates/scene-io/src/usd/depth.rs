@@ -8,6 +8,8 @@
 //! the root layer. `None` means the file could not be measured (openusd then reports what is
 //! wrong with it).
 
+use super::crate_layout::{compressed_ints, sections, u64_at, version};
+
 /// The deepest `{ }` nesting of a `.usda` text, outside strings and comments (an upper bound
 /// of its prim nesting: dictionaries and time samples nest too).
 pub(super) fn text_depth(text: &[u8]) -> usize {
@@ -45,72 +47,15 @@ pub(super) fn text_depth(text: &[u8]) -> usize {
     deepest
 }
 
-fn u64_at(bytes: &[u8], at: usize) -> Option<u64> {
-    Some(u64::from_le_bytes(
-        bytes.get(at..at.checked_add(8)?)?.try_into().ok()?,
-    ))
-}
-
-/// Reads one compressed integer array of the crate format at `at`: its compressed size, an
-/// LZ4 block behind a chunk count of 0, and the integer coding (a common delta, two-bit codes,
-/// then 8-, 16- or 32-bit deltas). Returns the integers and the offset after the array.
-fn compressed_ints(bytes: &[u8], at: usize, count: usize) -> Option<(Vec<i64>, usize)> {
-    let size = usize::try_from(u64_at(bytes, at)?).ok()?;
-    let start = at.checked_add(8)?;
-    let block = bytes.get(start..start.checked_add(size)?)?;
-    let (&chunks, block) = block.split_first()?;
-    if chunks != 0 {
-        return None;
-    }
-    let code_bytes = count.checked_mul(2)?.div_ceil(8);
-    let mut decoded = vec![0u8; 4 + code_bytes + count.checked_mul(4)?];
-    let len = lz4_flex::block::decompress_into(block, &mut decoded).ok()?;
-    let decoded = &decoded[..len];
-    let common = i64::from(i32::from_le_bytes(decoded.get(..4)?.try_into().ok()?));
-    let codes = decoded.get(4..4 + code_bytes)?;
-    let mut deltas = decoded.get(4 + code_bytes..)?;
-    let mut take = |n: usize| -> Option<i64> {
-        let (value, rest) = deltas.split_at_checked(n)?;
-        deltas = rest;
-        Some(match n {
-            1 => i64::from(value[0] as i8),
-            2 => i64::from(i16::from_le_bytes(value.try_into().ok()?)),
-            _ => i64::from(i32::from_le_bytes(value.try_into().ok()?)),
-        })
-    };
-    let mut out = Vec::with_capacity(count);
-    let mut previous = 0i64;
-    for i in 0..count {
-        let delta = match (codes[i / 4] >> (2 * (i % 4))) & 3 {
-            0 => common,
-            1 => take(1)?,
-            2 => take(2)?,
-            _ => take(4)?,
-        };
-        previous = previous.wrapping_add(delta);
-        out.push(previous);
-    }
-    Some((out, start + size))
-}
-
 /// The deepest prim nesting of a crate file (`.usdc` bytes).
 pub(super) fn crate_depth(bytes: &[u8]) -> Option<usize> {
-    if bytes.get(..8)? != b"PXR-USDC" {
+    if version(bytes)? < (0, 4) {
         return None;
     }
-    let (major, minor) = (*bytes.get(8)?, *bytes.get(9)?);
-    if (major, minor) < (0, 4) {
-        return None;
-    }
-    let toc = usize::try_from(u64_at(bytes, 16)?).ok()?;
-    let sections = usize::try_from(u64_at(bytes, toc)?).ok()?;
-    let paths = (0..sections.min(64)).find_map(|k| {
-        let at = toc + 8 + k * 32;
-        let name = bytes.get(at..at + 16)?;
-        let name = &name[..name.iter().position(|&b| b == 0).unwrap_or(16)];
-        (name == b"PATHS").then(|| u64_at(bytes, at + 16))?
-    })?;
-    let at = usize::try_from(paths).ok()?;
+    let (at, _) = sections(bytes)?
+        .into_iter()
+        .find(|(name, _)| name == b"PATHS")?
+        .1;
     let count = usize::try_from(u64_at(bytes, at + 8)?).ok()?;
     if count == 0 {
         return Some(0);
