@@ -1,0 +1,25 @@
+//! A USD root layer from arbitrary bytes: the first byte picks the format (text, crate or
+//! package), the rest is the file. Loading may fail with a typed error; it must not panic,
+//! abort or exhaust memory, and a scene that loads must sync through the pipeline.
+#![no_main]
+
+use libfuzzer_sys::fuzz_target;
+
+fuzz_target!(|data: &[u8]| {
+    let Some((&format, bytes)) = data.split_first() else {
+        return;
+    };
+    let extension = ["usda", "usdc", "usdz"][usize::from(format) % 3];
+    let file = std::env::temp_dir().join(format!("hydra-fuzz-{}.{extension}", std::process::id()));
+    std::fs::write(&file, bytes).expect("a temp file");
+    let loaded = hydra::scene_io::load(&file);
+    std::fs::remove_file(&file).ok();
+    if let Ok(scene) = loaded {
+        let stage = hydra::scene_io::StageSceneIndex::new(std::sync::Arc::new(scene), 0.0);
+        let pipeline = hydra::pipeline::Pipeline::builder()
+            .render_delegate(std::sync::Arc::new(hydra::backend::ReferenceRenderDelegate::new()))
+            .native(stage)
+            .build();
+        assert!(pipeline.sync().failed.is_empty());
+    }
+});
