@@ -47,6 +47,33 @@ pub trait ContainerDataSource: Send + Sync {
     fn names(&self) -> Names;
     /// The child called `name`, or `None` if there is none.
     fn get(&self, name: Token) -> Option<DataSource>;
+    /// The value at `locator` below this container at `shutter_offset`: exactly what walking
+    /// the locator with `get` and reading the sampled data source at its end gives ([`walk`];
+    /// `None` when a step is missing or not a container, or the end is not sampled).
+    ///
+    /// The locator-addressed read path: a container that can answer a nested field itself
+    /// overrides it (a legacy prim answers `xform/matrix` with one delegate call, a flattened
+    /// prim its world matrix from the cache), skipping a handle, a virtual call and a lookup
+    /// per level; an override must agree with the walk. Readers of one field (the backend's
+    /// adapter, [`crate::schema::value_at`]) use it.
+    fn sample_at(&self, locator: &[Token], shutter_offset: f32) -> Option<Value> {
+        walk(self, locator, shutter_offset)
+    }
+}
+
+/// [`ContainerDataSource::sample_at`] as the walk: `get` per level, then the sampled data
+/// source's value. What the default is, and what an override must agree with.
+pub fn walk<C: ContainerDataSource + ?Sized>(
+    container: &C,
+    locator: &[Token],
+    shutter_offset: f32,
+) -> Option<Value> {
+    let (&first, rest) = locator.split_first()?;
+    let mut current = container.get(first)?;
+    for &name in rest {
+        current = current.into_container()?.get(name)?;
+    }
+    Some(current.into_sampled()?.value(shutter_offset))
 }
 
 /// An ordered list of data sources.

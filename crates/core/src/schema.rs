@@ -54,6 +54,17 @@ use crate::data_source::retained::RetainedSampled;
 use crate::data_source::{ContainerHandle, DataSource, SampledHandle, TypedSampled, VectorHandle};
 use crate::value::ValueType;
 
+/// The value of type `T` at `locator` on `prim` at `shutter_offset`, through the prim's
+/// locator-addressed read ([`crate::data_source::ContainerDataSource::sample_at`]); `None`
+/// when the field is missing or holds another kind (never converted), as a schema getter.
+pub fn value_at<T: ValueType>(
+    prim: &ContainerHandle,
+    locator: &[crate::token::Token],
+    shutter_offset: f32,
+) -> Option<T> {
+    T::from_value(&prim.sample_at(locator, shutter_offset)?)
+}
+
 /// Anything a schema builder accepts for a field: a data source of any kind, or a plain value
 /// (stored as a constant retained data source).
 pub trait IntoDataSource {

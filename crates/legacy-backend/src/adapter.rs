@@ -1,6 +1,7 @@
 //! `SceneIndexAdapterSceneDelegate`: any scene index answering the old pull API.
 //!
-//! Every method reads the prim's data sources through the schemas, with Hydra's defaults
+//! Every method reads the prim's data sources through the schemas (a single field through the
+//! prim's locator-addressed read, `ContainerDataSource::sample_at`), with Hydra's defaults
 //! (hydra-facts section 3): identity transform, `none` scheme and `rightHanded` orientation,
 //! visible, `geometry` render tag, no material, single-sided meshes (basis curves are always
 //! double-sided). Transforms are read as given: the input must be flattened (the backend
@@ -22,7 +23,7 @@ use hydra_core::scene_index::{Prim, SceneIndex};
 use hydra_core::schema::{
     BasisCurvesTopologySchema, ExtentSchema, InstancedBySchema, InstancerTopologySchema,
     MaterialBindingsSchema, MaterialConnectionSchema, MaterialNodeSchema, MaterialSchema,
-    MeshSchema, PrimvarsSchema, PurposeSchema, VisibilitySchema, XformSchema,
+    MeshSchema, PrimvarsSchema, XformSchema, value_at,
 };
 use hydra_core::sync::Arc;
 use hydra_core::token::Token;
@@ -96,10 +97,9 @@ fn ints(value: Option<Result<Arc<[i32]>, hydra_core::data_source::DataSourceErro
 
 impl SceneDelegate for SceneIndexAdapterSceneDelegate<'_> {
     fn transform(&self, id: &Path) -> DMat4 {
+        let t = tokens();
         self.data(id)
-            .and_then(|data| XformSchema::from_prim(&data))
-            .and_then(|xform| xform.matrix())
-            .and_then(|matrix| matrix.value(0.0).ok())
+            .and_then(|data| value_at(&data, &[t.xform, t.matrix], 0.0))
             .unwrap_or(DMat4::IDENTITY)
     }
 
@@ -175,10 +175,9 @@ impl SceneDelegate for SceneIndexAdapterSceneDelegate<'_> {
     }
 
     fn visible(&self, id: &Path) -> bool {
+        let t = tokens();
         self.data(id)
-            .and_then(|data| VisibilitySchema::from_prim(&data))
-            .and_then(|v| v.visibility())
-            .and_then(|v| v.value(0.0).ok())
+            .and_then(|data| value_at(&data, &[t.visibility, t.visibility], 0.0))
             .unwrap_or(true)
     }
 
@@ -194,11 +193,10 @@ impl SceneDelegate for SceneIndexAdapterSceneDelegate<'_> {
     }
 
     fn render_tag(&self, id: &Path) -> Token {
+        let t = tokens();
         self.data(id)
-            .and_then(|data| PurposeSchema::from_prim(&data))
-            .and_then(|p| p.purpose())
-            .and_then(|p| p.value(0.0).ok())
-            .unwrap_or(tokens().geometry)
+            .and_then(|data| value_at(&data, &[t.purpose, t.purpose], 0.0))
+            .unwrap_or(t.geometry)
     }
 
     fn material_id(&self, id: &Path) -> Option<Path> {

@@ -309,6 +309,51 @@ fn names_and_get_agree_for_every_type() {
 }
 
 #[test]
+fn the_locator_addressed_read_agrees_with_the_walk_in_one_call() {
+    let index = index();
+    let recording = counting();
+    let delegate: Arc<dyn SceneDelegate> = recording.clone();
+    let t = tokens();
+    index
+        .insert_rprim(t.mesh, delegate.clone(), p("/Mesh"))
+        .unwrap();
+    index
+        .insert_sprim(t.camera, delegate.clone(), p("/Camera"))
+        .unwrap();
+    index
+        .insert_sprim(t.material, delegate, p("/Material"))
+        .unwrap();
+    let locators: [&[Token]; 6] = [
+        &[t.xform, t.matrix],
+        &[t.visibility, t.visibility],
+        &[t.purpose, t.purpose],
+        &[t.xform, t.reset_xform_stack],
+        &[t.mesh, t.topology, t.face_vertex_counts],
+        &[t.xform],
+    ];
+    let scene = index.scene_index();
+    for path in ["/Mesh", "/Camera", "/Material"] {
+        let data = scene.prim(&p(path)).data.unwrap();
+        for locator in locators {
+            for offset in [0.0, 0.5] {
+                assert_eq!(
+                    data.sample_at(locator, offset),
+                    hydra_core::data_source::walk(data.as_ref(), locator, offset),
+                    "{path} {locator:?} at {offset}"
+                );
+            }
+        }
+    }
+    recording.take_calls();
+    let data = scene.prim(&p("/Mesh")).data.unwrap();
+    assert_eq!(
+        data.sample_at(&[t.xform, t.matrix], 0.0),
+        Some(Value::Matrix4d(DMat4::from_translation(DVec3::X)))
+    );
+    assert_eq!(calls_of(&recording), vec![("transform", 1)]);
+}
+
+#[test]
 fn notices_of_each_rprim_bit_on_a_mesh() {
     let index = index();
     let id = p("/World/Mesh");

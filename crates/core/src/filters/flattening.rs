@@ -55,7 +55,7 @@ use smallvec::SmallVec;
 use crate::data_source::retained::{RetainedContainer, RetainedSampled};
 use crate::data_source::{
     ContainerDataSource, ContainerHandle, DataSource, Names, SampleTimes, SampledDataSource,
-    SampledHandle, TypedSampled, merged_sample_times,
+    SampledHandle, TypedSampled, merged_sample_times, walk,
 };
 use crate::locator::Locator;
 use crate::locator_set::LocatorSet;
@@ -273,6 +273,10 @@ struct Inner {
     cache: RwLock<Cache>,
     /// Bumped by every invalidation; a computation started before a bump does not cache.
     epoch: AtomicU64,
+    /// One flattened `materialBindings` container per distinct set of resolved bindings,
+    /// shared by every prim that resolves to it (bounded by the distinct sets seen; never
+    /// invalidated, since a container holds nothing but its bindings).
+    bindings: RwLock<FxHashMap<Arc<[Binding]>, DataSource>>,
 }
 
 /// The local transform opinion of one prim.
@@ -471,6 +475,43 @@ impl ContainerDataSource for FlattenedPrim {
         names
     }
 
+    fn sample_at(&self, locator: &[Token], shutter_offset: f32) -> Option<Value> {
+        // A flattened field's value straight from the resolver (cached or computed now), without
+        // the deferred container the walk would allocate.
+        let t = tokens();
+        let own = self.input.as_ref();
+        match locator {
+            [xform, matrix]
+                if *xform == t.xform && *matrix == t.matrix && shutter_offset == 0.0 =>
+            {
+                let world = self
+                    .inner
+                    .resolve::<Xform>(&self.path, own, self.epoch)
+                    .world;
+                Some(Value::Matrix4d(world.unwrap_or(DMat4::IDENTITY)))
+            }
+            [visibility, field] if *visibility == t.visibility && *field == t.visibility => {
+                let resolved = self
+                    .inner
+                    .resolve::<Visibility>(&self.path, own, self.epoch);
+                walk(
+                    resolved.as_container()?.as_ref(),
+                    &locator[1..],
+                    shutter_offset,
+                )
+            }
+            [purpose, field] if *purpose == t.purpose && *field == t.purpose => {
+                let resolved = self.inner.resolve::<Purpose>(&self.path, own, self.epoch);
+                walk(
+                    resolved.as_container()?.as_ref(),
+                    &locator[1..],
+                    shutter_offset,
+                )
+            }
+            _ => walk(self, locator, shutter_offset),
+        }
+    }
+
     fn get(&self, name: Token) -> Option<DataSource> {
         let Some(flattened) = Name::from_token(name) else {
             return self.input.as_ref()?.get(name);
@@ -602,6 +643,7 @@ impl FlatteningSceneIndex {
             precision,
             cache: RwLock::default(),
             epoch: AtomicU64::new(0),
+            bindings: RwLock::new(FxHashMap::default()),
         });
         Arc::new_cyclic(|me| FlatteningSceneIndex {
             inner,

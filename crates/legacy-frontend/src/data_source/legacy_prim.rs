@@ -189,6 +189,37 @@ impl ContainerDataSource for LegacyPrimDataSource {
             .find(|listed| listed.token(t) == name)?;
         self.build(*found)
     }
+
+    /// `xform/matrix` (at offset 0), `visibility/visibility` and `purpose/purpose` are one
+    /// delegate call each, as their views would make; anything else is the walk.
+    fn sample_at(&self, locator: &[Token], shutter_offset: f32) -> Option<Value> {
+        let t = tokens();
+        let (delegate, id) = (&self.delegate, &self.id);
+        let has = |name: Name| self.listed().contains(&name);
+        match locator {
+            [xform, matrix]
+                if *xform == t.xform
+                    && *matrix == t.matrix
+                    && shutter_offset == 0.0
+                    && has(Name::Xform) =>
+            {
+                Some(Value::Matrix4d(delegate.transform(id)))
+            }
+            [visibility, field]
+                if *visibility == t.visibility
+                    && *field == t.visibility
+                    && has(Name::Visibility) =>
+            {
+                Some(Value::Bool(delegate.visible(id)))
+            }
+            [purpose, field]
+                if *purpose == t.purpose && *field == t.purpose && has(Name::Purpose) =>
+            {
+                Some(Value::Token(delegate.render_tag(id)))
+            }
+            _ => hydra_core::data_source::walk(self, locator, shutter_offset),
+        }
+    }
 }
 
 fn lazy(build: impl FnOnce() -> ContainerHandle + Send + 'static) -> DataSource {

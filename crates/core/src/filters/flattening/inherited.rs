@@ -21,7 +21,7 @@ use crate::path::Path;
 use crate::schema::{
     MaterialBindingSchema, MaterialBindingsSchema, PrimvarsSchema, PurposeSchema, VisibilitySchema,
 };
-use crate::sync::Arc;
+use crate::sync::{Arc, LazyLock, read, write};
 use crate::token::Token;
 use crate::tokens::tokens;
 
@@ -169,9 +169,13 @@ impl Inherited for Visibility {
         *opinion == Some(false)
     }
     fn inherit(_: &Inner, _: &Path, above: &bool, own: Option<bool>) -> (bool, DataSource) {
+        // Two values, two containers shared by every prim (a container per prim cost more
+        // than the world matrix cache).
+        static VISIBLE: LazyLock<DataSource> = LazyLock::new(|| visibility_container(true));
+        static INVISIBLE: LazyLock<DataSource> = LazyLock::new(|| visibility_container(false));
         let visible = *above && own != Some(false);
-        let data = DataSource::Container(VisibilitySchema::builder().visibility(visible).build());
-        (visible, data)
+        let data = if visible { &VISIBLE } else { &INVISIBLE };
+        (visible, DataSource::clone(data))
     }
     fn cached_passed(entry: &Entry) -> Option<bool> {
         entry.others()?.visibility.as_ref().map(|v| v.0)
@@ -207,8 +211,7 @@ impl Inherited for Purpose {
     }
     fn inherit(_: &Inner, _: &Path, above: &Token, own: Option<Token>) -> (Token, DataSource) {
         let purpose = own.unwrap_or(*above);
-        let data = DataSource::Container(PurposeSchema::builder().purpose(purpose).build());
-        (purpose, data)
+        (purpose, purpose_container(purpose))
     }
     fn cached_passed(entry: &Entry) -> Option<Token> {
         entry.others()?.purpose.as_ref().map(|v| v.0)
@@ -221,6 +224,26 @@ impl Inherited for Purpose {
     }
     fn data_source(output: DataSource) -> DataSource {
         output
+    }
+}
+
+fn visibility_container(visible: bool) -> DataSource {
+    DataSource::Container(VisibilitySchema::builder().visibility(visible).build())
+}
+
+/// The flattened `purpose` container of `purpose`: one shared container for each of USD's four
+/// purposes, a new one for any other token.
+fn purpose_container(purpose: Token) -> DataSource {
+    static STANDARD: LazyLock<[(Token, DataSource); 4]> = LazyLock::new(|| {
+        let t = tokens();
+        [t.geometry, t.render, t.proxy, t.guide].map(|purpose| {
+            let data = DataSource::Container(PurposeSchema::builder().purpose(purpose).build());
+            (purpose, data)
+        })
+    });
+    match STANDARD.iter().find(|(standard, _)| *standard == purpose) {
+        Some((_, data)) => data.clone(),
+        None => DataSource::Container(PurposeSchema::builder().purpose(purpose).build()),
     }
 }
 
@@ -327,7 +350,7 @@ impl Inherited for MaterialBindings {
         own
     }
     fn inherit(
-        _: &Inner,
+        inner: &Inner,
         _: &Path,
         above: &Arc<[Binding]>,
         own: SmallVec<[Binding; 2]>,
@@ -346,7 +369,7 @@ impl Inherited for MaterialBindings {
             }
             Arc::from(next)
         };
-        let data = bindings_data_source(&resolved);
+        let data = inner.bindings_data_source(&resolved);
         (resolved, data)
     }
     fn cached_passed(entry: &Entry) -> Option<Arc<[Binding]>> {
@@ -363,10 +386,22 @@ impl Inherited for MaterialBindings {
     }
 }
 
-fn bindings_data_source(resolved: &[Binding]) -> Option<DataSource> {
-    if resolved.is_empty() {
-        return None;
+impl Inner {
+    /// The shared container of `resolved` (built once per distinct set).
+    fn bindings_data_source(&self, resolved: &Arc<[Binding]>) -> Option<DataSource> {
+        if resolved.is_empty() {
+            return None;
+        }
+        if let Some(shared) = read(&self.bindings).get(resolved) {
+            return Some(shared.clone());
+        }
+        let built = bindings_data_source(resolved);
+        let mut shared = write(&self.bindings);
+        Some(shared.entry(resolved.clone()).or_insert(built).clone())
     }
+}
+
+fn bindings_data_source(resolved: &[Binding]) -> DataSource {
     let entries = resolved.iter().map(|(purpose, target, strong)| {
         let mut builder = MaterialBindingSchema::builder().path(target.clone());
         if *strong {
@@ -374,5 +409,5 @@ fn bindings_data_source(resolved: &[Binding]) -> Option<DataSource> {
         }
         (*purpose, DataSource::Container(builder.build()))
     });
-    Some(RetainedContainer::data_source(entries))
+    RetainedContainer::data_source(entries)
 }

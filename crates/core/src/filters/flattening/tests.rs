@@ -643,3 +643,55 @@ fn a_batch_that_dirties_no_cached_descendant_is_forwarded_as_the_same_slice() {
     assert_eq!(down[0], up[0], "forwarded without a copy");
     assert_ne!(down[1], up[1], "a batch with added entries is a new slice");
 }
+
+#[test]
+fn the_locator_addressed_read_agrees_with_the_walk() {
+    let input = RetainedSceneIndex::new();
+    add(
+        &input,
+        "/A",
+        vec![
+            xform(translate(1.0), false),
+            visibility(false),
+            purpose(t("render")),
+        ],
+    );
+    add(&input, "/A/B", vec![xform(translate(2.0), false)]);
+    add(&input, "/A/B/C", vec![purpose(t("proxy"))]);
+    add(&input, "/R", vec![xform(translate(5.0), true)]);
+    let handle: SceneIndexHandle = input.clone();
+    let tk = tokens();
+    let locators: [&[Token]; 5] = [
+        &[tk.xform, tk.matrix],
+        &[tk.visibility, tk.visibility],
+        &[tk.purpose, tk.purpose],
+        &[tk.xform, tk.reset_xform_stack],
+        &[tk.purpose],
+    ];
+    // A fresh flattening each way, so that neither read finds the other's cache.
+    for path in ["/A", "/A/B", "/A/B/C", "/R"] {
+        for locator in locators {
+            for offset in [0.0, 0.25] {
+                let (one, other) = (
+                    FlatteningSceneIndex::new(handle.clone()),
+                    FlatteningSceneIndex::new(handle.clone()),
+                );
+                let addressed = one.prim(&p(path)).data.unwrap().sample_at(locator, offset);
+                let walked = walk(other.prim(&p(path)).data.unwrap().as_ref(), locator, offset);
+                assert_eq!(addressed, walked, "{path} {locator:?} at {offset}");
+            }
+        }
+    }
+    let flat = FlatteningSceneIndex::new(handle);
+    let data = flat.prim(&p("/A/B/C")).data.unwrap();
+    assert_eq!(
+        data.sample_at(&[tk.xform, tk.matrix], 0.0),
+        Some(Value::Matrix4d(translate(3.0)))
+    );
+    assert_eq!(
+        data.sample_at(&[tk.visibility, tk.visibility], 0.0),
+        Some(Value::Bool(false))
+    );
+    // The read cached what it computed, as the walk would.
+    assert_eq!(world(&flat, "/A/B/C"), translate(3.0));
+}
