@@ -41,7 +41,7 @@ use hydra_core::path::Path;
 use hydra_core::scene_index::{
     AddedEntry, DirtiedEntry, RemovedEntry, SceneIndex, SceneIndexHandle, SceneIndexObserver,
 };
-use hydra_core::sync::{Arc, Mutex, MutexGuard, Weak, lock, try_lock};
+use hydra_core::sync::{Arc, AtomicBool, Mutex, MutexGuard, Ordering, Weak, lock, try_lock};
 use hydra_core::token::Token;
 use rayon::prelude::*;
 use rustc_hash::FxHashMap;
@@ -111,6 +111,8 @@ struct Inner {
     table: Mutex<Table>,
     /// Changes that arrived while the table was held, in arrival order; see [`Inner::submit`].
     deferred: Mutex<Vec<Deferred>>,
+    /// True while `deferred` may hold changes: a change arriving then queues behind them.
+    has_deferred: AtomicBool,
 }
 
 /// A change to the table, as a notice or the direct input brings it.
@@ -260,29 +262,38 @@ impl Inner {
     /// the table), are queued for the next sync, never lost, never deadlocked. The deferred
     /// queue's lock is never held while waiting for the table, so the two cannot deadlock.
     fn submit(&self, change: Change<'_>) {
-        let mut deferred = lock(&self.deferred);
-        if deferred.is_empty()
+        // The common case costs what a plain lock did: a flag read and the table's lock.
+        if !self.has_deferred.load(Ordering::Acquire)
             && let Some(mut table) = try_lock(&self.table)
         {
-            drop(deferred);
             self.apply(&mut table, change);
-            self.catch_up(&mut table);
+            if self.has_deferred.load(Ordering::Acquire) {
+                self.catch_up(&mut table);
+            }
             return;
         }
+        let mut deferred = lock(&self.deferred);
         deferred.push(change.to_deferred());
+        self.has_deferred.store(true, Ordering::Release);
     }
 
     /// The table, with every deferred change applied.
     fn table(&self) -> MutexGuard<'_, Table> {
         let mut table = lock(&self.table);
-        self.catch_up(&mut table);
+        if self.has_deferred.load(Ordering::Acquire) {
+            self.catch_up(&mut table);
+        }
         table
     }
 
     /// Applies the deferred changes, in the order they arrived.
     fn catch_up(&self, table: &mut Table) {
         loop {
-            let changes = std::mem::take(&mut *lock(&self.deferred));
+            let changes = {
+                let mut deferred = lock(&self.deferred);
+                self.has_deferred.store(false, Ordering::Release);
+                std::mem::take(&mut *deferred)
+            };
             if changes.is_empty() {
                 return;
             }
@@ -524,6 +535,7 @@ impl BackRenderIndex {
             classes,
             table: Mutex::new(Table::default()),
             deferred: Mutex::new(Vec::new()),
+            has_deferred: AtomicBool::new(false),
         });
         let observer: Arc<dyn SceneIndexObserver> = Arc::new(Observer {
             inner: Arc::downgrade(&inner),
