@@ -65,7 +65,8 @@ use crate::scene_index::notice::{self, AddedEntry, DirtiedEntry, RemovedEntry};
 use crate::scene_index::{NoticeSender, Prim, SceneIndex, SceneIndexHandle, SceneIndexObserver};
 use crate::schema::XformSchema;
 use crate::sync::{
-    Arc, AtomicU64, LazyLock, OnceLock, Ordering, RwLock, RwLockWriteGuard, Weak, read, write,
+    Arc, AtomicU64, LazyLock, Mutex, OnceLock, Ordering, RwLock, RwLockWriteGuard, Weak, lock,
+    read, write,
 };
 use crate::token::Token;
 use crate::tokens::tokens;
@@ -272,7 +273,8 @@ struct Inner {
     precision: Precision,
     cache: RwLock<Cache>,
     /// Bumped by every invalidation; a computation started before a bump does not cache.
-    epoch: AtomicU64,
+    /// Shared with the flattened xforms, which cache their other shutter offsets by it.
+    epoch: Arc<AtomicU64>,
     /// One flattened `materialBindings` container per distinct set of resolved bindings,
     /// shared by every prim that resolves to it (bounded by the distinct sets seen; never
     /// invalidated, since a container holds nothing but its bindings).
@@ -335,7 +337,8 @@ fn xform_chain(input: &dyn SceneIndex, path: &Path) -> Vec<LocalXform> {
 }
 
 /// The flattened `xform` container and its `matrix` in one allocation: the matrix is cached at
-/// offset 0 and recomputed up the chain at other offsets; `resetXformStack` is always true.
+/// offset 0, and at any other offset once it is read there (motion-blur samples: computed up the
+/// chain, kept unless a notice came while computing); `resetXformStack` is always true.
 struct FlattenedXform {
     /// The world matrix at offset 0; `None` when no matrix is authored up the chain.
     world: Option<DMat4>,
@@ -343,7 +346,15 @@ struct FlattenedXform {
     input: SceneIndexHandle,
     precision: Precision,
     me: Weak<FlattenedXform>,
+    /// The flattening's epoch (see [`Inner::store`]).
+    epoch: Arc<AtomicU64>,
+    /// World matrices at the other offsets read, allocated at the first such read (a prim
+    /// that is never read off 0, nearly all, pays one pointer).
+    offsets: OnceLock<Box<Mutex<SmallVec<[(f32, DMat4); 2]>>>>,
 }
+
+/// Offsets other than 0 kept per flattened xform: a renderer's shutter takes a few samples.
+const KEPT_OFFSETS: usize = 8;
 
 static TRUE: LazyLock<DataSource> = LazyLock::new(|| RetainedSampled::data_source(true));
 
@@ -371,15 +382,32 @@ impl SampledDataSource for FlattenedXform {
         if shutter_offset == 0.0 {
             return Value::Matrix4d(self.world.unwrap_or(DMat4::IDENTITY));
         }
+        let offsets = self.offsets.get_or_init(Box::default);
+        if let Some((_, kept)) = lock(offsets)
+            .iter()
+            .find(|(offset, _)| offset.to_bits() == shutter_offset.to_bits())
+        {
+            return Value::Matrix4d(*kept);
+        }
+        let epoch = self.epoch.load(Ordering::Acquire);
         let chain = xform_chain(self.input.as_ref(), &self.path);
-        let world = chain.iter().rev().fold(None, |world, local| {
-            let matrix = local
-                .matrix
-                .as_ref()
-                .and_then(|m| m.value(shutter_offset).ok());
-            compose(self.precision, world, matrix, local.reset)
-        });
-        Value::Matrix4d(world.unwrap_or(DMat4::IDENTITY))
+        let world = chain
+            .iter()
+            .rev()
+            .fold(None, |world, local| {
+                let matrix = local
+                    .matrix
+                    .as_ref()
+                    .and_then(|m| m.value(shutter_offset).ok());
+                compose(self.precision, world, matrix, local.reset)
+            })
+            .unwrap_or(DMat4::IDENTITY);
+        let mut kept = lock(offsets);
+        // A notice during the walk may have made it read a mix of old and new opinions.
+        if self.epoch.load(Ordering::Acquire) == epoch && kept.len() < KEPT_OFFSETS {
+            kept.push((shutter_offset, world));
+        }
+        Value::Matrix4d(world)
     }
 
     fn value_kind(&self) -> Option<ValueKind> {
@@ -420,6 +448,8 @@ impl Inner {
             input: self.input.clone(),
             precision: self.precision,
             me: me.clone(),
+            epoch: self.epoch.clone(),
+            offsets: OnceLock::new(),
         })
     }
 
@@ -642,7 +672,7 @@ impl FlatteningSceneIndex {
             input: input.clone(),
             precision,
             cache: RwLock::default(),
-            epoch: AtomicU64::new(0),
+            epoch: Arc::new(AtomicU64::new(0)),
             bindings: RwLock::new(FxHashMap::default()),
         });
         Arc::new_cyclic(|me| FlatteningSceneIndex {

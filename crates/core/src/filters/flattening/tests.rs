@@ -695,3 +695,70 @@ fn the_locator_addressed_read_agrees_with_the_walk() {
     // The read cached what it computed, as the walk would.
     assert_eq!(world(&flat, "/A/B/C"), translate(3.0));
 }
+
+/// A matrix that counts its reads, at offsets other than 0 only.
+struct Counted {
+    reads: crate::sync::AtomicU64,
+}
+
+impl SampledDataSource for Counted {
+    fn value(&self, shutter_offset: f32) -> Value {
+        if shutter_offset != 0.0 {
+            self.reads.fetch_add(1, Ordering::SeqCst);
+        }
+        Value::Matrix4d(translate(f64::from(shutter_offset)))
+    }
+    fn value_kind(&self) -> Option<ValueKind> {
+        Some(ValueKind::Matrix4d)
+    }
+}
+
+#[test]
+fn other_shutter_offsets_are_cached_like_offset_zero() {
+    let input = RetainedSceneIndex::new();
+    let counted = Arc::new(Counted {
+        reads: crate::sync::AtomicU64::new(0),
+    });
+    let handle: SampledHandle = counted.clone();
+    input.add_prims(vec![PrimEntry::new(
+        p("/Anim"),
+        t("xform"),
+        Some(RetainedContainer::handle([(
+            tokens().xform,
+            DataSource::Container(XformSchema::builder().matrix(handle).build()),
+        )])),
+    )]);
+    add(&input, "/Anim/Child", vec![xform(translate(1.0), false)]);
+    let scene = flattened(&input);
+    let matrix = |path: &str| {
+        let data = scene.prim(&p(path)).data.unwrap();
+        XformSchema::from_prim(&data).unwrap().matrix().unwrap()
+    };
+    for _ in 0..3 {
+        assert_eq!(
+            matrix("/Anim/Child").value(0.5),
+            Ok(translate(0.5) * translate(1.0))
+        );
+        assert_eq!(
+            matrix("/Anim/Child").value(-0.25),
+            Ok(translate(-0.25) * translate(1.0))
+        );
+    }
+    assert_eq!(
+        counted.reads.load(Ordering::SeqCst),
+        2,
+        "one walk per offset"
+    );
+    // A notice makes the next read walk again.
+    input
+        .dirty_prims(vec![DirtiedEntry {
+            path: p("/Anim"),
+            locators: LocatorSet::from(XformSchema::default_locator()),
+        }])
+        .unwrap();
+    assert_eq!(
+        matrix("/Anim/Child").value(0.5),
+        Ok(translate(0.5) * translate(1.0))
+    );
+    assert_eq!(counted.reads.load(Ordering::SeqCst), 3);
+}
