@@ -350,8 +350,11 @@ struct FlattenedXform {
     epoch: Arc<AtomicU64>,
     /// World matrices at the other offsets read, allocated at the first such read (a prim
     /// that is never read off 0, nearly all, pays one pointer).
-    offsets: OnceLock<Box<Mutex<SmallVec<[(f32, DMat4); 2]>>>>,
+    offsets: OnceLock<Box<Mutex<KeptOffsets>>>,
 }
+
+/// World matrices by shutter offset.
+type KeptOffsets = SmallVec<[(f32, DMat4); 2]>;
 
 /// Offsets other than 0 kept per flattened xform: a renderer's shutter takes a few samples.
 const KEPT_OFFSETS: usize = 8;
