@@ -268,13 +268,18 @@ impl Cache {
     }
 }
 
-struct Inner {
+/// What the flattened xforms share with the flattening: its input, and its epoch.
+struct Source {
     input: SceneIndexHandle,
+    /// Bumped by every invalidation; a computation started before a bump does not cache (the
+    /// flattened xforms cache their other shutter offsets by it too).
+    epoch: AtomicU64,
+}
+
+struct Inner {
+    source: Arc<Source>,
     precision: Precision,
     cache: RwLock<Cache>,
-    /// Bumped by every invalidation; a computation started before a bump does not cache.
-    /// Shared with the flattened xforms, which cache their other shutter offsets by it.
-    epoch: Arc<AtomicU64>,
     /// One flattened `materialBindings` container per distinct set of resolved bindings,
     /// shared by every prim that resolves to it (bounded by the distinct sets seen; never
     /// invalidated, since a container holds nothing but its bindings).
@@ -343,11 +348,11 @@ struct FlattenedXform {
     /// The world matrix at offset 0; `None` when no matrix is authored up the chain.
     world: Option<DMat4>,
     path: Path,
-    input: SceneIndexHandle,
+    /// One handle for the input and the epoch: every handle counted on a shared object
+    /// is a cache line the sync threads take turns writing.
+    source: Arc<Source>,
     precision: Precision,
     me: Weak<FlattenedXform>,
-    /// The flattening's epoch (see [`Inner::store`]).
-    epoch: Arc<AtomicU64>,
     /// World matrices at the other offsets read, allocated at the first such read (a prim
     /// that is never read off 0, nearly all, pays one pointer).
     offsets: OnceLock<Box<Mutex<KeptOffsets>>>,
@@ -392,8 +397,8 @@ impl SampledDataSource for FlattenedXform {
         {
             return Value::Matrix4d(*kept);
         }
-        let epoch = self.epoch.load(Ordering::Acquire);
-        let chain = xform_chain(self.input.as_ref(), &self.path);
+        let epoch = self.source.epoch.load(Ordering::Acquire);
+        let chain = xform_chain(self.source.input.as_ref(), &self.path);
         let world = chain
             .iter()
             .rev()
@@ -407,7 +412,7 @@ impl SampledDataSource for FlattenedXform {
             .unwrap_or(DMat4::IDENTITY);
         let mut kept = lock(offsets);
         // A notice during the walk may have made it read a mix of old and new opinions.
-        if self.epoch.load(Ordering::Acquire) == epoch && kept.len() < KEPT_OFFSETS {
+        if self.source.epoch.load(Ordering::Acquire) == epoch && kept.len() < KEPT_OFFSETS {
             kept.push((shutter_offset, world));
         }
         Value::Matrix4d(world)
@@ -418,7 +423,7 @@ impl SampledDataSource for FlattenedXform {
     }
 
     fn sample_times(&self, start: f32, end: f32) -> Option<SampleTimes> {
-        let chain = xform_chain(self.input.as_ref(), &self.path);
+        let chain = xform_chain(self.source.input.as_ref(), &self.path);
         let sources: Vec<SampledHandle> = chain
             .iter()
             .filter_map(|l| l.matrix.as_ref().map(|m| m.source().clone()))
@@ -436,7 +441,7 @@ impl Inner {
     /// something since (the values may be stale then).
     fn store<T>(&self, epoch: u64, computed: Walk<T>, put: impl Fn(&mut Entry, T)) {
         let mut cache = write(&self.cache);
-        if self.epoch.load(Ordering::Acquire) != epoch {
+        if self.source.epoch.load(Ordering::Acquire) != epoch {
             return;
         }
         for (path, value) in computed {
@@ -448,10 +453,9 @@ impl Inner {
         Arc::new_cyclic(|me| FlattenedXform {
             world,
             path: path.clone(),
-            input: self.input.clone(),
+            source: self.source.clone(),
             precision: self.precision,
             me: me.clone(),
-            epoch: self.epoch.clone(),
             offsets: OnceLock::new(),
         })
     }
@@ -672,10 +676,12 @@ impl FlatteningSceneIndex {
         precision: Precision,
     ) -> Arc<FlatteningSceneIndex> {
         let inner = Arc::new(Inner {
-            input: input.clone(),
+            source: Arc::new(Source {
+                input: input.clone(),
+                epoch: AtomicU64::new(0),
+            }),
             precision,
             cache: RwLock::default(),
-            epoch: Arc::new(AtomicU64::new(0)),
             bindings: RwLock::new(FxHashMap::default()),
         });
         Arc::new_cyclic(|me| FlatteningSceneIndex {
@@ -704,7 +710,7 @@ impl FlatteningSceneIndex {
     /// invalidated cache (there is no window between the two).
     fn invalidate(&self) -> RwLockWriteGuard<'_, Cache> {
         let cache = write(&self.inner.cache);
-        self.inner.epoch.fetch_add(1, Ordering::AcqRel);
+        self.inner.source.epoch.fetch_add(1, Ordering::AcqRel);
         cache
     }
 }
@@ -712,8 +718,8 @@ impl FlatteningSceneIndex {
 impl SceneIndex for FlatteningSceneIndex {
     fn prim(&self, path: &Path) -> Prim {
         // Read before the input: a notice between the two makes the values stale, not cached.
-        let epoch = self.inner.epoch.load(Ordering::Acquire);
-        let input = self.inner.input.prim(path);
+        let epoch = self.inner.source.epoch.load(Ordering::Acquire);
+        let input = self.inner.source.input.prim(path);
         let data = FlattenedPrim {
             input: input.data,
             path: path.clone(),
@@ -727,7 +733,7 @@ impl SceneIndex for FlatteningSceneIndex {
     }
 
     fn child_prim_names(&self, path: &Path) -> Names {
-        self.inner.input.child_prim_names(path)
+        self.inner.source.input.child_prim_names(path)
     }
 
     fn notice_sender(&self) -> &NoticeSender {

@@ -80,7 +80,7 @@ impl Inner {
                     passed = cached;
                     break;
                 }
-                let above = A::read(self.input.prim(&ancestor).data.as_ref());
+                let above = A::read(self.source.input.prim(&ancestor).data.as_ref());
                 let decided = A::decides(&above);
                 chain.push((ancestor, above));
                 if decided {
