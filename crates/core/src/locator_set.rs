@@ -32,13 +32,17 @@ use crate::locator::Locator;
 /// A set of locators closed under descendants; see the module docs.
 #[derive(Clone, PartialEq, Eq, Hash, Default)]
 pub struct LocatorSet {
-    generators: SmallVec<[Locator; 4]>,
+    /// One generator inline, more on the heap: a notice entry is then 56 bytes instead of 176
+    /// with four inline, and a root edit over 400k cached prims, whose entries carry one
+    /// locator each, costs half as much per entry (`cargo bench --bench filters`); a set of
+    /// several locators (a legacy mark of several bits) pays one allocation (ARCHITECTURE.md).
+    generators: SmallVec<[Locator; 1]>,
 }
 
 /// Pushes `candidate` unless the last kept generator already covers it. Fed in sorted order,
 /// this keeps the list minimal: a covered locator's nearest covering generator is the last one
 /// kept (everything between a generator and its descendants is itself a descendant).
-fn push_normalized(out: &mut SmallVec<[Locator; 4]>, candidate: Locator) {
+fn push_normalized(out: &mut SmallVec<[Locator; 1]>, candidate: Locator) {
     if out.last().is_some_and(|last| candidate.has_prefix(last)) {
         return;
     }
@@ -49,7 +53,7 @@ fn merge_sorted(
     a: impl IntoIterator<Item = Locator>,
     b: impl IntoIterator<Item = Locator>,
     capacity: usize,
-) -> SmallVec<[Locator; 4]> {
+) -> SmallVec<[Locator; 1]> {
     let mut out = SmallVec::with_capacity(capacity);
     let mut a = a.into_iter().peekable();
     let mut b = b.into_iter().peekable();
@@ -115,7 +119,7 @@ impl LocatorSet {
 
     /// A set from generators the caller guarantees are sorted and minimal (checked in debug
     /// builds): for precomputed tables on hot paths.
-    pub(crate) fn from_sorted_minimal(generators: SmallVec<[Locator; 4]>) -> LocatorSet {
+    pub(crate) fn from_sorted_minimal(generators: SmallVec<[Locator; 1]>) -> LocatorSet {
         debug_assert!(
             generators
                 .windows(2)
@@ -300,7 +304,7 @@ impl From<Locator> for LocatorSet {
 
 impl FromIterator<Locator> for LocatorSet {
     fn from_iter<I: IntoIterator<Item = Locator>>(iter: I) -> LocatorSet {
-        let mut sorted: SmallVec<[Locator; 4]> = iter.into_iter().collect();
+        let mut sorted: SmallVec<[Locator; 1]> = iter.into_iter().collect();
         sorted.sort_unstable();
         let mut generators = SmallVec::with_capacity(sorted.len());
         for locator in sorted {
