@@ -63,11 +63,7 @@ impl SceneDelegate for City {
     }
 
     fn primvar_descriptors(&self, _id: &Path, interpolation: Token) -> Vec<PrimvarDescriptor> {
-        if interpolation == tokens().vertex {
-            vec![PrimvarDescriptor::points()]
-        } else {
-            Vec::new()
-        }
+        PrimvarDescriptor::points_only(interpolation)
     }
 }
 

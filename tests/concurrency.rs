@@ -4,54 +4,15 @@
 
 use std::collections::BTreeSet;
 
-use glam::{DMat4, DVec3, Vec3};
-use hydra::core::legacy::{MeshTopology, PrimvarDescriptor, RprimDirtyBits, SceneDelegate};
+use hydra::core::legacy::{RprimDirtyBits, SceneDelegate};
 use hydra::core::path::Path;
 use hydra::core::schema::XformSchema;
 use hydra::core::sync::{Arc, AtomicBool, AtomicU64, Ordering};
-use hydra::core::token::Token;
 use hydra::core::tokens::tokens;
-use hydra::core::value::Value;
-use hydra::testing::ReferencePipeline;
+use hydra::testing::{GenerationMeshes, ReferencePipeline};
 
 fn mesh(k: usize) -> Path {
     Path::parse(&format!("/World/G{}/M{k}", k % 10)).expect("a prim path")
-}
-
-/// Meshes whose transform is the current generation.
-struct Generations {
-    generation: AtomicU64,
-}
-
-impl SceneDelegate for Generations {
-    fn transform(&self, _id: &Path) -> DMat4 {
-        let x = self.generation.load(Ordering::SeqCst) as f64;
-        DMat4::from_translation(DVec3::new(x, 0.0, 0.0))
-    }
-
-    fn mesh_topology(&self, _id: &Path) -> MeshTopology {
-        MeshTopology {
-            face_vertex_counts: Arc::from(vec![3]),
-            face_vertex_indices: Arc::from(vec![0, 1, 2]),
-            ..MeshTopology::default()
-        }
-    }
-
-    fn get(&self, _id: &Path, key: Token) -> Value {
-        if key == tokens().points {
-            Value::Vec3fArray(Arc::from(vec![Vec3::ZERO; 3]))
-        } else {
-            Value::Empty
-        }
-    }
-
-    fn primvar_descriptors(&self, _id: &Path, interpolation: Token) -> Vec<PrimvarDescriptor> {
-        if interpolation == tokens().vertex {
-            vec![PrimvarDescriptor::points()]
-        } else {
-            Vec::new()
-        }
-    }
 }
 
 fn world_x(pipeline: &ReferencePipeline, id: &Path) -> Option<f64> {
@@ -63,9 +24,7 @@ fn world_x(pipeline: &ReferencePipeline, id: &Path) -> Option<f64> {
 #[test]
 fn eight_threads_read_the_terminal_scene_while_notices_flow() {
     let pipeline = ReferencePipeline::new();
-    let delegate = Arc::new(Generations {
-        generation: AtomicU64::new(0),
-    });
+    let delegate = Arc::new(GenerationMeshes::new(0));
     let handle: Arc<dyn SceneDelegate> = delegate.clone();
     let count = 2_000;
     for k in 0..count {
@@ -136,9 +95,7 @@ fn eight_threads_read_the_terminal_scene_while_notices_flow() {
 fn parallel_syncs_while_another_thread_removes_and_inserts_prims() {
     for emulation in [true, false] {
         let pipeline = ReferencePipeline::with_emulation(emulation);
-        let delegate = Arc::new(Generations {
-            generation: AtomicU64::new(1),
-        });
+        let delegate = Arc::new(GenerationMeshes::new(1));
         let handle: Arc<dyn SceneDelegate> = delegate.clone();
         let count = 1_000;
         let mut live: BTreeSet<usize> = (0..count).collect();

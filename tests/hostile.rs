@@ -18,7 +18,7 @@ use hydra::core::sync::{Arc, AtomicBool, AtomicU64, Mutex, Ordering, lock};
 use hydra::core::token::Token;
 use hydra::core::tokens::tokens;
 use hydra::core::value::Value;
-use hydra::testing::ReferencePipeline;
+use hydra::testing::{GenerationMeshes, ReferencePipeline};
 
 fn path(name: &str) -> Path {
     Path::parse(name).expect("a prim path")
@@ -142,19 +142,18 @@ fn answers_that_change_within_a_sync_settle_on_the_next_sync() {
     }
 }
 
-/// `mesh_topology` of `/World/Slow` tells the test it has started, then waits to be released
-/// (giving up after a minute, so a deadlock fails the test instead of hanging it); the
-/// transform of every mesh is the current generation.
+/// [`GenerationMeshes`] whose `mesh_topology` of `/World/Slow` tells the test it has started,
+/// then waits to be released (giving up after a minute, so a deadlock fails the test instead
+/// of hanging it).
 struct Blocking {
     started: Mutex<Option<mpsc::Sender<()>>>,
     release: Mutex<mpsc::Receiver<()>>,
-    generation: AtomicU64,
+    meshes: GenerationMeshes,
 }
 
 impl SceneDelegate for Blocking {
-    fn transform(&self, _id: &Path) -> DMat4 {
-        let x = self.generation.load(Ordering::SeqCst) as f64;
-        DMat4::from_translation(DVec3::new(x, 0.0, 0.0))
+    fn transform(&self, id: &Path) -> DMat4 {
+        self.meshes.transform(id)
     }
 
     fn mesh_topology(&self, id: &Path) -> MeshTopology {
@@ -166,23 +165,15 @@ impl SceneDelegate for Blocking {
                 .recv_timeout(Duration::from_secs(60))
                 .expect("released while the edits still ran");
         }
-        triangle()
+        self.meshes.mesh_topology(id)
     }
 
-    fn get(&self, _id: &Path, key: Token) -> Value {
-        if key == tokens().points {
-            points(3)
-        } else {
-            Value::Empty
-        }
+    fn get(&self, id: &Path, key: Token) -> Value {
+        self.meshes.get(id, key)
     }
 
-    fn primvar_descriptors(&self, _id: &Path, interpolation: Token) -> Vec<PrimvarDescriptor> {
-        if interpolation == tokens().vertex {
-            vec![PrimvarDescriptor::points()]
-        } else {
-            Vec::new()
-        }
+    fn primvar_descriptors(&self, id: &Path, interpolation: Token) -> Vec<PrimvarDescriptor> {
+        self.meshes.primvar_descriptors(id, interpolation)
     }
 }
 
@@ -195,7 +186,7 @@ fn edits_made_while_a_delegate_blocks_a_sync_wait_for_nothing_and_are_synced_nex
         let delegate = Arc::new(Blocking {
             started: Mutex::new(Some(started_tx)),
             release: Mutex::new(release_rx),
-            generation: AtomicU64::new(1),
+            meshes: GenerationMeshes::new(1),
         });
         let handle: Arc<dyn SceneDelegate> = delegate.clone();
         let front = pipeline.front();
@@ -215,7 +206,7 @@ fn edits_made_while_a_delegate_blocks_a_sync_wait_for_nothing_and_are_synced_nex
             .recv_timeout(Duration::from_secs(60))
             .expect("the sync reached the slow mesh");
         // The sync is held up inside the delegate: edit from here meanwhile.
-        delegate.generation.store(2, Ordering::SeqCst);
+        delegate.meshes.generation.store(2, Ordering::SeqCst);
         for k in 0..20 {
             front
                 .mark_rprim_dirty(&mesh(k), RprimDirtyBits::TRANSFORM)
@@ -306,11 +297,7 @@ fn observers_that_query_edit_and_sync_inside_a_notice_keep_the_pipeline_whole() 
     // each in the order it was made.
     pipeline.terminal().add_observer(&reentrant_handle);
     pipeline.terminal().add_observer(&recorder_handle);
-    let delegate: Arc<dyn SceneDelegate> = Arc::new(Blocking {
-        started: Mutex::new(None),
-        release: Mutex::new(mpsc::channel().1),
-        generation: AtomicU64::new(5),
-    });
+    let delegate: Arc<dyn SceneDelegate> = Arc::new(GenerationMeshes::new(5));
     for k in 0..4 {
         pipeline
             .front()
@@ -354,6 +341,6 @@ fn observers_that_query_edit_and_sync_inside_a_notice_keep_the_pipeline_whole() 
     );
     for state in scene.geometry.values() {
         assert_eq!(state.transform.w_axis.x, 5.0);
-        assert_eq!(state.points, points(3));
+        assert_eq!(state.points, GenerationMeshes::points());
     }
 }

@@ -67,11 +67,7 @@ impl SceneDelegate for Answers {
     }
 
     fn primvar_descriptors(&self, _id: &Path, interpolation: Token) -> Vec<PrimvarDescriptor> {
-        if interpolation == tokens().vertex {
-            vec![PrimvarDescriptor::points()]
-        } else {
-            Vec::new()
-        }
+        PrimvarDescriptor::points_only(interpolation)
     }
 }
 

@@ -70,6 +70,16 @@ impl PrimvarDescriptor {
             indexed: false,
         }
     }
+
+    /// What [`SceneDelegate::primvar_descriptors`] answers for a mesh whose only primvar is
+    /// `points`: [`PrimvarDescriptor::points`] for `vertex`, nothing for the others.
+    pub fn points_only(interpolation: Token) -> Vec<PrimvarDescriptor> {
+        if interpolation == tokens().vertex {
+            vec![PrimvarDescriptor::points()]
+        } else {
+            Vec::new()
+        }
+    }
 }
 
 /// A shading node of a material network.
