@@ -5,6 +5,8 @@
 
 use libfuzzer_sys::fuzz_target;
 
+mod sync_scene;
+
 fuzz_target!(|data: &[u8]| {
     let Some((&format, bytes)) = data.split_first() else {
         return;
@@ -15,11 +17,6 @@ fuzz_target!(|data: &[u8]| {
     let loaded = hydra::scene_io::load(&file);
     std::fs::remove_file(&file).ok();
     if let Ok(scene) = loaded {
-        let stage = hydra::scene_io::StageSceneIndex::new(std::sync::Arc::new(scene), 0.0);
-        let pipeline = hydra::pipeline::Pipeline::builder()
-            .render_delegate(std::sync::Arc::new(hydra::backend::ReferenceRenderDelegate::new()))
-            .native(stage)
-            .build();
-        assert!(pipeline.sync().failed.is_empty());
+        sync_scene::sync_scene(scene);
     }
 });
