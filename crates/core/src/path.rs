@@ -254,9 +254,10 @@ impl Path {
         self.0.element_count == 0
     }
 
-    /// The parent path, or `None` for the root.
-    pub fn parent(&self) -> Option<Path> {
-        self.0.parent.clone()
+    /// The parent path, or `None` for the root. Borrowed: a counted handle taken per read would
+    /// make every reader of siblings write their shared parent's count.
+    pub fn parent(&self) -> Option<&Path> {
+        self.0.parent.as_ref()
     }
 
     /// The last element; the empty token for the root.
@@ -310,6 +311,7 @@ impl Path {
             below_common_ancestor(a, b)
                 .0
                 .parent()
+                .cloned()
                 .unwrap_or_else(Path::root)
         }
     }
@@ -344,7 +346,7 @@ impl Iterator for Ancestors {
 
     fn next(&mut self) -> Option<Path> {
         let current = self.next.take()?;
-        self.next = current.parent();
+        self.next = current.parent().cloned();
         Some(current)
     }
 }
@@ -501,7 +503,7 @@ mod tests {
     #[test]
     fn parent_child_and_name() {
         let b = p("/A/B");
-        assert_eq!(b.parent(), Some(p("/A")));
+        assert_eq!(b.parent(), Some(&p("/A")));
         assert_eq!(b.name(), Token::new("B"));
         assert_eq!(Path::root().parent(), None);
         assert!(Path::root().name().is_empty());
@@ -646,7 +648,7 @@ mod tests {
             "a dropped child leaves no entry"
         );
         let again = p("/Interning/Parent/Child");
-        assert_eq!(again.parent(), Some(parent));
+        assert_eq!(again.parent(), Some(&parent));
     }
 
     #[test]

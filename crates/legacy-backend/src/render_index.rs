@@ -393,13 +393,13 @@ impl Table {
     fn insert_new(&mut self, path: &Path) {
         let mut missing = vec![path.clone()];
         while let Some(parent) = missing.last().and_then(Path::parent)
-            && !self.entries.contains_key(&parent)
+            && !self.entries.contains_key(parent)
         {
-            missing.push(parent);
+            missing.push(parent.clone());
         }
         for new in missing.into_iter().rev() {
             let mut links = Links::default();
-            if let Some(parent) = new.parent().and_then(|p| self.entries.get_mut(&p)) {
+            if let Some(parent) = new.parent().and_then(|p| self.entries.get_mut(p)) {
                 links.next = parent.links.first_child.replace(new.clone());
             }
             if let Some(next) = links.next.as_ref().and_then(|n| self.entries.get_mut(n)) {
@@ -437,7 +437,7 @@ impl Table {
         match previous.as_ref().and_then(|p| self.entries.get_mut(p)) {
             Some(previous) => previous.links.next = next.clone(),
             None => {
-                if let Some(parent) = path.parent().and_then(|p| self.entries.get_mut(&p)) {
+                if let Some(parent) = path.parent().and_then(|p| self.entries.get_mut(p)) {
                     parent.links.first_child = next.clone();
                 }
             }
@@ -728,7 +728,7 @@ mod tests {
             .keys()
             .filter(|p| {
                 p.parent()
-                    .is_none_or(|parent| !table.entries.contains_key(&parent))
+                    .is_none_or(|parent| !table.entries.contains_key(parent))
             })
             .cloned()
             .collect();

@@ -82,7 +82,7 @@ impl Reader<'_> {
                 Some(-1) | None if path.element_count() == 1 => None,
                 Some(p) if p >= 0 && (p as usize) < index => {
                     let parent = p as usize;
-                    if path.parent().as_ref() != Some(&prims[parent].path) {
+                    if path.parent() != Some(&prims[parent].path) {
                         return Err(self.error(at(&format!(
                             "{path}: parent_index {p} is {}, not its parent",
                             prims[parent].path

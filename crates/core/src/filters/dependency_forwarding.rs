@@ -75,7 +75,7 @@ impl Table {
         if !self.nodes.contains_key(path) {
             self.nodes.insert(path.clone(), Node::default());
             let mut child = path.clone();
-            while let Some(parent) = child.parent() {
+            while let Some(parent) = child.parent().cloned() {
                 let existed = self.nodes.contains_key(&parent);
                 self.nodes
                     .entry(parent.clone())
@@ -96,7 +96,7 @@ impl Table {
         let mut current = path.clone();
         while !current.is_root() && self.nodes.get(&current).is_some_and(Node::is_empty) {
             self.nodes.remove(&current);
-            let Some(parent) = current.parent() else {
+            let Some(parent) = current.parent().cloned() else {
                 break;
             };
             if let Some(node) = self.nodes.get_mut(&parent) {
@@ -173,7 +173,7 @@ impl Table {
             );
             removed.push((current, node));
         }
-        if let Some(parent) = path.parent().and_then(|parent| self.nodes.get_mut(&parent)) {
+        if let Some(parent) = path.parent().and_then(|parent| self.nodes.get_mut(parent)) {
             parent.children.remove(&path.name());
         }
         let mut touched_targets = Vec::new();
@@ -197,7 +197,7 @@ impl Table {
             self.prune(&target);
         }
         if let Some(parent) = path.parent() {
-            self.prune(&parent);
+            self.prune(parent);
         }
     }
 }

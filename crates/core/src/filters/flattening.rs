@@ -28,9 +28,14 @@
 //! `xform`, `visibility` and `purpose` compute when a value is read, `primvars` and
 //! `materialBindings` when their names or children are asked (which primvars and bindings a
 //! prim has depends on its ancestors' values); a prim that inherits none gets an empty
-//! container. Results are cached per prim and name, for shutter offset 0 (other offsets are
-//! computed on each read, walking the ancestors). A read walks up only to the nearest cached
-//! ancestor, in a loop: any depth is fine.
+//! container. The three one-value containers, and their fields, are *views* of the prim's own
+//! data source (`#[repr(transparent)]`, bytemuck's `TransparentWrapper`): handing one out
+//! allocates nothing, and each value read asks the cache (a read through an old handle sees what
+//! is cached now). Results are cached per prim and name as plain values (a world matrix, a
+//! bool, a token), at shutter offset 0 and at up to eight other offsets once read there
+//! (motion-blur samples, computed walking the ancestors). A read walks up only to the nearest
+//! cached ancestor, in a loop: any depth is fine; a reader going down the hierarchy finds the
+//! parent cached in the same look at the cache as the prim itself.
 //!
 //! A dirtied `xform`, `visibility`, `purpose`, `primvars` or `materialBindings` on a prim
 //! forwards the input entry and adds one Dirtied entry for each **cached** descendant whose
@@ -44,10 +49,11 @@
 //! counter *before* it gets the input data, every value computed from that data is stored only
 //! if the epoch is unchanged, and a notice bumps the epoch while it holds the cache's write
 //! lock, so no store can fall between the bump and the invalidation. A handle kept across a
-//! notice still answers (from its own input data) but caches nothing.
+//! notice still answers (from the cache, else from its own input data) but caches nothing.
 //!
 //! [`MaterialBindingsSchema::resolved_binding`]: crate::schema::MaterialBindingsSchema::resolved_binding
 
+use bytemuck::{TransparentWrapper, TransparentWrapperAlloc};
 use glam::DMat4;
 use rustc_hash::FxHashMap;
 use smallvec::SmallVec;
@@ -65,8 +71,7 @@ use crate::scene_index::notice::{self, AddedEntry, DirtiedEntry, RemovedEntry};
 use crate::scene_index::{NoticeSender, Prim, SceneIndex, SceneIndexHandle, SceneIndexObserver};
 use crate::schema::XformSchema;
 use crate::sync::{
-    Arc, AtomicU64, LazyLock, Mutex, OnceLock, Ordering, RwLock, RwLockWriteGuard, Weak, lock,
-    read, write,
+    Arc, AtomicU64, LazyLock, OnceLock, Ordering, RwLock, RwLockWriteGuard, Weak, read, write,
 };
 use crate::token::Token;
 use crate::tokens::tokens;
@@ -129,9 +134,8 @@ type InheritedPrimvars = Arc<[(Token, DataSource)]>;
 
 #[derive(Default)]
 struct Entry {
-    /// World matrix at offset 0 (`None`: no matrix anywhere up the chain) and the handed-out
-    /// `xform` container.
-    xform: Option<Arc<FlattenedXform>>,
+    /// World matrix at offset 0 once computed (`Some(None)`: no matrix anywhere up the chain).
+    xform: Option<Option<DMat4>>,
     /// The other names, boxed: the cache is one entry per read prim (and its ancestors), and a
     /// small entry keeps the table compact for the common transform-only reader.
     others: Option<Box<Others>>,
@@ -142,18 +146,24 @@ struct Entry {
 
 #[derive(Default)]
 struct Others {
-    visibility: Option<(bool, DataSource)>,
-    purpose: Option<(Token, DataSource)>,
+    /// World matrices at the shutter offsets other than 0 read so far (at most
+    /// [`KEPT_OFFSETS`]); cleared with `xform`.
+    offsets: Vec<(f32, DMat4)>,
+    visibility: Option<bool>,
+    purpose: Option<Token>,
     /// Constant primvars this prim passes to its children, and the handed-out container.
     primvars: Option<(InheritedPrimvars, Option<DataSource>)>,
     bindings: Option<(Arc<[Binding]>, Option<DataSource>)>,
 }
 
+/// Offsets other than 0 kept per prim: a renderer's shutter takes a few samples.
+const KEPT_OFFSETS: usize = 8;
+
 impl Entry {
     fn has(&self, name: Name) -> bool {
         let others = self.others();
         match name {
-            Name::Xform => self.xform.is_some(),
+            Name::Xform => self.xform.is_some() || others.is_some_and(|o| !o.offsets.is_empty()),
             Name::Visibility => others.is_some_and(|o| o.visibility.is_some()),
             Name::Purpose => others.is_some_and(|o| o.purpose.is_some()),
             Name::Primvars => others.is_some_and(|o| o.primvars.is_some()),
@@ -163,13 +173,17 @@ impl Entry {
 
     fn clear(&mut self, name: Name) -> bool {
         let had = self.has(name);
-        match (name, self.others.as_deref_mut()) {
-            (Name::Xform, _) => self.xform = None,
-            (Name::Visibility, Some(others)) => others.visibility = None,
-            (Name::Purpose, Some(others)) => others.purpose = None,
-            (Name::Primvars, Some(others)) => others.primvars = None,
-            (Name::MaterialBindings, Some(others)) => others.bindings = None,
-            (_, None) => {}
+        if name == Name::Xform {
+            self.xform = None;
+        }
+        if let Some(others) = self.others.as_deref_mut() {
+            match name {
+                Name::Xform => others.offsets.clear(),
+                Name::Visibility => others.visibility = None,
+                Name::Purpose => others.purpose = None,
+                Name::Primvars => others.primvars = None,
+                Name::MaterialBindings => others.bindings = None,
+            }
         }
         had
     }
@@ -180,6 +194,14 @@ impl Entry {
 
     fn others_mut(&mut self) -> &mut Others {
         self.others.get_or_insert_with(Box::default)
+    }
+
+    fn kept_offset(&self, shutter_offset: f32) -> Option<DMat4> {
+        self.others()?
+            .offsets
+            .iter()
+            .find(|(offset, _)| offset.to_bits() == shutter_offset.to_bits())
+            .map(|(_, world)| *world)
     }
 }
 
@@ -193,7 +215,7 @@ impl Cache {
     fn entry_mut(&mut self, path: &Path) -> &mut Entry {
         if !self.entries.contains_key(path) {
             let mut child = path.clone();
-            while let Some(parent) = child.parent() {
+            while let Some(parent) = child.parent().cloned() {
                 match self.entries.entry(parent) {
                     std::collections::hash_map::Entry::Occupied(known) => {
                         known.into_mut().children.push(child);
@@ -224,7 +246,7 @@ impl Cache {
         };
         if let Some(parent) = path
             .parent()
-            .and_then(|parent| self.entries.get_mut(&parent))
+            .and_then(|parent| self.entries.get_mut(parent))
         {
             parent.children.retain(|child| child != path);
         }
@@ -268,16 +290,10 @@ impl Cache {
     }
 }
 
-/// What the flattened xforms share with the flattening: its input, and its epoch.
-struct Source {
-    input: SceneIndexHandle,
-    /// Bumped by every invalidation; a computation started before a bump does not cache (the
-    /// flattened xforms cache their other shutter offsets by it too).
-    epoch: AtomicU64,
-}
-
 struct Inner {
-    source: Arc<Source>,
+    input: SceneIndexHandle,
+    /// Bumped by every invalidation; a computation started before a bump does not cache.
+    epoch: AtomicU64,
     precision: Precision,
     cache: RwLock<Cache>,
     /// One flattened `materialBindings` container per distinct set of resolved bindings,
@@ -341,64 +357,42 @@ fn xform_chain(input: &dyn SceneIndex, path: &Path) -> Vec<LocalXform> {
     chain
 }
 
-/// The flattened `xform` container and its `matrix` in one allocation: the matrix is cached at
-/// offset 0, and at any other offset once it is read there (motion-blur samples: computed up the
-/// chain, kept unless a notice came while computing); `resetXformStack` is always true.
-struct FlattenedXform {
-    /// The world matrix at offset 0; `None` when no matrix is authored up the chain.
-    world: Option<DMat4>,
-    path: Path,
-    /// One handle for the input and the epoch: every handle counted on a shared object
-    /// is a cache line the sync threads take turns writing.
-    source: Arc<Source>,
-    precision: Precision,
-    me: Weak<FlattenedXform>,
-    /// World matrices at the other offsets read, allocated at the first such read (a prim
-    /// that is never read off 0, nearly all, pays one pointer).
-    offsets: OnceLock<Box<Mutex<KeptOffsets>>>,
-}
-
-/// World matrices by shutter offset.
-type KeptOffsets = SmallVec<[(f32, DMat4); 2]>;
-
-/// Offsets other than 0 kept per flattened xform: a renderer's shutter takes a few samples.
-const KEPT_OFFSETS: usize = 8;
-
 static TRUE: LazyLock<DataSource> = LazyLock::new(|| RetainedSampled::data_source(true));
 
-impl ContainerDataSource for FlattenedXform {
-    fn names(&self) -> Names {
-        [tokens().matrix, tokens().reset_xform_stack]
-            .into_iter()
-            .collect()
+impl Inner {
+    fn cached<T>(&self, path: &Path, pick: impl Fn(&Entry) -> Option<T>) -> Option<T> {
+        read(&self.cache).entries.get(path).and_then(pick)
     }
 
-    fn get(&self, name: Token) -> Option<DataSource> {
-        if name == tokens().matrix {
-            let me: SampledHandle = self.me.upgrade()?;
-            Some(DataSource::Sampled(me))
-        } else if name == tokens().reset_xform_stack {
-            Some(TRUE.clone())
-        } else {
-            None
+    /// Caches values computed from a walk started at `epoch`, unless a notice invalidated
+    /// something since (the values may be stale then).
+    fn store<T>(&self, epoch: u64, computed: Walk<T>, put: impl Fn(&mut Entry, T)) {
+        let mut cache = write(&self.cache);
+        if self.epoch.load(Ordering::Acquire) != epoch {
+            return;
+        }
+        for (path, value) in computed {
+            put(cache.entry_mut(&path), value);
         }
     }
-}
 
-impl SampledDataSource for FlattenedXform {
-    fn value(&self, shutter_offset: f32) -> Value {
-        if shutter_offset == 0.0 {
-            return Value::Matrix4d(self.world.unwrap_or(DMat4::IDENTITY));
+    /// Caches one prim computed from data got at `epoch` (as [`Inner::store`]).
+    fn store_one(&self, epoch: u64, path: &Path, put: impl FnOnce(&mut Entry)) {
+        let mut cache = write(&self.cache);
+        if self.epoch.load(Ordering::Acquire) == epoch {
+            put(cache.entry_mut(path));
         }
-        let offsets = self.offsets.get_or_init(Box::default);
-        if let Some((_, kept)) = lock(offsets)
-            .iter()
-            .find(|(offset, _)| offset.to_bits() == shutter_offset.to_bits())
-        {
-            return Value::Matrix4d(*kept);
+    }
+
+    /// The world matrix of `path` at a shutter offset other than 0: kept from an earlier read,
+    /// or composed up the chain of local matrices sampled there (and kept, unless a notice came
+    /// while composing: the walk may have read a mix of old and new opinions).
+    fn world_at(&self, path: &Path, shutter_offset: f32) -> DMat4 {
+        if let Some(kept) = self.cached(path, |entry| entry.kept_offset(shutter_offset)) {
+            return kept;
         }
-        let epoch = self.source.epoch.load(Ordering::Acquire);
-        let chain = xform_chain(self.source.input.as_ref(), &self.path);
+        let epoch = self.epoch.load(Ordering::Acquire);
+        let chain = xform_chain(self.input.as_ref(), path);
         let world = chain
             .iter()
             .rev()
@@ -410,87 +404,25 @@ impl SampledDataSource for FlattenedXform {
                 compose(self.precision, world, matrix, local.reset)
             })
             .unwrap_or(DMat4::IDENTITY);
-        let mut kept = lock(offsets);
-        // A notice during the walk may have made it read a mix of old and new opinions.
-        if self.source.epoch.load(Ordering::Acquire) == epoch && kept.len() < KEPT_OFFSETS {
-            kept.push((shutter_offset, world));
-        }
-        Value::Matrix4d(world)
+        self.store_one(epoch, path, |entry| {
+            if entry.kept_offset(shutter_offset).is_none() {
+                let offsets = &mut entry.others_mut().offsets;
+                if offsets.len() < KEPT_OFFSETS {
+                    offsets.push((shutter_offset, world));
+                }
+            }
+        });
+        world
     }
 
-    fn value_kind(&self) -> Option<ValueKind> {
-        Some(ValueKind::Matrix4d)
-    }
-
-    fn sample_times(&self, start: f32, end: f32) -> Option<SampleTimes> {
-        let chain = xform_chain(self.source.input.as_ref(), &self.path);
+    /// The sample times of `path`'s world matrix: those of every local matrix up the chain.
+    fn world_sample_times(&self, path: &Path, start: f32, end: f32) -> Option<SampleTimes> {
+        let chain = xform_chain(self.input.as_ref(), path);
         let sources: Vec<SampledHandle> = chain
             .iter()
             .filter_map(|l| l.matrix.as_ref().map(|m| m.source().clone()))
             .collect();
         merged_sample_times(&sources, start, end)
-    }
-}
-
-impl Inner {
-    fn cached<T>(&self, path: &Path, pick: impl Fn(&Entry) -> Option<T>) -> Option<T> {
-        read(&self.cache).entries.get(path).and_then(pick)
-    }
-
-    /// Caches values computed from a walk started at `epoch`, unless a notice invalidated
-    /// something since (the values may be stale then).
-    fn store<T>(&self, epoch: u64, computed: Walk<T>, put: impl Fn(&mut Entry, T)) {
-        let mut cache = write(&self.cache);
-        if self.source.epoch.load(Ordering::Acquire) != epoch {
-            return;
-        }
-        for (path, value) in computed {
-            put(cache.entry_mut(&path), value);
-        }
-    }
-
-    fn xform_data_source(&self, path: &Path, world: Option<DMat4>) -> Arc<FlattenedXform> {
-        Arc::new_cyclic(|me| FlattenedXform {
-            world,
-            path: path.clone(),
-            source: self.source.clone(),
-            precision: self.precision,
-            me: me.clone(),
-            offsets: OnceLock::new(),
-        })
-    }
-
-    /// The flattened `name` of `path`, computed from `own`, the input data got at `epoch`
-    /// (a result is cached only if no notice came since: `own` may be stale by then).
-    fn flattened(
-        &self,
-        path: &Path,
-        own: Option<&ContainerHandle>,
-        name: Name,
-        epoch: u64,
-    ) -> DataSource {
-        match name {
-            Name::Xform => Xform::data_source(self.resolve::<Xform>(path, own, epoch)),
-            Name::Visibility => {
-                Visibility::data_source(self.resolve::<Visibility>(path, own, epoch))
-            }
-            Name::Purpose => Purpose::data_source(self.resolve::<Purpose>(path, own, epoch)),
-            Name::Primvars => Primvars::data_source(self.resolve::<Primvars>(path, own, epoch)),
-            Name::MaterialBindings => {
-                MaterialBindings::data_source(self.resolve::<MaterialBindings>(path, own, epoch))
-            }
-        }
-    }
-
-    /// The flattened `name` of `path` if it is cached: handing it out computes nothing.
-    fn cached_flattened(&self, path: &Path, name: Name) -> Option<DataSource> {
-        match name {
-            Name::Xform => self.cached_data_source::<Xform>(path),
-            Name::Visibility => self.cached_data_source::<Visibility>(path),
-            Name::Purpose => self.cached_data_source::<Purpose>(path),
-            Name::Primvars => self.cached_data_source::<Primvars>(path),
-            Name::MaterialBindings => self.cached_data_source::<MaterialBindings>(path),
-        }
     }
 }
 
@@ -502,6 +434,51 @@ struct FlattenedPrim {
     path: Path,
     epoch: u64,
     inner: Arc<Inner>,
+    me: Weak<FlattenedPrim>,
+}
+
+impl FlattenedPrim {
+    /// This prim handed out as the view `V` (no allocation).
+    fn view<V: TransparentWrapper<FlattenedPrim> + ContainerDataSource + 'static>(
+        &self,
+    ) -> Option<DataSource> {
+        Some(DataSource::Container(V::wrap_arc(self.me.upgrade()?)))
+    }
+
+    fn world(&self, shutter_offset: f32) -> DMat4 {
+        if shutter_offset == 0.0 {
+            self.inner
+                .resolve::<Xform>(&self.path, self.input.as_ref(), self.epoch)
+                .unwrap_or(DMat4::IDENTITY)
+        } else {
+            self.inner.world_at(&self.path, shutter_offset)
+        }
+    }
+
+    fn visible(&self) -> bool {
+        self.inner
+            .resolve::<Visibility>(&self.path, self.input.as_ref(), self.epoch)
+    }
+
+    fn purpose(&self) -> Token {
+        self.inner
+            .resolve::<Purpose>(&self.path, self.input.as_ref(), self.epoch)
+    }
+
+    /// The flattened container `A` (primvars, bindings): cached, or deferred until asked.
+    fn contained<A: Contained>(&self) -> DataSource {
+        if let Some(cached) = self.inner.cached(&self.path, A::cached_output) {
+            return A::data_source(cached);
+        }
+        DataSource::Container(Arc::new(Deferred {
+            resolve: |inner, path, own, epoch| A::data_source(inner.resolve::<A>(path, own, epoch)),
+            path: self.path.clone(),
+            own: self.input.clone(),
+            epoch: self.epoch,
+            inner: self.inner.clone(),
+            resolved: OnceLock::new(),
+        }))
+    }
 }
 
 impl ContainerDataSource for FlattenedPrim {
@@ -513,37 +490,17 @@ impl ContainerDataSource for FlattenedPrim {
     }
 
     fn sample_at(&self, locator: &[Token], shutter_offset: f32) -> Option<Value> {
-        // A flattened field's value straight from the resolver (cached or computed now), without
-        // the deferred container the walk would allocate.
+        // A flattened field's value straight from the resolver, without a view per level.
         let t = tokens();
-        let own = self.input.as_ref();
         match locator {
-            [xform, matrix]
-                if *xform == t.xform && *matrix == t.matrix && shutter_offset == 0.0 =>
-            {
-                let world = self
-                    .inner
-                    .resolve::<Xform>(&self.path, own, self.epoch)
-                    .world;
-                Some(Value::Matrix4d(world.unwrap_or(DMat4::IDENTITY)))
+            [xform, matrix] if *xform == t.xform && *matrix == t.matrix => {
+                Some(Value::Matrix4d(self.world(shutter_offset)))
             }
             [visibility, field] if *visibility == t.visibility && *field == t.visibility => {
-                let resolved = self
-                    .inner
-                    .resolve::<Visibility>(&self.path, own, self.epoch);
-                walk(
-                    resolved.as_container()?.as_ref(),
-                    &locator[1..],
-                    shutter_offset,
-                )
+                Some(Value::Bool(self.visible()))
             }
             [purpose, field] if *purpose == t.purpose && *field == t.purpose => {
-                let resolved = self.inner.resolve::<Purpose>(&self.path, own, self.epoch);
-                walk(
-                    resolved.as_container()?.as_ref(),
-                    &locator[1..],
-                    shutter_offset,
-                )
+                Some(Value::Token(self.purpose()))
             }
             _ => walk(self, locator, shutter_offset),
         }
@@ -553,19 +510,83 @@ impl ContainerDataSource for FlattenedPrim {
         let Some(flattened) = Name::from_token(name) else {
             return self.input.as_ref()?.get(name);
         };
-        if let Some(cached) = self.inner.cached_flattened(&self.path, flattened) {
-            return Some(cached);
+        match flattened {
+            Name::Xform => self.view::<Leaf<XFORM>>(),
+            Name::Visibility => self.view::<Leaf<VISIBILITY>>(),
+            Name::Purpose => self.view::<Leaf<PURPOSE>>(),
+            Name::Primvars => Some(self.contained::<Primvars>()),
+            Name::MaterialBindings => Some(self.contained::<MaterialBindings>()),
         }
-        let deferred = Arc::new_cyclic(|me| Deferred {
-            name: flattened,
-            path: self.path.clone(),
-            own: self.input.clone(),
-            epoch: self.epoch,
-            inner: self.inner.clone(),
-            resolved: OnceLock::new(),
-            me: me.clone(),
-        });
-        Some(DataSource::Container(deferred))
+    }
+}
+
+/// [`Leaf`]'s `KIND` for `xform` (`matrix`, and `resetXformStack` always true).
+const XFORM: u8 = 0;
+/// [`Leaf`]'s `KIND` for `visibility/visibility`.
+const VISIBILITY: u8 = 1;
+/// [`Leaf`]'s `KIND` for `purpose/purpose`.
+const PURPOSE: u8 = 2;
+
+/// A flattened container with one value field, which it serves itself: a view of the prim (see
+/// the module docs); `KIND` is one of [`XFORM`], [`VISIBILITY`] and [`PURPOSE`].
+#[derive(TransparentWrapper)]
+#[repr(transparent)]
+struct Leaf<const KIND: u8>(FlattenedPrim);
+
+impl<const KIND: u8> Leaf<KIND> {
+    fn value_field() -> Token {
+        match KIND {
+            XFORM => tokens().matrix,
+            VISIBILITY => tokens().visibility,
+            _ => tokens().purpose,
+        }
+    }
+}
+
+impl<const KIND: u8> ContainerDataSource for Leaf<KIND> {
+    fn names(&self) -> Names {
+        let mut names = Names::new();
+        names.push(Self::value_field());
+        if KIND == XFORM {
+            names.push(tokens().reset_xform_stack);
+        }
+        names
+    }
+
+    fn get(&self, name: Token) -> Option<DataSource> {
+        if name == Self::value_field() {
+            let me: Arc<Leaf<KIND>> = Leaf::<KIND>::wrap_arc(self.0.me.upgrade()?);
+            Some(DataSource::Sampled(me))
+        } else if KIND == XFORM && name == tokens().reset_xform_stack {
+            Some(TRUE.clone())
+        } else {
+            None
+        }
+    }
+}
+
+impl<const KIND: u8> SampledDataSource for Leaf<KIND> {
+    fn value(&self, shutter_offset: f32) -> Value {
+        match KIND {
+            XFORM => Value::Matrix4d(self.0.world(shutter_offset)),
+            VISIBILITY => Value::Bool(self.0.visible()),
+            _ => Value::Token(self.0.purpose()),
+        }
+    }
+
+    fn value_kind(&self) -> Option<ValueKind> {
+        Some(match KIND {
+            XFORM => ValueKind::Matrix4d,
+            VISIBILITY => ValueKind::Bool,
+            _ => ValueKind::Token,
+        })
+    }
+
+    fn sample_times(&self, start: f32, end: f32) -> Option<SampleTimes> {
+        // Visibility and purpose are flattened at offset 0: constant over the shutter.
+        (KIND == XFORM)
+            .then(|| self.0.inner.world_sample_times(&self.0.path, start, end))
+            .flatten()
     }
 }
 
@@ -573,86 +594,33 @@ fn empty_container() -> DataSource {
     DataSource::Container(RetainedContainer::empty())
 }
 
-/// A flattened name not computed yet: handing it out, and handing out its fields, computes
-/// nothing. `xform`, `visibility` and `purpose` compute when a value is read; `primvars` and
-/// `materialBindings` when their names or children are asked (which primvars and bindings a
-/// prim has depends on its ancestors' values). The result is resolved once per handle.
+/// The flattened `primvars` or `materialBindings` of a prim, not computed yet: handing it out
+/// computes nothing; asking its names or children does (which primvars and bindings a prim has
+/// depends on its ancestors' values), once per handle.
 struct Deferred {
-    name: Name,
+    resolve: fn(&Inner, &Path, Option<&ContainerHandle>, u64) -> DataSource,
     path: Path,
     own: Option<ContainerHandle>,
     epoch: u64,
     inner: Arc<Inner>,
     resolved: OnceLock<DataSource>,
-    me: Weak<Deferred>,
 }
 
 impl Deferred {
-    fn resolve(&self) -> Option<&ContainerHandle> {
+    fn resolved(&self) -> Option<&ContainerHandle> {
         self.resolved
-            .get_or_init(|| {
-                self.inner
-                    .flattened(&self.path, self.own.as_ref(), self.name, self.epoch)
-            })
+            .get_or_init(|| (self.resolve)(&self.inner, &self.path, self.own.as_ref(), self.epoch))
             .as_container()
-    }
-
-    /// The one sampled field of `xform`, `visibility` or `purpose`.
-    fn field(&self) -> Option<Token> {
-        let t = tokens();
-        match self.name {
-            Name::Xform => Some(t.matrix),
-            Name::Visibility => Some(t.visibility),
-            Name::Purpose => Some(t.purpose),
-            Name::Primvars | Name::MaterialBindings => None,
-        }
-    }
-
-    fn resolved_field(&self) -> Option<SampledHandle> {
-        self.resolve()?.get(self.field()?)?.as_sampled().cloned()
     }
 }
 
 impl ContainerDataSource for Deferred {
     fn names(&self) -> Names {
-        match self.field() {
-            Some(field) if self.name == Name::Xform => {
-                [field, tokens().reset_xform_stack].into_iter().collect()
-            }
-            Some(field) => std::iter::once(field).collect(),
-            None => self.resolve().map(|c| c.names()).unwrap_or_default(),
-        }
+        self.resolved().map(|c| c.names()).unwrap_or_default()
     }
 
     fn get(&self, name: Token) -> Option<DataSource> {
-        match self.field() {
-            Some(field) if name == field => Some(DataSource::Sampled(self.me.upgrade()?)),
-            Some(_) if self.name == Name::Xform && name == tokens().reset_xform_stack => {
-                Some(TRUE.clone())
-            }
-            Some(_) => None,
-            None => self.resolve()?.get(name),
-        }
-    }
-}
-
-impl SampledDataSource for Deferred {
-    fn value(&self, shutter_offset: f32) -> Value {
-        self.resolved_field()
-            .map_or(Value::Empty, |field| field.value(shutter_offset))
-    }
-
-    fn value_kind(&self) -> Option<ValueKind> {
-        match self.name {
-            Name::Xform => Some(ValueKind::Matrix4d),
-            Name::Visibility => Some(ValueKind::Bool),
-            Name::Purpose => Some(ValueKind::Token),
-            Name::Primvars | Name::MaterialBindings => None,
-        }
-    }
-
-    fn sample_times(&self, start: f32, end: f32) -> Option<SampleTimes> {
-        self.resolved_field()?.sample_times(start, end)
+        self.resolved()?.get(name)
     }
 }
 
@@ -676,10 +644,8 @@ impl FlatteningSceneIndex {
         precision: Precision,
     ) -> Arc<FlatteningSceneIndex> {
         let inner = Arc::new(Inner {
-            source: Arc::new(Source {
-                input: input.clone(),
-                epoch: AtomicU64::new(0),
-            }),
+            input: input.clone(),
+            epoch: AtomicU64::new(0),
             precision,
             cache: RwLock::default(),
             bindings: RwLock::new(FxHashMap::default()),
@@ -710,7 +676,7 @@ impl FlatteningSceneIndex {
     /// invalidated cache (there is no window between the two).
     fn invalidate(&self) -> RwLockWriteGuard<'_, Cache> {
         let cache = write(&self.inner.cache);
-        self.inner.source.epoch.fetch_add(1, Ordering::AcqRel);
+        self.inner.epoch.fetch_add(1, Ordering::AcqRel);
         cache
     }
 }
@@ -718,22 +684,23 @@ impl FlatteningSceneIndex {
 impl SceneIndex for FlatteningSceneIndex {
     fn prim(&self, path: &Path) -> Prim {
         // Read before the input: a notice between the two makes the values stale, not cached.
-        let epoch = self.inner.source.epoch.load(Ordering::Acquire);
-        let input = self.inner.source.input.prim(path);
-        let data = FlattenedPrim {
+        let epoch = self.inner.epoch.load(Ordering::Acquire);
+        let input = self.inner.input.prim(path);
+        let data = Arc::new_cyclic(|me| FlattenedPrim {
             input: input.data,
             path: path.clone(),
             epoch,
             inner: self.inner.clone(),
-        };
+            me: me.clone(),
+        });
         Prim {
             ty: input.ty,
-            data: Some(Arc::new(data)),
+            data: Some(data),
         }
     }
 
     fn child_prim_names(&self, path: &Path) -> Names {
-        self.inner.source.input.child_prim_names(path)
+        self.inner.input.child_prim_names(path)
     }
 
     fn notice_sender(&self) -> &NoticeSender {
@@ -822,4 +789,4 @@ mod inherited;
 #[cfg(test)]
 mod tests;
 
-use inherited::{Inherited, MaterialBindings, Primvars, Purpose, Visibility, Xform};
+use inherited::{Contained, MaterialBindings, Primvars, Purpose, Visibility, Xform};

@@ -126,7 +126,7 @@ impl Table {
     ) {
         let seq = self.next_seq;
         self.next_seq += 1;
-        if let Some(parent) = path.parent().and_then(|parent| self.nodes.get_mut(&parent)) {
+        if let Some(parent) = path.parent().and_then(|parent| self.nodes.get_mut(parent)) {
             parent.children.insert(seq, path.name());
         }
         self.nodes.insert(
@@ -143,12 +143,12 @@ impl Table {
     /// Creates the missing ancestors of `path`, top-down, recording an Added entry for each.
     fn ensure_ancestors(&mut self, path: &Path, added: &mut Vec<AddedEntry>) {
         let mut missing: SmallVec<[Path; 8]> = SmallVec::new();
-        let mut current = path.parent();
+        let mut current = path.parent().cloned();
         while let Some(ancestor) = current {
             if self.nodes.contains_key(&ancestor) {
                 break;
             }
-            current = ancestor.parent();
+            current = ancestor.parent().cloned();
             missing.push(ancestor);
         }
         for ancestor in missing.into_iter().rev() {
@@ -166,7 +166,7 @@ impl Table {
         let Some(top) = self.nodes.remove(path) else {
             return Vec::new();
         };
-        if let Some(parent) = path.parent().and_then(|parent| self.nodes.get_mut(&parent)) {
+        if let Some(parent) = path.parent().and_then(|parent| self.nodes.get_mut(parent)) {
             parent.children.remove(&top.seq);
         }
         let mut detached = Vec::new();
@@ -351,7 +351,7 @@ impl RetainedSceneIndex {
                 } else {
                     let parent = old_path
                         .parent()
-                        .and_then(|p| new_paths.get(&p).cloned())
+                        .and_then(|p| new_paths.get(p).cloned())
                         .unwrap_or_else(|| new.clone());
                     parent.child_unchecked(old_path.name())
                 };

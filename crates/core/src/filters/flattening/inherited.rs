@@ -4,15 +4,16 @@
 //! inherits from what the parent passes, and where it is cached; the resolver does the rest:
 //! cache check, walk up to the nearest cached ancestor (or a deciding opinion, or the root) in
 //! a loop, fold down, store under the epoch. Adding an attribute is one `impl` here and a
-//! `Name` (its token, what it dirties and clears) with an arm in the two dispatches of
-//! `Inner::flattened` and `Inner::cached_flattened`.
+//! `Name` (its token, what it dirties and clears) with an arm in `FlattenedPrim::get`: a
+//! one-value attribute is served by a view of the prim, a container-valued one ([`Contained`])
+//! by a deferred container.
 
 use glam::DMat4;
 use smallvec::SmallVec;
 
 use super::{
-    Binding, Entry, FlattenedXform, InheritedPrimvars, Inner, LocalXform, Walk, compose,
-    empty_container, local_xform_of,
+    Binding, Entry, InheritedPrimvars, Inner, LocalXform, Walk, compose, empty_container,
+    local_xform_of,
 };
 use crate::data_source::overlay::OverlayContainer;
 use crate::data_source::retained::RetainedContainer;
@@ -21,7 +22,7 @@ use crate::path::Path;
 use crate::schema::{
     MaterialBindingSchema, MaterialBindingsSchema, PrimvarsSchema, PurposeSchema, VisibilitySchema,
 };
-use crate::sync::{Arc, LazyLock, read, write};
+use crate::sync::{Arc, read, write};
 use crate::token::Token;
 use crate::tokens::tokens;
 
@@ -55,6 +56,10 @@ pub(super) trait Inherited {
     fn cached_output(entry: &Entry) -> Option<Self::Output>;
     /// Caches a computed prim.
     fn store(entry: &mut Entry, passed: Self::Passed, output: Self::Output);
+}
+
+/// An inherited attribute whose value is a container (primvars, bindings).
+pub(super) trait Contained: Inherited {
     /// The output as the prim's data source (an empty container where there is nothing).
     fn data_source(output: Self::Output) -> DataSource;
 }
@@ -68,24 +73,41 @@ impl Inner {
         own: Option<&ContainerHandle>,
         epoch: u64,
     ) -> A::Output {
-        if let Some(output) = self.cached(path, A::cached_output) {
-            return output;
-        }
+        // One look at the cache for the prim and its parent: a reader going down the hierarchy
+        // (a sync, a traversal) finds the parent cached, and then nothing is walked.
+        let parent_passed = {
+            let cache = read(&self.cache);
+            if let Some(output) = cache.entries.get(path).and_then(A::cached_output) {
+                return output;
+            }
+            path.parent()
+                .and_then(|parent| cache.entries.get(parent))
+                .and_then(A::cached_passed)
+        };
         let opinion = A::read(own);
+        let near = if A::decides(&opinion) || path.is_root() {
+            Some(A::unset())
+        } else {
+            parent_passed
+        };
+        if let Some(passed) = near {
+            let (own_passed, result) = A::inherit(self, path, &passed, opinion);
+            let output = result.clone();
+            self.store_one(epoch, path, |entry| A::store(entry, own_passed, output));
+            return result;
+        }
         let mut chain: Walk<A::Opinion> = Walk::new();
         let mut passed = A::unset();
-        if !A::decides(&opinion) {
-            for ancestor in path.ancestors().skip(1) {
-                if let Some(cached) = self.cached(&ancestor, A::cached_passed) {
-                    passed = cached;
-                    break;
-                }
-                let above = A::read(self.source.input.prim(&ancestor).data.as_ref());
-                let decided = A::decides(&above);
-                chain.push((ancestor, above));
-                if decided {
-                    break;
-                }
+        for ancestor in path.ancestors().skip(1) {
+            if let Some(cached) = self.cached(&ancestor, A::cached_passed) {
+                passed = cached;
+                break;
+            }
+            let above = A::read(self.input.prim(&ancestor).data.as_ref());
+            let decided = A::decides(&above);
+            chain.push((ancestor, above));
+            if decided {
+                break;
             }
         }
         let mut computed: Walk<(A::Passed, A::Output)> = Walk::new();
@@ -101,11 +123,6 @@ impl Inner {
         });
         result
     }
-
-    /// The cached attribute `A` of `path` as a data source, if cached.
-    pub(super) fn cached_data_source<A: Inherited>(&self, path: &Path) -> Option<DataSource> {
-        self.cached(path, A::cached_output).map(A::data_source)
-    }
 }
 
 /// `xform`: the world matrix.
@@ -115,7 +132,7 @@ impl Inherited for Xform {
     type Opinion = LocalXform;
     /// The parent's world matrix (`None`: no matrix anywhere up the chain).
     type Passed = Option<DMat4>;
-    type Output = Arc<FlattenedXform>;
+    type Output = Option<DMat4>;
 
     fn unset() -> Option<DMat4> {
         None
@@ -128,25 +145,22 @@ impl Inherited for Xform {
     }
     fn inherit(
         inner: &Inner,
-        path: &Path,
+        _: &Path,
         above: &Option<DMat4>,
         local: LocalXform,
-    ) -> (Option<DMat4>, Arc<FlattenedXform>) {
+    ) -> (Option<DMat4>, Option<DMat4>) {
         let matrix = local.matrix.as_ref().and_then(|m| m.value(0.0).ok());
         let world = compose(inner.precision, *above, matrix, local.reset);
-        (world, inner.xform_data_source(path, world))
+        (world, world)
     }
     fn cached_passed(entry: &Entry) -> Option<Option<DMat4>> {
-        entry.xform.as_ref().map(|x| x.world)
+        entry.xform
     }
-    fn cached_output(entry: &Entry) -> Option<Arc<FlattenedXform>> {
-        entry.xform.clone()
+    fn cached_output(entry: &Entry) -> Option<Option<DMat4>> {
+        entry.xform
     }
-    fn store(entry: &mut Entry, _world: Option<DMat4>, output: Arc<FlattenedXform>) {
-        entry.xform = Some(output);
-    }
-    fn data_source(output: Arc<FlattenedXform>) -> DataSource {
-        DataSource::Container(output)
+    fn store(entry: &mut Entry, world: Option<DMat4>, _: Option<DMat4>) {
+        entry.xform = Some(world);
     }
 }
 
@@ -156,7 +170,7 @@ pub(super) struct Visibility;
 impl Inherited for Visibility {
     type Opinion = Option<bool>;
     type Passed = bool;
-    type Output = DataSource;
+    type Output = bool;
 
     fn unset() -> bool {
         true
@@ -168,26 +182,18 @@ impl Inherited for Visibility {
     fn decides(opinion: &Option<bool>) -> bool {
         *opinion == Some(false)
     }
-    fn inherit(_: &Inner, _: &Path, above: &bool, own: Option<bool>) -> (bool, DataSource) {
-        // Two values, two containers shared by every prim (a container per prim cost more
-        // than the world matrix cache).
-        static VISIBLE: LazyLock<DataSource> = LazyLock::new(|| visibility_container(true));
-        static INVISIBLE: LazyLock<DataSource> = LazyLock::new(|| visibility_container(false));
+    fn inherit(_: &Inner, _: &Path, above: &bool, own: Option<bool>) -> (bool, bool) {
         let visible = *above && own != Some(false);
-        let data = if visible { &VISIBLE } else { &INVISIBLE };
-        (visible, DataSource::clone(data))
+        (visible, visible)
     }
     fn cached_passed(entry: &Entry) -> Option<bool> {
-        entry.others()?.visibility.as_ref().map(|v| v.0)
+        entry.others()?.visibility
     }
-    fn cached_output(entry: &Entry) -> Option<DataSource> {
-        entry.others()?.visibility.as_ref().map(|v| v.1.clone())
+    fn cached_output(entry: &Entry) -> Option<bool> {
+        entry.others()?.visibility
     }
-    fn store(entry: &mut Entry, visible: bool, output: DataSource) {
-        entry.others_mut().visibility = Some((visible, output));
-    }
-    fn data_source(output: DataSource) -> DataSource {
-        output
+    fn store(entry: &mut Entry, visible: bool, _: bool) {
+        entry.others_mut().visibility = Some(visible);
     }
 }
 
@@ -197,7 +203,7 @@ pub(super) struct Purpose;
 impl Inherited for Purpose {
     type Opinion = Option<Token>;
     type Passed = Token;
-    type Output = DataSource;
+    type Output = Token;
 
     fn unset() -> Token {
         tokens().geometry
@@ -209,41 +215,18 @@ impl Inherited for Purpose {
     fn decides(opinion: &Option<Token>) -> bool {
         opinion.is_some()
     }
-    fn inherit(_: &Inner, _: &Path, above: &Token, own: Option<Token>) -> (Token, DataSource) {
+    fn inherit(_: &Inner, _: &Path, above: &Token, own: Option<Token>) -> (Token, Token) {
         let purpose = own.unwrap_or(*above);
-        (purpose, purpose_container(purpose))
+        (purpose, purpose)
     }
     fn cached_passed(entry: &Entry) -> Option<Token> {
-        entry.others()?.purpose.as_ref().map(|v| v.0)
+        entry.others()?.purpose
     }
-    fn cached_output(entry: &Entry) -> Option<DataSource> {
-        entry.others()?.purpose.as_ref().map(|v| v.1.clone())
+    fn cached_output(entry: &Entry) -> Option<Token> {
+        entry.others()?.purpose
     }
-    fn store(entry: &mut Entry, purpose: Token, output: DataSource) {
-        entry.others_mut().purpose = Some((purpose, output));
-    }
-    fn data_source(output: DataSource) -> DataSource {
-        output
-    }
-}
-
-fn visibility_container(visible: bool) -> DataSource {
-    DataSource::Container(VisibilitySchema::builder().visibility(visible).build())
-}
-
-/// The flattened `purpose` container of `purpose`: one shared container for each of USD's four
-/// purposes, a new one for any other token.
-fn purpose_container(purpose: Token) -> DataSource {
-    static STANDARD: LazyLock<[(Token, DataSource); 4]> = LazyLock::new(|| {
-        let t = tokens();
-        [t.geometry, t.render, t.proxy, t.guide].map(|purpose| {
-            let data = DataSource::Container(PurposeSchema::builder().purpose(purpose).build());
-            (purpose, data)
-        })
-    });
-    match STANDARD.iter().find(|(standard, _)| *standard == purpose) {
-        Some((_, data)) => data.clone(),
-        None => DataSource::Container(PurposeSchema::builder().purpose(purpose).build()),
+    fn store(entry: &mut Entry, purpose: Token, _: Token) {
+        entry.others_mut().purpose = Some(purpose);
     }
 }
 
@@ -303,6 +286,9 @@ impl Inherited for Primvars {
     fn store(entry: &mut Entry, passed: InheritedPrimvars, output: Option<DataSource>) {
         entry.others_mut().primvars = Some((passed, output));
     }
+}
+
+impl Contained for Primvars {
     fn data_source(output: Option<DataSource>) -> DataSource {
         output.unwrap_or_else(empty_container)
     }
@@ -381,6 +367,9 @@ impl Inherited for MaterialBindings {
     fn store(entry: &mut Entry, passed: Arc<[Binding]>, output: Option<DataSource>) {
         entry.others_mut().bindings = Some((passed, output));
     }
+}
+
+impl Contained for MaterialBindings {
     fn data_source(output: Option<DataSource>) -> DataSource {
         output.unwrap_or_else(empty_container)
     }
