@@ -134,8 +134,8 @@ type InheritedPrimvars = Arc<[(Token, DataSource)]>;
 
 #[derive(Default)]
 struct Entry {
-    /// World matrix at offset 0 once computed (`Some(None)`: no matrix anywhere up the chain).
-    xform: Option<Option<DMat4>>,
+    /// Where the world matrix at offset 0 is, once computed.
+    xform: World,
     /// The other names, boxed: the cache is one entry per read prim (and its ancestors), and a
     /// small entry keeps the table compact for the common transform-only reader.
     others: Option<Box<Others>>,
@@ -163,7 +163,9 @@ impl Entry {
     fn has(&self, name: Name) -> bool {
         let others = self.others();
         match name {
-            Name::Xform => self.xform.is_some() || others.is_some_and(|o| !o.offsets.is_empty()),
+            Name::Xform => {
+                self.xform != World::Uncached || others.is_some_and(|o| !o.offsets.is_empty())
+            }
             Name::Visibility => others.is_some_and(|o| o.visibility.is_some()),
             Name::Purpose => others.is_some_and(|o| o.purpose.is_some()),
             Name::Primvars => others.is_some_and(|o| o.primvars.is_some()),
@@ -171,10 +173,11 @@ impl Entry {
         }
     }
 
-    fn clear(&mut self, name: Name) -> bool {
+    /// Clears `name`, giving a world matrix's slot back to `worlds`; true if it was cached.
+    fn clear(&mut self, name: Name, worlds: &mut Worlds) -> bool {
         let had = self.has(name);
         if name == Name::Xform {
-            self.xform = None;
+            worlds.release(std::mem::take(&mut self.xform));
         }
         if let Some(others) = self.others.as_deref_mut() {
             match name {
@@ -205,14 +208,103 @@ impl Entry {
     }
 }
 
+/// Where a prim's world matrix at offset 0 is.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+enum World {
+    /// Not computed.
+    #[default]
+    Uncached,
+    /// Computed: no matrix is authored anywhere up the chain.
+    Unauthored,
+    /// Computed: at this index of [`Worlds`].
+    At(u32),
+}
+
+/// The cached world matrices, in fixed-size chunks with a free list: a cache entry holds an
+/// index, so the table stays small (growing it moves 48-byte entries, not matrices), a cold
+/// read allocates nothing per prim, and growing never copies a matrix. Its length is the most
+/// matrices cached at once.
+#[derive(Default)]
+struct Worlds {
+    chunks: Vec<Vec<DMat4>>,
+    free: Vec<u32>,
+}
+
+/// Matrices per chunk of [`Worlds`] (32 KiB).
+const CHUNK: usize = 256;
+
+impl Worlds {
+    /// The cached value of `world`: `None` when not cached, `Some(None)` when unauthored.
+    fn get(&self, world: World) -> Option<Option<DMat4>> {
+        match world {
+            World::Uncached => None,
+            World::Unauthored => Some(None),
+            World::At(index) => self.slot(index).copied().map(Some),
+        }
+    }
+
+    fn slot(&self, index: u32) -> Option<&DMat4> {
+        let index = index as usize;
+        self.chunks.get(index / CHUNK)?.get(index % CHUNK)
+    }
+
+    fn slot_mut(&mut self, index: u32) -> Option<&mut DMat4> {
+        let index = index as usize;
+        self.chunks.get_mut(index / CHUNK)?.get_mut(index % CHUNK)
+    }
+
+    /// Stores `value` in place of `current` (reusing its slot).
+    fn set(&mut self, current: World, value: Option<DMat4>) -> World {
+        let Some(matrix) = value else {
+            self.release(current);
+            return World::Unauthored;
+        };
+        if let World::At(index) = current
+            && let Some(slot) = self.slot_mut(index)
+        {
+            *slot = matrix;
+            return current;
+        }
+        if let Some(index) = self.free.pop()
+            && let Some(slot) = self.slot_mut(index)
+        {
+            *slot = matrix;
+            return World::At(index);
+        }
+        let full = self.chunks.len().saturating_sub(1) * CHUNK;
+        let len = full + self.chunks.last().map_or(0, Vec::len);
+        // Past four billion cached matrices, further ones are computed on each read.
+        let Ok(index) = u32::try_from(len) else {
+            return World::Uncached;
+        };
+        match self.chunks.last_mut() {
+            Some(chunk) if chunk.len() < CHUNK => chunk.push(matrix),
+            _ => {
+                let mut chunk = Vec::with_capacity(CHUNK);
+                chunk.push(matrix);
+                self.chunks.push(chunk);
+            }
+        }
+        World::At(index)
+    }
+
+    fn release(&mut self, world: World) {
+        if let World::At(index) = world {
+            self.free.push(index);
+        }
+    }
+}
+
 #[derive(Default)]
 struct Cache {
     entries: FxHashMap<Path, Entry>,
+    worlds: Worlds,
 }
 
 impl Cache {
-    /// The entry for `path`, created (and registered with its ancestors) if missing.
-    fn entry_mut(&mut self, path: &Path) -> &mut Entry {
+    /// The entry for `path`, created (and registered with its ancestors) if missing, with the
+    /// world matrices its `xform` points into.
+    fn slot(&mut self, path: &Path) -> (&mut Worlds, &mut Entry) {
         if !self.entries.contains_key(path) {
             let mut child = path.clone();
             while let Some(parent) = child.parent().cloned() {
@@ -232,13 +324,26 @@ impl Cache {
                 }
             }
         }
-        self.entries.entry(path.clone()).or_default()
+        (
+            &mut self.worlds,
+            self.entries.entry(path.clone()).or_default(),
+        )
+    }
+
+    /// Clears `names` on `path` itself.
+    fn clear_own(&mut self, path: &Path, names: &[Name]) {
+        if let Some(own) = self.entries.get_mut(path) {
+            for &name in names {
+                own.clear(name, &mut self.worlds);
+            }
+        }
     }
 
     /// Removes the cached subtree at `path` (the root clears everything).
     fn remove_subtree(&mut self, path: &Path) {
         if path.is_root() {
             self.entries.clear();
+            self.worlds = Worlds::default();
             return;
         }
         let Some(top) = self.entries.remove(path) else {
@@ -252,6 +357,7 @@ impl Cache {
         }
         let mut stack: Vec<Entry> = vec![top];
         while let Some(entry) = stack.pop() {
+            self.worlds.release(entry.xform);
             stack.extend(
                 entry
                     .children
@@ -274,7 +380,7 @@ impl Cache {
             };
             let mut locators = LocatorSet::new();
             for &name in names {
-                if entry.clear(name) {
+                if entry.clear(name, &mut self.worlds) {
                     locators.insert(Locator::from_token(name.token()));
                 }
             }
@@ -360,27 +466,33 @@ fn xform_chain(input: &dyn SceneIndex, path: &Path) -> Vec<LocalXform> {
 static TRUE: LazyLock<DataSource> = LazyLock::new(|| RetainedSampled::data_source(true));
 
 impl Inner {
-    fn cached<T>(&self, path: &Path, pick: impl Fn(&Entry) -> Option<T>) -> Option<T> {
-        read(&self.cache).entries.get(path).and_then(pick)
+    fn cached<T>(&self, path: &Path, pick: impl Fn(&Worlds, &Entry) -> Option<T>) -> Option<T> {
+        let cache = read(&self.cache);
+        cache
+            .entries
+            .get(path)
+            .and_then(|entry| pick(&cache.worlds, entry))
     }
 
     /// Caches values computed from a walk started at `epoch`, unless a notice invalidated
     /// something since (the values may be stale then).
-    fn store<T>(&self, epoch: u64, computed: Walk<T>, put: impl Fn(&mut Entry, T)) {
+    fn store<T>(&self, epoch: u64, computed: Walk<T>, put: impl Fn(&mut Worlds, &mut Entry, T)) {
         let mut cache = write(&self.cache);
         if self.epoch.load(Ordering::Acquire) != epoch {
             return;
         }
         for (path, value) in computed {
-            put(cache.entry_mut(&path), value);
+            let (worlds, entry) = cache.slot(&path);
+            put(worlds, entry, value);
         }
     }
 
     /// Caches one prim computed from data got at `epoch` (as [`Inner::store`]).
-    fn store_one(&self, epoch: u64, path: &Path, put: impl FnOnce(&mut Entry)) {
+    fn store_one(&self, epoch: u64, path: &Path, put: impl FnOnce(&mut Worlds, &mut Entry)) {
         let mut cache = write(&self.cache);
         if self.epoch.load(Ordering::Acquire) == epoch {
-            put(cache.entry_mut(path));
+            let (worlds, entry) = cache.slot(path);
+            put(worlds, entry);
         }
     }
 
@@ -388,7 +500,7 @@ impl Inner {
     /// or composed up the chain of local matrices sampled there (and kept, unless a notice came
     /// while composing: the walk may have read a mix of old and new opinions).
     fn world_at(&self, path: &Path, shutter_offset: f32) -> DMat4 {
-        if let Some(kept) = self.cached(path, |entry| entry.kept_offset(shutter_offset)) {
+        if let Some(kept) = self.cached(path, |_, entry| entry.kept_offset(shutter_offset)) {
             return kept;
         }
         let epoch = self.epoch.load(Ordering::Acquire);
@@ -404,7 +516,7 @@ impl Inner {
                 compose(self.precision, world, matrix, local.reset)
             })
             .unwrap_or(DMat4::IDENTITY);
-        self.store_one(epoch, path, |entry| {
+        self.store_one(epoch, path, |_, entry| {
             if entry.kept_offset(shutter_offset).is_none() {
                 let offsets = &mut entry.others_mut().offsets;
                 if offsets.len() < KEPT_OFFSETS {
@@ -723,11 +835,7 @@ impl SceneIndexObserver for FlatteningSceneIndex {
             let mut cache = self.invalidate();
             for entry in entries {
                 cache.invalidate_descendants(&entry.path, &NAMES, &mut dirtied);
-                if let Some(own) = cache.entries.get_mut(&entry.path) {
-                    for name in NAMES {
-                        own.clear(name);
-                    }
-                }
+                cache.clear_own(&entry.path, &NAMES);
             }
         }
         self.sender.send_added(self, entries);
@@ -761,11 +869,7 @@ impl SceneIndexObserver for FlatteningSceneIndex {
                 if names.is_empty() {
                     continue;
                 }
-                if let Some(own) = cache.entries.get_mut(&entry.path) {
-                    for &name in &names {
-                        own.clear(name);
-                    }
-                }
+                cache.clear_own(&entry.path, &names);
                 cache.invalidate_descendants(&entry.path, &names, &mut descendants);
             }
         }

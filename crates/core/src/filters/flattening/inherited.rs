@@ -12,7 +12,7 @@ use glam::DMat4;
 use smallvec::SmallVec;
 
 use super::{
-    Binding, Entry, InheritedPrimvars, Inner, LocalXform, Walk, compose, empty_container,
+    Binding, Entry, InheritedPrimvars, Inner, LocalXform, Walk, Worlds, compose, empty_container,
     local_xform_of,
 };
 use crate::data_source::overlay::OverlayContainer;
@@ -51,11 +51,11 @@ pub(super) trait Inherited {
         opinion: Self::Opinion,
     ) -> (Self::Passed, Self::Output);
     /// What a cached prim passes down.
-    fn cached_passed(entry: &Entry) -> Option<Self::Passed>;
+    fn cached_passed(worlds: &Worlds, entry: &Entry) -> Option<Self::Passed>;
     /// What a cached prim hands out.
-    fn cached_output(entry: &Entry) -> Option<Self::Output>;
+    fn cached_output(worlds: &Worlds, entry: &Entry) -> Option<Self::Output>;
     /// Caches a computed prim.
-    fn store(entry: &mut Entry, passed: Self::Passed, output: Self::Output);
+    fn store(worlds: &mut Worlds, entry: &mut Entry, passed: Self::Passed, output: Self::Output);
 }
 
 /// An inherited attribute whose value is a container (primvars, bindings).
@@ -77,12 +77,16 @@ impl Inner {
         // (a sync, a traversal) finds the parent cached, and then nothing is walked.
         let parent_passed = {
             let cache = read(&self.cache);
-            if let Some(output) = cache.entries.get(path).and_then(A::cached_output) {
+            if let Some(output) = cache
+                .entries
+                .get(path)
+                .and_then(|entry| A::cached_output(&cache.worlds, entry))
+            {
                 return output;
             }
             path.parent()
                 .and_then(|parent| cache.entries.get(parent))
-                .and_then(A::cached_passed)
+                .and_then(|entry| A::cached_passed(&cache.worlds, entry))
         };
         let opinion = A::read(own);
         let near = if A::decides(&opinion) || path.is_root() {
@@ -93,7 +97,9 @@ impl Inner {
         if let Some(passed) = near {
             let (own_passed, result) = A::inherit(self, path, &passed, opinion);
             let output = result.clone();
-            self.store_one(epoch, path, |entry| A::store(entry, own_passed, output));
+            self.store_one(epoch, path, |worlds, entry| {
+                A::store(worlds, entry, own_passed, output)
+            });
             return result;
         }
         let mut chain: Walk<A::Opinion> = Walk::new();
@@ -118,8 +124,8 @@ impl Inner {
         }
         let (own_passed, result) = A::inherit(self, path, &passed, opinion);
         computed.push((path.clone(), (own_passed, result.clone())));
-        self.store(epoch, computed, |entry, (passed, output)| {
-            A::store(entry, passed, output)
+        self.store(epoch, computed, |worlds, entry, (passed, output)| {
+            A::store(worlds, entry, passed, output)
         });
         result
     }
@@ -153,14 +159,14 @@ impl Inherited for Xform {
         let world = compose(inner.precision, *above, matrix, local.reset);
         (world, world)
     }
-    fn cached_passed(entry: &Entry) -> Option<Option<DMat4>> {
-        entry.xform
+    fn cached_passed(worlds: &Worlds, entry: &Entry) -> Option<Option<DMat4>> {
+        worlds.get(entry.xform)
     }
-    fn cached_output(entry: &Entry) -> Option<Option<DMat4>> {
-        entry.xform
+    fn cached_output(worlds: &Worlds, entry: &Entry) -> Option<Option<DMat4>> {
+        worlds.get(entry.xform)
     }
-    fn store(entry: &mut Entry, world: Option<DMat4>, _: Option<DMat4>) {
-        entry.xform = Some(world);
+    fn store(worlds: &mut Worlds, entry: &mut Entry, world: Option<DMat4>, _: Option<DMat4>) {
+        entry.xform = worlds.set(entry.xform, world);
     }
 }
 
@@ -186,13 +192,13 @@ impl Inherited for Visibility {
         let visible = *above && own != Some(false);
         (visible, visible)
     }
-    fn cached_passed(entry: &Entry) -> Option<bool> {
+    fn cached_passed(_: &Worlds, entry: &Entry) -> Option<bool> {
         entry.others()?.visibility
     }
-    fn cached_output(entry: &Entry) -> Option<bool> {
+    fn cached_output(_: &Worlds, entry: &Entry) -> Option<bool> {
         entry.others()?.visibility
     }
-    fn store(entry: &mut Entry, visible: bool, _: bool) {
+    fn store(_: &mut Worlds, entry: &mut Entry, visible: bool, _: bool) {
         entry.others_mut().visibility = Some(visible);
     }
 }
@@ -219,13 +225,13 @@ impl Inherited for Purpose {
         let purpose = own.unwrap_or(*above);
         (purpose, purpose)
     }
-    fn cached_passed(entry: &Entry) -> Option<Token> {
+    fn cached_passed(_: &Worlds, entry: &Entry) -> Option<Token> {
         entry.others()?.purpose
     }
-    fn cached_output(entry: &Entry) -> Option<Token> {
+    fn cached_output(_: &Worlds, entry: &Entry) -> Option<Token> {
         entry.others()?.purpose
     }
-    fn store(entry: &mut Entry, purpose: Token, _: Token) {
+    fn store(_: &mut Worlds, entry: &mut Entry, purpose: Token, _: Token) {
         entry.others_mut().purpose = Some(purpose);
     }
 }
@@ -277,13 +283,18 @@ impl Inherited for Primvars {
         );
         (Arc::from(merged), Some(data))
     }
-    fn cached_passed(entry: &Entry) -> Option<InheritedPrimvars> {
+    fn cached_passed(_: &Worlds, entry: &Entry) -> Option<InheritedPrimvars> {
         entry.others()?.primvars.as_ref().map(|v| v.0.clone())
     }
-    fn cached_output(entry: &Entry) -> Option<Option<DataSource>> {
+    fn cached_output(_: &Worlds, entry: &Entry) -> Option<Option<DataSource>> {
         entry.others()?.primvars.as_ref().map(|v| v.1.clone())
     }
-    fn store(entry: &mut Entry, passed: InheritedPrimvars, output: Option<DataSource>) {
+    fn store(
+        _: &mut Worlds,
+        entry: &mut Entry,
+        passed: InheritedPrimvars,
+        output: Option<DataSource>,
+    ) {
         entry.others_mut().primvars = Some((passed, output));
     }
 }
@@ -358,13 +369,18 @@ impl Inherited for MaterialBindings {
         let data = inner.bindings_data_source(&resolved);
         (resolved, data)
     }
-    fn cached_passed(entry: &Entry) -> Option<Arc<[Binding]>> {
+    fn cached_passed(_: &Worlds, entry: &Entry) -> Option<Arc<[Binding]>> {
         entry.others()?.bindings.as_ref().map(|v| v.0.clone())
     }
-    fn cached_output(entry: &Entry) -> Option<Option<DataSource>> {
+    fn cached_output(_: &Worlds, entry: &Entry) -> Option<Option<DataSource>> {
         entry.others()?.bindings.as_ref().map(|v| v.1.clone())
     }
-    fn store(entry: &mut Entry, passed: Arc<[Binding]>, output: Option<DataSource>) {
+    fn store(
+        _: &mut Worlds,
+        entry: &mut Entry,
+        passed: Arc<[Binding]>,
+        output: Option<DataSource>,
+    ) {
         entry.others_mut().bindings = Some((passed, output));
     }
 }
