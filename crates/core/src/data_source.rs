@@ -20,6 +20,9 @@
 //!   stays with whoever owns the frame, in `f64`.
 //! - **`names()` and `get()` agree.** Every listed name gives `Some` from `get`, and `get` gives
 //!   `None` for a name that is not listed.
+//! - **Reading edits nothing.** A read never edits a scene index or sends a notice: a filter
+//!   may read its input while holding its cache's read lock (the flattening finds a prim's
+//!   constant primvars so, when a child first asks), and a notice takes the write lock.
 
 pub mod editor;
 pub mod lazy;

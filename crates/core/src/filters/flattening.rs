@@ -151,8 +151,9 @@ struct Others {
     offsets: Vec<(f32, DMat4)>,
     visibility: Option<bool>,
     purpose: Option<Token>,
-    /// Constant primvars this prim passes to its children, and the handed-out container.
-    primvars: Option<(InheritedPrimvars, Option<DataSource>)>,
+    /// Constant primvars this prim passes to its children (found when a child first asks),
+    /// and the handed-out container.
+    primvars: Option<(PassedPrimvars, Option<DataSource>)>,
     bindings: Option<(Arc<[Binding]>, Option<DataSource>)>,
 }
 
@@ -893,4 +894,6 @@ mod inherited;
 #[cfg(test)]
 mod tests;
 
-use inherited::{Contained, MaterialBindings, Primvars, Purpose, Visibility, Xform};
+use inherited::{
+    Contained, MaterialBindings, PassedPrimvars, Primvars, Purpose, Visibility, Xform,
+};

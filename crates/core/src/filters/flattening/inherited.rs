@@ -22,7 +22,7 @@ use crate::path::Path;
 use crate::schema::{
     MaterialBindingSchema, MaterialBindingsSchema, PrimvarsSchema, PurposeSchema, VisibilitySchema,
 };
-use crate::sync::{Arc, read, write};
+use crate::sync::{Arc, OnceLock, read, write};
 use crate::token::Token;
 use crate::tokens::tokens;
 
@@ -239,14 +239,51 @@ impl Inherited for Purpose {
 /// `primvars`: the own primvars, plus the constant primvars of ancestors not defined here.
 pub(super) struct Primvars;
 
+/// The constant primvars a prim passes to its children: its own constant ones over what its
+/// parent passed. Finding its own means reading every primvar's interpolation, so it is done
+/// when a child first asks: a leaf (nearly every prim a renderer syncs) never pays for it.
+#[derive(Clone)]
+pub(super) struct PassedPrimvars {
+    own: Option<PrimvarsSchema>,
+    above: InheritedPrimvars,
+    merged: OnceLock<InheritedPrimvars>,
+}
+
+impl PassedPrimvars {
+    fn ready(primvars: InheritedPrimvars) -> PassedPrimvars {
+        PassedPrimvars {
+            own: None,
+            above: primvars.clone(),
+            merged: OnceLock::from(primvars),
+        }
+    }
+
+    /// The passed primvars, found on the first call (on this value: the cache asks its own).
+    fn get(&self) -> &InheritedPrimvars {
+        self.merged.get_or_init(|| {
+            let constants = self.own.as_ref().map(constant_primvars).unwrap_or_default();
+            if constants.is_empty() {
+                return self.above.clone();
+            }
+            let mut merged: Vec<(Token, DataSource)> = constants.to_vec();
+            merged.extend(
+                self.above
+                    .iter()
+                    .filter(|(n, _)| !constants.iter().any(|(c, _)| c == n))
+                    .cloned(),
+            );
+            Arc::from(merged)
+        })
+    }
+}
+
 impl Inherited for Primvars {
     type Opinion = Option<PrimvarsSchema>;
-    /// The constant primvars passed to children.
-    type Passed = InheritedPrimvars;
+    type Passed = PassedPrimvars;
     type Output = Option<DataSource>;
 
-    fn unset() -> InheritedPrimvars {
-        Arc::from(Vec::new())
+    fn unset() -> PassedPrimvars {
+        PassedPrimvars::ready(Arc::from(Vec::new()))
     }
     fn read(data: Option<&ContainerHandle>) -> Option<PrimvarsSchema> {
         PrimvarsSchema::from_prim(data?)
@@ -254,37 +291,36 @@ impl Inherited for Primvars {
     fn inherit(
         _: &Inner,
         _: &Path,
-        above: &InheritedPrimvars,
+        above: &PassedPrimvars,
         own: Option<PrimvarsSchema>,
-    ) -> (InheritedPrimvars, Option<DataSource>) {
-        let Some(authored) = own else {
-            let data =
-                (!above.is_empty()).then(|| RetainedContainer::data_source(above.iter().cloned()));
-            return (above.clone(), data);
-        };
-        let data = if above.is_empty() {
-            DataSource::Container(authored.container().clone())
-        } else {
-            DataSource::Container(OverlayContainer::handle([
+    ) -> (PassedPrimvars, Option<DataSource>) {
+        let above = above.get();
+        let data = match &own {
+            None => {
+                (!above.is_empty()).then(|| RetainedContainer::data_source(above.iter().cloned()))
+            }
+            Some(authored) if above.is_empty() => {
+                Some(DataSource::Container(authored.container().clone()))
+            }
+            Some(authored) => Some(DataSource::Container(OverlayContainer::handle([
                 authored.container().clone(),
                 RetainedContainer::handle(above.iter().cloned()),
-            ]))
+            ]))),
         };
-        let constants = constant_primvars(&authored);
-        if constants.is_empty() {
-            return (above.clone(), Some(data));
-        }
-        let mut merged: Vec<(Token, DataSource)> = constants.to_vec();
-        merged.extend(
-            above
-                .iter()
-                .filter(|(n, _)| !constants.iter().any(|(c, _)| c == n))
-                .cloned(),
-        );
-        (Arc::from(merged), Some(data))
+        let passed = match own {
+            None => PassedPrimvars::ready(above.clone()),
+            Some(own) => PassedPrimvars {
+                own: Some(own),
+                above: above.clone(),
+                merged: OnceLock::new(),
+            },
+        };
+        (passed, data)
     }
-    fn cached_passed(_: &Worlds, entry: &Entry) -> Option<InheritedPrimvars> {
-        entry.others()?.primvars.as_ref().map(|v| v.0.clone())
+    fn cached_passed(_: &Worlds, entry: &Entry) -> Option<PassedPrimvars> {
+        // Found on the cached value itself, so every later child reuses it.
+        let (passed, _) = entry.others()?.primvars.as_ref()?;
+        Some(PassedPrimvars::ready(passed.get().clone()))
     }
     fn cached_output(_: &Worlds, entry: &Entry) -> Option<Option<DataSource>> {
         entry.others()?.primvars.as_ref().map(|v| v.1.clone())
@@ -292,7 +328,7 @@ impl Inherited for Primvars {
     fn store(
         _: &mut Worlds,
         entry: &mut Entry,
-        passed: InheritedPrimvars,
+        passed: PassedPrimvars,
         output: Option<DataSource>,
     ) {
         entry.others_mut().primvars = Some((passed, output));

@@ -792,3 +792,55 @@ fn world_slots_are_reused_across_chunks() {
     assert_eq!(worlds.get(World::Unauthored), Some(None));
     assert_eq!(worlds.get(World::Uncached), None);
 }
+
+/// An interpolation that counts its reads.
+struct CountedInterpolation {
+    reads: crate::sync::AtomicU64,
+}
+
+impl SampledDataSource for CountedInterpolation {
+    fn value(&self, _: f32) -> Value {
+        self.reads.fetch_add(1, Ordering::SeqCst);
+        Value::Token(tokens().constant)
+    }
+    fn value_kind(&self) -> Option<ValueKind> {
+        Some(ValueKind::Token)
+    }
+}
+
+#[test]
+fn a_prims_constant_primvars_are_found_when_a_child_first_asks() {
+    let input = RetainedSceneIndex::new();
+    let counted = Arc::new(CountedInterpolation {
+        reads: crate::sync::AtomicU64::new(0),
+    });
+    let interpolation: SampledHandle = counted.clone();
+    let opacity = PrimvarSchema::builder()
+        .primvar_value(0.5f32)
+        .interpolation(interpolation)
+        .build();
+    let own = PrimvarsSchema::builder()
+        .primvar(t("displayOpacity"), opacity)
+        .build();
+    add(
+        &input,
+        "/A",
+        vec![(tokens().primvars, DataSource::Container(own))],
+    );
+    add(&input, "/A/B", vec![]);
+    add(&input, "/A/C", vec![]);
+    let scene = flattened(&input);
+    let opacity_of = |path: &str| -> Option<Value> {
+        let data = scene.prim(&p(path)).data.unwrap();
+        let primvars = PrimvarsSchema::from_prim(&data)?;
+        assert_eq!(primvars.names().to_vec(), vec![t("displayOpacity")]);
+        Some(primvars.primvar(t("displayOpacity"))?.value()?.value(0.0))
+    };
+    let reads = || counted.reads.load(Ordering::SeqCst);
+    assert_eq!(opacity_of("/A"), Some(Value::Float(0.5)));
+    assert_eq!(reads(), 0, "the prim's own primvars need no scan");
+    assert_eq!(opacity_of("/A/B"), Some(Value::Float(0.5)));
+    assert_eq!(reads(), 1, "the first child finds the parent's constants");
+    assert_eq!(opacity_of("/A/C"), Some(Value::Float(0.5)));
+    assert_eq!(reads(), 1, "found once, on the parent's cache entry");
+}
