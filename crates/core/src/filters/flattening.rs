@@ -35,7 +35,10 @@
 //! bool, a token), at shutter offset 0 and at up to eight other offsets once read there
 //! (motion-blur samples, computed walking the ancestors). A read walks up only to the nearest
 //! cached ancestor, in a loop: any depth is fine; a reader going down the hierarchy finds the
-//! parent cached in the same look at the cache as the prim itself.
+//! parent cached in the same look at the cache as the prim itself. The world matrices live in
+//! a chunked slab (a cache entry holds an index). The constant primvars a prim passes to its
+//! children are found when the first child asks, and kept on the prim's entry; reading the
+//! prim's own primvars does not scan them.
 //!
 //! A dirtied `xform`, `visibility`, `purpose`, `primvars` or `materialBindings` on a prim
 //! forwards the input entry and adds one Dirtied entry for each **cached** descendant whose

@@ -243,10 +243,16 @@ impl SceneIndexObserver for MergingSceneIndex {
 
 impl SceneIndex for MergingSceneIndex {
     fn prim(&self, path: &Path) -> Prim {
-        let inputs = self.contributing(path);
-        if inputs.len() == 1 {
-            return inputs[0].prim(path);
+        {
+            // One contributing input (the common case) is read in place: cloning its handle
+            // would make every sync thread write the input's one reference count.
+            let all = read(&self.inputs);
+            let mut contributing = all.iter().filter(|i| path.has_prefix(&i.root));
+            if let (Some(only), None) = (contributing.next(), contributing.next()) {
+                return only.input.scene().prim(path);
+            }
         }
+        let inputs = self.contributing(path);
         let mut ty = Token::empty();
         let mut data: SmallVec<[ContainerHandle; 4]> = SmallVec::new();
         for input in &inputs {
