@@ -33,7 +33,11 @@
 //! allocates nothing, and each value read asks the cache (a read through an old handle sees what
 //! is cached now). Results are cached per prim and name as plain values (a world matrix, a
 //! bool, a token), at shutter offset 0 and at up to eight other offsets once read there
-//! (motion-blur samples, computed walking the ancestors). A read walks up only to the nearest
+//! (motion-blur samples, computed walking the ancestors). A prim whose own opinion decides
+//! its value (a transform that resets the stack, as every legacy prim's; `visibility` false;
+//! an authored `purpose`) is not cached when read: the read has the prim's data in hand, so
+//! reading the opinion again costs less than storing it; a child's walk caches it when it
+//! needs what the prim passes down. A read walks up only to the nearest
 //! cached ancestor, in a loop: any depth is fine; a reader going down the hierarchy finds the
 //! parent cached in the same look at the cache as the prim itself. The world matrices live in
 //! a chunked slab (a cache entry holds an index). The constant primvars a prim passes to its

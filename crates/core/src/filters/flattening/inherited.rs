@@ -11,10 +11,7 @@
 use glam::DMat4;
 use smallvec::SmallVec;
 
-use super::{
-    Binding, Entry, InheritedPrimvars, Inner, LocalXform, Walk, Worlds, compose, empty_container,
-    local_xform_of,
-};
+use super::{Binding, Entry, InheritedPrimvars, Inner, Walk, Worlds, compose, empty_container};
 use crate::data_source::overlay::OverlayContainer;
 use crate::data_source::retained::RetainedContainer;
 use crate::data_source::{ContainerHandle, DataSource};
@@ -25,6 +22,7 @@ use crate::schema::{
 use crate::sync::{Arc, OnceLock, read, write};
 use crate::token::Token;
 use crate::tokens::tokens;
+use crate::value::ValueType;
 
 /// One inherited attribute; see the module docs.
 pub(super) trait Inherited {
@@ -89,7 +87,14 @@ impl Inner {
                 .and_then(|entry| A::cached_passed(&cache.worlds, entry))
         };
         let opinion = A::read(own);
-        let near = if A::decides(&opinion) || path.is_root() {
+        if A::decides(&opinion) {
+            // Nothing above matters: the value is the prim's own opinion, which this read has
+            // in hand, so storing it would cost more than reading it again (every legacy
+            // prim's transform resets the stack). A child's walk caches it when it needs what
+            // the prim passes down.
+            return A::inherit(self, path, &A::unset(), opinion).1;
+        }
+        let near = if path.is_root() {
             Some(A::unset())
         } else {
             parent_passed
@@ -134,8 +139,15 @@ impl Inner {
 /// `xform`: the world matrix.
 pub(super) struct Xform;
 
+/// A prim's own transform at shutter offset 0, read by locator (a legacy prim answers the
+/// matrix with one delegate call).
+pub(super) struct LocalAtZero {
+    matrix: Option<DMat4>,
+    reset: bool,
+}
+
 impl Inherited for Xform {
-    type Opinion = LocalXform;
+    type Opinion = LocalAtZero;
     /// The parent's world matrix (`None`: no matrix anywhere up the chain).
     type Passed = Option<DMat4>;
     type Output = Option<DMat4>;
@@ -143,20 +155,27 @@ impl Inherited for Xform {
     fn unset() -> Option<DMat4> {
         None
     }
-    fn read(data: Option<&ContainerHandle>) -> LocalXform {
-        local_xform_of(data)
+    fn read(data: Option<&ContainerHandle>) -> LocalAtZero {
+        let t = tokens();
+        let read = |field: Token| data.and_then(|d| d.sample_at(&[t.xform, field], 0.0));
+        LocalAtZero {
+            matrix: read(t.matrix).as_ref().and_then(DMat4::from_value),
+            reset: read(t.reset_xform_stack)
+                .as_ref()
+                .and_then(bool::from_value)
+                .unwrap_or(false),
+        }
     }
-    fn decides(opinion: &LocalXform) -> bool {
+    fn decides(opinion: &LocalAtZero) -> bool {
         opinion.reset
     }
     fn inherit(
         inner: &Inner,
         _: &Path,
         above: &Option<DMat4>,
-        local: LocalXform,
+        local: LocalAtZero,
     ) -> (Option<DMat4>, Option<DMat4>) {
-        let matrix = local.matrix.as_ref().and_then(|m| m.value(0.0).ok());
-        let world = compose(inner.precision, *above, matrix, local.reset);
+        let world = compose(inner.precision, *above, local.matrix, local.reset);
         (world, world)
     }
     fn cached_passed(worlds: &Worlds, entry: &Entry) -> Option<Option<DMat4>> {

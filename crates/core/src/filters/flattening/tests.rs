@@ -844,3 +844,54 @@ fn a_prims_constant_primvars_are_found_when_a_child_first_asks() {
     assert_eq!(opacity_of("/A/C"), Some(Value::Float(0.5)));
     assert_eq!(reads(), 1, "found once, on the parent's cache entry");
 }
+
+#[test]
+fn a_deciding_opinion_is_read_not_cached_until_a_child_needs_it() {
+    let input = RetainedSceneIndex::new();
+    let matrix = Arc::new(Editable(crate::sync::Mutex::new(Value::Matrix4d(
+        translate(1.0),
+    ))));
+    let matrix_handle: SampledHandle = matrix.clone();
+    let reset_xform = XformSchema::builder()
+        .matrix(matrix_handle)
+        .reset_xform_stack(true)
+        .build();
+    add(
+        &input,
+        "/Legacy",
+        vec![(tokens().xform, DataSource::Container(reset_xform))],
+    );
+    add(&input, "/Legacy/Child", vec![xform(translate(2.0), false)]);
+    let scene = flattened(&input);
+    let recorder = RecordingObserver::new();
+    let observer: Arc<dyn SceneIndexObserver> = recorder.clone();
+    scene.add_observer(&observer);
+    assert_eq!(world(&scene, "/Legacy").w_axis.x, 1.0);
+    assert_eq!(
+        scene.cached_prim_count(),
+        0,
+        "a reset prim's world is its local matrix: read again, not stored"
+    );
+    *crate::sync::lock(&matrix.0) = Value::Matrix4d(translate(4.0));
+    assert_eq!(
+        world(&scene, "/Legacy").w_axis.x,
+        4.0,
+        "nothing cached, nothing stale (the input's own value drifted without a notice)"
+    );
+    assert_eq!(world(&scene, "/Legacy/Child").w_axis.x, 6.0);
+    assert_eq!(
+        scene.cached_prim_count(),
+        2,
+        "the child's walk cached the parent it needed"
+    );
+    input
+        .dirty_prims(vec![DirtiedEntry {
+            path: p("/Legacy"),
+            locators: LocatorSet::from(XformSchema::default_locator()),
+        }])
+        .unwrap();
+    assert_eq!(
+        recorder.take_transcript(),
+        "dirtied /Legacy { xform }\ndirtied /Legacy/Child { xform }\n"
+    );
+}
