@@ -26,6 +26,7 @@
 
 pub mod editor;
 pub mod lazy;
+pub mod leaf;
 pub mod overlay;
 pub mod retained;
 

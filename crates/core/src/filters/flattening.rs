@@ -65,7 +65,8 @@ use glam::DMat4;
 use rustc_hash::FxHashMap;
 use smallvec::SmallVec;
 
-use crate::data_source::retained::{RetainedContainer, RetainedSampled};
+use crate::data_source::leaf::{self, PURPOSE, VISIBILITY, XFORM};
+use crate::data_source::retained::RetainedContainer;
 use crate::data_source::{
     ContainerDataSource, ContainerHandle, DataSource, Names, SampleTimes, SampledDataSource,
     SampledHandle, TypedSampled, merged_sample_times, walk,
@@ -78,7 +79,7 @@ use crate::scene_index::notice::{self, AddedEntry, DirtiedEntry, RemovedEntry};
 use crate::scene_index::{NoticeSender, Prim, SceneIndex, SceneIndexHandle, SceneIndexObserver};
 use crate::schema::XformSchema;
 use crate::sync::{
-    Arc, AtomicU64, LazyLock, OnceLock, Ordering, RwLock, RwLockWriteGuard, Weak, read, write,
+    Arc, AtomicU64, OnceLock, Ordering, RwLock, RwLockWriteGuard, Weak, read, write,
 };
 use crate::token::Token;
 use crate::tokens::tokens;
@@ -471,8 +472,6 @@ fn xform_chain(input: &dyn SceneIndex, path: &Path) -> Vec<LocalXform> {
     chain
 }
 
-static TRUE: LazyLock<DataSource> = LazyLock::new(|| RetainedSampled::data_source(true));
-
 impl Inner {
     fn cached<T>(&self, path: &Path, pick: impl Fn(&Worlds, &Entry) -> Option<T>) -> Option<T> {
         let cache = read(&self.cache);
@@ -640,48 +639,22 @@ impl ContainerDataSource for FlattenedPrim {
     }
 }
 
-/// [`Leaf`]'s `KIND` for `xform` (`matrix`, and `resetXformStack` always true).
-const XFORM: u8 = 0;
-/// [`Leaf`]'s `KIND` for `visibility/visibility`.
-const VISIBILITY: u8 = 1;
-/// [`Leaf`]'s `KIND` for `purpose/purpose`.
-const PURPOSE: u8 = 2;
-
 /// A flattened container with one value field, which it serves itself: a view of the prim (see
-/// the module docs); `KIND` is one of [`XFORM`], [`VISIBILITY`] and [`PURPOSE`].
+/// the module docs); `KIND` is one of [`leaf`]'s kinds.
 #[derive(TransparentWrapper)]
 #[repr(transparent)]
 struct Leaf<const KIND: u8>(FlattenedPrim);
 
-impl<const KIND: u8> Leaf<KIND> {
-    fn value_field() -> Token {
-        match KIND {
-            XFORM => tokens().matrix,
-            VISIBILITY => tokens().visibility,
-            _ => tokens().purpose,
-        }
-    }
-}
-
 impl<const KIND: u8> ContainerDataSource for Leaf<KIND> {
     fn names(&self) -> Names {
-        let mut names = Names::new();
-        names.push(Self::value_field());
-        if KIND == XFORM {
-            names.push(tokens().reset_xform_stack);
-        }
-        names
+        leaf::names(KIND)
     }
 
     fn get(&self, name: Token) -> Option<DataSource> {
-        if name == Self::value_field() {
+        leaf::get(KIND, name, || {
             let me: Arc<Leaf<KIND>> = Leaf::<KIND>::wrap_arc(self.0.me.upgrade()?);
-            Some(DataSource::Sampled(me))
-        } else if KIND == XFORM && name == tokens().reset_xform_stack {
-            Some(TRUE.clone())
-        } else {
-            None
-        }
+            Some(me)
+        })
     }
 }
 
@@ -695,11 +668,7 @@ impl<const KIND: u8> SampledDataSource for Leaf<KIND> {
     }
 
     fn value_kind(&self) -> Option<ValueKind> {
-        Some(match KIND {
-            XFORM => ValueKind::Matrix4d,
-            VISIBILITY => ValueKind::Bool,
-            _ => ValueKind::Token,
-        })
+        Some(leaf::value_kind(KIND))
     }
 
     fn sample_times(&self, start: f32, end: f32) -> Option<SampleTimes> {

@@ -53,7 +53,8 @@ use super::mesh::Mesh;
 use super::params::{camera_param_names, light_param_names, params};
 use super::prim::{LegacyPrimDataSource, PrimHandle};
 use super::sampled::DelegateValue;
-use super::view::{Bindings, Leaf, PURPOSE, Primvars, VISIBILITY, XFORM, container};
+use super::view::{Bindings, Leaf, Primvars, container};
+use hydra_core::data_source::leaf::{PURPOSE, VISIBILITY, XFORM};
 
 /// What every rprim lists; meshes and basis curves add their own container.
 const GPRIM: [Name; 7] = [

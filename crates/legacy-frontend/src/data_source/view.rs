@@ -12,6 +12,7 @@
 //! from the delegate on every call; only the primvar descriptors are cached, in the prim.
 
 use bytemuck::{TransparentWrapper, TransparentWrapperAlloc};
+use hydra_core::data_source::leaf::{self, VISIBILITY, XFORM};
 use hydra_core::data_source::retained::{RetainedContainer, RetainedSampled};
 use hydra_core::data_source::{
     ContainerDataSource, ContainerHandle, DataSource, Names, SampleTimes, SampledDataSource,
@@ -20,7 +21,7 @@ use hydra_core::data_source::{
 use hydra_core::legacy::PrimvarDescriptor;
 use hydra_core::path::Path;
 use hydra_core::schema::PrimvarSchema;
-use hydra_core::sync::{Arc, LazyLock, Weak};
+use hydra_core::sync::{Arc, Weak};
 use hydra_core::token::Token;
 use hydra_core::tokens::tokens;
 use hydra_core::value::{Value, ValueKind};
@@ -28,18 +29,8 @@ use hydra_core::value::{Value, ValueKind};
 use super::prim::{LegacyPrimDataSource, PrimHandle};
 use super::sampled::{DelegateValue, nearest};
 
-static TRUE: LazyLock<DataSource> = LazyLock::new(|| RetainedSampled::data_source(true));
-
-/// [`Leaf`]'s `KIND` for `xform`: `matrix` from `transform` / `sample_transform`,
-/// `resetXformStack` true.
-pub(crate) const XFORM: u8 = 0;
-/// [`Leaf`]'s `KIND` for `visibility/visibility`, from `visible`.
-pub(crate) const VISIBILITY: u8 = 1;
-/// [`Leaf`]'s `KIND` for `purpose/purpose`, from `render_tag`.
-pub(crate) const PURPOSE: u8 = 2;
-
-/// A container with one value field, which it serves itself; `KIND` is one of [`XFORM`],
-/// [`VISIBILITY`] and [`PURPOSE`].
+/// A container with one value field, which it serves itself; `KIND` is one of [`leaf`]'s
+/// kinds.
 #[derive(TransparentWrapper)]
 #[repr(transparent)]
 pub(crate) struct Leaf<const KIND: u8>(LegacyPrimDataSource);
@@ -52,35 +43,16 @@ where
     DataSource::Container(V::wrap_arc(prim))
 }
 
-impl<const KIND: u8> Leaf<KIND> {
-    fn value_field() -> Token {
-        match KIND {
-            XFORM => tokens().matrix,
-            VISIBILITY => tokens().visibility,
-            _ => tokens().purpose,
-        }
-    }
-}
-
 impl<const KIND: u8> ContainerDataSource for Leaf<KIND> {
     fn names(&self) -> Names {
-        let mut names = Names::new();
-        names.push(Self::value_field());
-        if KIND == XFORM {
-            names.push(tokens().reset_xform_stack);
-        }
-        names
+        leaf::names(KIND)
     }
 
     fn get(&self, name: Token) -> Option<DataSource> {
-        if name == Self::value_field() {
+        leaf::get(KIND, name, || {
             let me: Arc<Leaf<KIND>> = Leaf::<KIND>::wrap_arc(self.0.handle()?);
-            Some(DataSource::Sampled(me))
-        } else if KIND == XFORM && name == tokens().reset_xform_stack {
-            Some(TRUE.clone())
-        } else {
-            None
-        }
+            Some(me)
+        })
     }
 }
 
@@ -101,11 +73,7 @@ impl<const KIND: u8> SampledDataSource for Leaf<KIND> {
     }
 
     fn value_kind(&self) -> Option<ValueKind> {
-        Some(match KIND {
-            XFORM => ValueKind::Matrix4d,
-            VISIBILITY => ValueKind::Bool,
-            _ => ValueKind::Token,
-        })
+        Some(leaf::value_kind(KIND))
     }
 
     fn sample_times(&self, start: f32, end: f32) -> Option<SampleTimes> {
