@@ -49,7 +49,7 @@
 //! | [`token`], [`tokens`] | interned strings and the well-known ones |
 //! | [`path`] | absolute prim paths |
 //! | [`value`] | zero-copy values |
-//! | [`data_source`] | data source traits, retained, lazy, overlay, editor |
+//! | [`data_source`] | data source traits, retained, lazy, overlay, editor, one-value leaves |
 //! | [`locator`], [`locator_set`] | addresses below a prim and sets of them |
 //! | [`schema`] | typed views: xform, mesh, primvars, material bindings, ... |
 //! | [`scene_index`] | the scene index trait, notices, observers, the retained scene index, traversal |
