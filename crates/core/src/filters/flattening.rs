@@ -30,19 +30,20 @@
 //! prim has depends on its ancestors' values); a prim that inherits none gets an empty
 //! container. The three one-value containers, and their fields, are *views* of the prim's own
 //! data source (`#[repr(transparent)]`, bytemuck's `TransparentWrapper`): handing one out
-//! allocates nothing, and each value read asks the cache (a read through an old handle sees what
-//! is cached now). Results are cached per prim and name as plain values (a world matrix, a
-//! bool, a token), at shutter offset 0 and at up to eight other offsets once read there
-//! (motion-blur samples, computed walking the ancestors). A prim whose own opinion decides
-//! its value (a transform that resets the stack, as every legacy prim's; `visibility` false;
-//! an authored `purpose`) is not cached when read: the read has the prim's data in hand, so
-//! reading the opinion again costs less than storing it; a child's walk caches it when it
-//! needs what the prim passes down. A read walks up only to the nearest
-//! cached ancestor, in a loop: any depth is fine; a reader going down the hierarchy finds the
-//! parent cached in the same look at the cache as the prim itself. The world matrices live in
-//! a chunked slab (a cache entry holds an index). The constant primvars a prim passes to its
-//! children are found when the first child asks, and kept on the prim's entry; reading the
-//! prim's own primvars does not scan them.
+//! allocates nothing, and each value read asks the cache (a read through an old handle sees
+//! what is cached now).
+//!
+//! Results are cached per prim and name as plain values (a bool, a token, an index into a
+//! chunked slab of world matrices), at shutter offset 0 and at up to eight other offsets once
+//! read there (motion-blur samples, computed walking the ancestors). A read walks up only to
+//! the nearest cached ancestor, in a loop: any depth is fine; a reader going down the
+//! hierarchy finds the parent cached in the same look at the cache as the prim itself. Two
+//! things are not stored when a prim's own value is read, because nobody may need them: a
+//! value the prim's own opinion decides (a transform that resets the stack, as every legacy
+//! prim's; `visibility` false; an authored `purpose`), which the read has in hand and costs
+//! less to read again than to store; and the constant primvars the prim passes down (finding
+//! them reads every primvar's interpolation). A child's walk stores both on the prim's entry
+//! when it needs them.
 //!
 //! A dirtied `xform`, `visibility`, `purpose`, `primvars` or `materialBindings` on a prim
 //! forwards the input entry and adds one Dirtied entry for each **cached** descendant whose
