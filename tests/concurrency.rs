@@ -106,6 +106,7 @@ fn parallel_syncs_while_another_thread_removes_and_inserts_prims() {
                 .unwrap();
         }
         let done = AtomicBool::new(false);
+        let syncing_started = AtomicBool::new(false);
         let pool = rayon::ThreadPoolBuilder::new()
             .num_threads(4)
             .build()
@@ -113,13 +114,21 @@ fn parallel_syncs_while_another_thread_removes_and_inserts_prims() {
         std::thread::scope(|threads| {
             let syncing = threads.spawn(|| {
                 let mut syncs = 0;
-                while !done.load(Ordering::Acquire) {
+                loop {
+                    syncing_started.store(true, Ordering::Release);
                     let stats = pool.install(|| pipeline.sync());
                     assert!(stats.failed.is_empty(), "{:?}", stats.failed);
                     syncs += 1;
+                    if done.load(Ordering::Acquire) {
+                        break syncs;
+                    }
                 }
-                syncs
             });
+            // The edits start once a sync is under way, however the threads are scheduled (on
+            // a loaded machine the editor could otherwise finish before the first sync).
+            while !syncing_started.load(Ordering::Acquire) {
+                std::thread::yield_now();
+            }
             // Remove every third prim, insert new ones, move the rest: 20 rounds.
             let mut next = count;
             for round in 0..20u64 {
