@@ -425,11 +425,8 @@ struct LocalXform {
 }
 
 fn local_xform(input: &dyn SceneIndex, path: &Path) -> LocalXform {
-    local_xform_of(input.prim(path).data.as_ref())
-}
-
-fn local_xform_of(data: Option<&ContainerHandle>) -> LocalXform {
-    let schema = data.and_then(XformSchema::from_prim);
+    let data = input.prim(path).data;
+    let schema = data.as_ref().and_then(XformSchema::from_prim);
     let matrix = schema.as_ref().and_then(XformSchema::matrix);
     let reset = schema
         .as_ref()

@@ -262,31 +262,32 @@ pub(super) struct Primvars;
 /// parent passed. Finding its own means reading every primvar's interpolation, so it is done
 /// when a child first asks: a leaf (nearly every prim a renderer syncs) never pays for it.
 #[derive(Clone)]
-pub(super) struct PassedPrimvars {
-    own: Option<PrimvarsSchema>,
-    above: InheritedPrimvars,
-    merged: OnceLock<InheritedPrimvars>,
+pub(super) enum PassedPrimvars {
+    /// Known.
+    Ready(InheritedPrimvars),
+    /// To be found from the prim's own primvars and what its parent passed, once.
+    Pending {
+        own: PrimvarsSchema,
+        above: InheritedPrimvars,
+        merged: OnceLock<InheritedPrimvars>,
+    },
 }
 
 impl PassedPrimvars {
-    fn ready(primvars: InheritedPrimvars) -> PassedPrimvars {
-        PassedPrimvars {
-            own: None,
-            above: primvars.clone(),
-            merged: OnceLock::from(primvars),
-        }
-    }
-
     /// The passed primvars, found on the first call (on this value: the cache asks its own).
     fn get(&self) -> &InheritedPrimvars {
-        self.merged.get_or_init(|| {
-            let constants = self.own.as_ref().map(constant_primvars).unwrap_or_default();
+        let (own, above, merged) = match self {
+            PassedPrimvars::Ready(primvars) => return primvars,
+            PassedPrimvars::Pending { own, above, merged } => (own, above, merged),
+        };
+        merged.get_or_init(|| {
+            let constants = constant_primvars(own);
             if constants.is_empty() {
-                return self.above.clone();
+                return above.clone();
             }
             let mut merged: Vec<(Token, DataSource)> = constants.to_vec();
             merged.extend(
-                self.above
+                above
                     .iter()
                     .filter(|(n, _)| !constants.iter().any(|(c, _)| c == n))
                     .cloned(),
@@ -302,7 +303,7 @@ impl Inherited for Primvars {
     type Output = Option<DataSource>;
 
     fn unset() -> PassedPrimvars {
-        PassedPrimvars::ready(Arc::from(Vec::new()))
+        PassedPrimvars::Ready(Arc::from(Vec::new()))
     }
     fn read(data: Option<&ContainerHandle>) -> Option<PrimvarsSchema> {
         PrimvarsSchema::from_prim(data?)
@@ -327,9 +328,9 @@ impl Inherited for Primvars {
             ]))),
         };
         let passed = match own {
-            None => PassedPrimvars::ready(above.clone()),
-            Some(own) => PassedPrimvars {
-                own: Some(own),
+            None => PassedPrimvars::Ready(above.clone()),
+            Some(own) => PassedPrimvars::Pending {
+                own,
                 above: above.clone(),
                 merged: OnceLock::new(),
             },
@@ -339,7 +340,7 @@ impl Inherited for Primvars {
     fn cached_passed(_: &Worlds, entry: &Entry) -> Option<PassedPrimvars> {
         // Found on the cached value itself, so every later child reuses it.
         let (passed, _) = entry.others()?.primvars.as_ref()?;
-        Some(PassedPrimvars::ready(passed.get().clone()))
+        Some(PassedPrimvars::Ready(passed.get().clone()))
     }
     fn cached_output(_: &Worlds, entry: &Entry) -> Option<Option<DataSource>> {
         entry.others()?.primvars.as_ref().map(|v| v.1.clone())
