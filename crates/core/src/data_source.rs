@@ -311,9 +311,10 @@ impl<T: ValueType> TypedSampled<T> {
     /// The value at `shutter_offset`.
     pub fn value(&self, shutter_offset: f32) -> Result<T, DataSourceError> {
         let value = self.source.value(shutter_offset);
-        T::from_value(&value).ok_or(DataSourceError::WrongKind {
+        let found = value.kind();
+        T::take(value).ok_or(DataSourceError::WrongKind {
             expected: T::KIND.name(),
-            found: value.kind().name(),
+            found: found.name(),
         })
     }
 

@@ -23,6 +23,8 @@ pub trait ValueType: Clone + Send + Sync + 'static {
     const KIND: ValueKind;
     /// The payload if `value` is of this type (an `Arc` clone for arrays, never a copy).
     fn from_value(value: &Value) -> Option<Self>;
+    /// The payload if `value` is of this type, moved out (no reference count for arrays).
+    fn take(value: Value) -> Option<Self>;
     /// Wraps the payload.
     fn into_value(self) -> Value;
 }
@@ -74,6 +76,12 @@ macro_rules! values {
                 fn from_value(value: &Value) -> Option<Self> {
                     match value {
                         Value::$variant(payload) => Some(payload.clone()),
+                        _ => None,
+                    }
+                }
+                fn take(value: Value) -> Option<Self> {
+                    match value {
+                        Value::$variant(payload) => Some(payload),
                         _ => None,
                     }
                 }

@@ -12,7 +12,7 @@
 use std::borrow::Cow;
 
 use glam::{DMat4, DVec3};
-use hydra_core::data_source::{ContainerHandle, locate};
+use hydra_core::data_source::{ContainerHandle, DataSource, locate};
 use hydra_core::legacy::{
     BasisCurvesTopology, MaterialNetwork, MaterialNode, MeshTopology, PrimvarDescriptor,
     SceneDelegate,
@@ -122,28 +122,34 @@ impl SceneDelegate for SceneIndexAdapterSceneDelegate<'_> {
     }
 
     fn mesh_topology(&self, id: &Path) -> MeshTopology {
+        // The `mesh` container is got once; its fields are locator-addressed reads from it (a
+        // container can answer `topology/faceVertexCounts` without handing out `topology`).
+        let t = tokens();
         let Some(mesh) = self.data(id).and_then(|data| MeshSchema::from_prim(&data)) else {
             return MeshTopology::default();
         };
-        let scheme = mesh
-            .subdivision_scheme()
-            .and_then(|s| s.value(0.0).ok())
-            .unwrap_or(tokens().none);
-        let Some(topology) = mesh.topology() else {
+        let mesh = mesh.container();
+        let scheme = value_at(mesh, &[t.subdivision_scheme], 0.0).unwrap_or(t.none);
+        if mesh
+            .get(t.topology)
+            .and_then(DataSource::into_container)
+            .is_none()
+        {
             return MeshTopology {
                 scheme,
                 ..MeshTopology::default()
             };
+        }
+        let ints = |field: Token| {
+            value_at(mesh, &[t.topology, field], 0.0).unwrap_or_else(|| Arc::from(Vec::new()))
         };
         MeshTopology {
             scheme,
-            orientation: topology
-                .orientation()
-                .and_then(|o| o.value(0.0).ok())
-                .unwrap_or(tokens().right_handed),
-            face_vertex_counts: ints(topology.face_vertex_counts().map(|v| v.value(0.0))),
-            face_vertex_indices: ints(topology.face_vertex_indices().map(|v| v.value(0.0))),
-            hole_indices: ints(topology.hole_indices().map(|v| v.value(0.0))),
+            orientation: value_at(mesh, &[t.topology, t.orientation], 0.0)
+                .unwrap_or(t.right_handed),
+            face_vertex_counts: ints(t.face_vertex_counts),
+            face_vertex_indices: ints(t.face_vertex_indices),
+            hole_indices: ints(t.hole_indices),
         }
     }
 
@@ -241,8 +247,19 @@ impl SceneDelegate for SceneIndexAdapterSceneDelegate<'_> {
     }
 
     fn get(&self, id: &Path, key: Token) -> Value {
-        self.data(id)
-            .and_then(|data| PrimvarsSchema::from_prim(&data))
+        let Some(data) = self.data(id) else {
+            return Value::Empty;
+        };
+        // A primvar without indices is its `primvarValue`, two locator-addressed reads (a
+        // container can answer each without handing out the levels); one with indices is
+        // de-indexed through the schema.
+        let t = tokens();
+        if let Some(value) = data.sample_at(&[t.primvars, key, t.primvar_value], 0.0)
+            && data.sample_at(&[t.primvars, key, t.indices], 0.0).is_none()
+        {
+            return value;
+        }
+        PrimvarsSchema::from_prim(&data)
             .and_then(|p| p.primvar(key))
             .and_then(|p| p.value())
             .map(|v| v.value(0.0))

@@ -504,3 +504,49 @@ fn the_test_render_delegates_take_every_built_in_type() {
     assert_eq!(noop.sync_all().rprims, 1);
     assert_eq!(noop.prim_count(), 3);
 }
+
+#[test]
+fn the_adapter_de_indexes_a_primvar_that_has_indices_and_reads_a_plain_one_directly() {
+    use crate::SceneIndexAdapterSceneDelegate;
+    use hydra_core::schema::{PrimvarSchema, PrimvarsSchema};
+    let t = tokens();
+    let plain = PrimvarSchema::builder()
+        .primvar_value(Value::Float(2.0))
+        .build();
+    let indexed = PrimvarSchema::builder()
+        .indexed_primvar_value(Value::FloatArray(Arc::from(vec![1.0, 3.0])))
+        .indices(Arc::<[i32]>::from(vec![1, 0, 1]))
+        .build();
+    // Both a value and indices: the indices win, as in Hydra's schema.
+    let both = PrimvarSchema::builder()
+        .primvar_value(Value::FloatArray(Arc::from(vec![9.0])))
+        .indexed_primvar_value(Value::FloatArray(Arc::from(vec![1.0, 3.0])))
+        .indices(Arc::<[i32]>::from(vec![0, 0]))
+        .build();
+    let primvars = PrimvarsSchema::builder()
+        .primvar(Token::new("plain"), plain)
+        .primvar(Token::new("indexed"), indexed)
+        .primvar(Token::new("both"), both)
+        .build();
+    let scene = RetainedSceneIndex::new();
+    scene.add_prims(vec![PrimEntry::new(
+        Path::parse("/M").unwrap(),
+        t.mesh,
+        Some(
+            hydra_core::data_source::retained::RetainedContainer::handle([(
+                t.primvars,
+                hydra_core::data_source::DataSource::Container(primvars),
+            )]),
+        ),
+    )]);
+    let adapter = SceneIndexAdapterSceneDelegate::new(scene.as_ref());
+    let id = Path::parse("/M").unwrap();
+    let get = |name: &str| adapter.get(&id, Token::new(name));
+    assert_eq!(get("plain"), Value::Float(2.0));
+    assert_eq!(
+        get("indexed"),
+        Value::FloatArray(Arc::from(vec![3.0, 1.0, 3.0]))
+    );
+    assert_eq!(get("both"), Value::FloatArray(Arc::from(vec![1.0, 1.0])));
+    assert_eq!(get("missing"), Value::Empty);
+}

@@ -699,3 +699,65 @@ fn primvars_of_several_interpolations_are_gathered_in_order() {
     );
     assert!(primvars.primvar(Token::new("missing")).is_none());
 }
+
+#[test]
+fn primvar_and_mesh_field_reads_agree_with_the_walk() {
+    let index = index();
+    index
+        .insert_rprim(tokens().mesh, Arc::new(SeveralPrimvars), p("/M"))
+        .unwrap();
+    index
+        .insert_rprim(tokens().mesh, counting(), p("/Counted"))
+        .unwrap();
+    let t = tokens();
+    let st = Token::new("st");
+    let missing = Token::new("missing");
+    let scene = index.scene_index();
+    for path in ["/M", "/Counted"] {
+        let data = scene.prim(&p(path)).data.unwrap();
+        for name in [t.display_opacity, t.points, st, missing] {
+            for field in [t.primvar_value, t.indices, t.interpolation] {
+                for offset in [0.0, 0.5] {
+                    let locator = [t.primvars, name, field];
+                    assert_eq!(
+                        data.sample_at(&locator, offset),
+                        hydra_core::data_source::walk(data.as_ref(), &locator, offset),
+                        "{path} {locator:?} at {offset}"
+                    );
+                }
+            }
+        }
+        let mesh = data.get(t.mesh).and_then(|m| m.into_container()).unwrap();
+        let fields: [&[Token]; 8] = [
+            &[t.subdivision_scheme],
+            &[t.double_sided],
+            &[t.topology, t.face_vertex_counts],
+            &[t.topology, t.face_vertex_indices],
+            &[t.topology, t.hole_indices],
+            &[t.topology, t.orientation],
+            &[t.topology, missing],
+            &[t.topology],
+        ];
+        for locator in fields {
+            assert_eq!(
+                mesh.sample_at(locator, 0.0),
+                hydra_core::data_source::walk(mesh.as_ref(), locator, 0.0),
+                "{path} mesh {locator:?}"
+            );
+        }
+    }
+    // The fast path answers what it found: the plain value, the indexed primvar's indices.
+    let data = scene.prim(&p("/M")).data.unwrap();
+    assert_eq!(
+        data.sample_at(&[t.primvars, t.display_opacity, t.primvar_value], 0.0),
+        Some(Value::Float(0.5))
+    );
+    assert_eq!(
+        data.sample_at(&[t.primvars, st, t.indices], 0.0),
+        Some(Value::IntArray(Arc::from(vec![0, 0, 0])))
+    );
+    assert_eq!(
+        data.sample_at(&[t.primvars, st, t.primvar_value], 0.0),
+        None
+    );
+}

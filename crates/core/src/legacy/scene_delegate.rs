@@ -47,7 +47,7 @@ pub struct BasisCurvesTopology {
 }
 
 /// One primvar a prim has, as `GetPrimvarDescriptors` reports it.
-#[derive(Clone, Debug, PartialEq, Eq)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 pub struct PrimvarDescriptor {
     /// The primvar name (`points`, `displayColor`, ...).
     pub name: Token,

@@ -93,7 +93,40 @@ struct Node {
     data: Option<ContainerHandle>,
     /// Position among the siblings: the key in the parent's `children`.
     seq: u64,
-    children: BTreeMap<u64, Token>,
+    children: Children,
+}
+
+/// A node's children by position. Boxed, and absent while there are none: most prims are
+/// leaves, and an empty map inline would be 24 of each table slot's bytes, a pointer is 8
+/// (16 bytes a prim at 100k prims, the table's slots being a power of two).
+#[derive(Default)]
+#[expect(
+    clippy::box_collection,
+    reason = "the box keeps the slot small; a map's own allocation is only its nodes"
+)]
+struct Children(Option<Box<BTreeMap<u64, Token>>>);
+
+impl Children {
+    fn insert(&mut self, seq: u64, name: Token) {
+        self.0.get_or_insert_default().insert(seq, name);
+    }
+
+    fn remove(&mut self, seq: u64) {
+        if let Some(map) = &mut self.0 {
+            map.remove(&seq);
+            if map.is_empty() {
+                self.0 = None;
+            }
+        }
+    }
+
+    fn is_empty(&self) -> bool {
+        self.0.is_none()
+    }
+
+    fn names(&self) -> impl DoubleEndedIterator<Item = Token> + '_ {
+        self.0.iter().flat_map(|map| map.values().copied())
+    }
 }
 
 struct Table {
@@ -110,7 +143,7 @@ impl Table {
                 ty: Token::empty(),
                 data: None,
                 seq: 0,
-                children: BTreeMap::new(),
+                children: Children::default(),
             },
         );
         Table { nodes, next_seq: 1 }
@@ -122,7 +155,7 @@ impl Table {
         path: Path,
         ty: Token,
         data: Option<ContainerHandle>,
-        children: BTreeMap<u64, Token>,
+        children: Children,
     ) {
         let seq = self.next_seq;
         self.next_seq += 1;
@@ -152,7 +185,7 @@ impl Table {
             missing.push(ancestor);
         }
         for ancestor in missing.into_iter().rev() {
-            self.insert_new(ancestor.clone(), Token::empty(), None, BTreeMap::new());
+            self.insert_new(ancestor.clone(), Token::empty(), None, Children::default());
             added.push(AddedEntry {
                 path: ancestor,
                 ty: Token::empty(),
@@ -167,12 +200,12 @@ impl Table {
             return Vec::new();
         };
         if let Some(parent) = path.parent().and_then(|parent| self.nodes.get_mut(parent)) {
-            parent.children.remove(&top.seq);
+            parent.children.remove(top.seq);
         }
         let mut detached = Vec::new();
         let mut stack = vec![(path.clone(), top)];
         while let Some((current, node)) = stack.pop() {
-            for &name in node.children.values().rev() {
+            for name in node.children.names().rev() {
                 let child = current.child_unchecked(name);
                 if let Some(child_node) = self.nodes.remove(&child) {
                     stack.push((child, child_node));
@@ -226,7 +259,12 @@ impl RetainedSceneIndex {
                     node.data = entry.data;
                 } else {
                     table.ensure_ancestors(&entry.path, &mut added);
-                    table.insert_new(entry.path.clone(), entry.ty, entry.data, BTreeMap::new());
+                    table.insert_new(
+                        entry.path.clone(),
+                        entry.ty,
+                        entry.data,
+                        Children::default(),
+                    );
                 }
                 added.push(AddedEntry {
                     path: entry.path,
@@ -393,7 +431,7 @@ impl SceneIndex for RetainedSceneIndex {
 
     fn child_prim_names(&self, path: &Path) -> Names {
         match read(&self.table).nodes.get(path) {
-            Some(node) => node.children.values().copied().collect(),
+            Some(node) => node.children.names().collect(),
             None => Names::new(),
         }
     }

@@ -53,7 +53,7 @@ use super::mesh::Mesh;
 use super::params::{camera_param_names, light_param_names, params};
 use super::prim::{LegacyPrimDataSource, PrimHandle};
 use super::sampled::DelegateValue;
-use super::view::{Bindings, Leaf, Primvars, container};
+use super::view::{Bindings, Leaf, Primvars, container, primvar_indices, primvar_value};
 use hydra_core::data_source::leaf::{PURPOSE, VISIBILITY, XFORM};
 
 /// What every rprim lists; meshes and basis curves add their own container.
@@ -192,7 +192,10 @@ impl ContainerDataSource for LegacyPrimDataSource {
     }
 
     /// `xform/matrix` (at offset 0), `visibility/visibility` and `purpose/purpose` are one
-    /// delegate call each, as their views would make; anything else is the walk.
+    /// delegate call each, as their views would make; `primvars/NAME/primvarValue` and
+    /// `primvars/NAME/indices` look the descriptor up and make the value's delegate call,
+    /// without the `primvars` view and the primvar container the walk would build; anything
+    /// else is the walk.
     fn sample_at(&self, locator: &[Token], shutter_offset: f32) -> Option<Value> {
         let t = tokens();
         let (delegate, id) = (&self.delegate, &self.id);
@@ -217,6 +220,23 @@ impl ContainerDataSource for LegacyPrimDataSource {
                 if *purpose == t.purpose && *field == t.purpose && has(Name::Purpose) =>
             {
                 Some(Value::Token(delegate.render_tag(id)))
+            }
+            [primvars, name, field]
+                if *primvars == t.primvars
+                    && (*field == t.primvar_value || *field == t.indices)
+                    && has(Name::Primvars) =>
+            {
+                let indexed = self.with_primvar_descriptors(|descriptors| {
+                    descriptors
+                        .iter()
+                        .find(|d| d.name == *name)
+                        .map(|d| d.indexed)
+                })?;
+                match (indexed, *field == t.indices) {
+                    (false, false) => Some(primvar_value(self, *name, shutter_offset)),
+                    (true, true) => Some(primvar_indices(self, *name)),
+                    _ => None,
+                }
             }
             _ => hydra_core::data_source::walk(self, locator, shutter_offset),
         }

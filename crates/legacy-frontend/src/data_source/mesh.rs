@@ -41,6 +41,28 @@ impl Mesh {
             .get_or_init(|| self.prim.delegate().mesh_topology(self.prim.id()))
     }
 
+    fn scheme(&self) -> Value {
+        let scheme = self.topology().scheme;
+        Value::Token(if scheme.is_empty() {
+            tokens().none
+        } else {
+            scheme
+        })
+    }
+
+    fn orientation(&self) -> Value {
+        let orientation = self.topology().orientation;
+        Value::Token(if orientation.is_empty() {
+            tokens().right_handed
+        } else {
+            orientation
+        })
+    }
+
+    fn double_sided(&self) -> Value {
+        Value::Bool(self.prim.delegate().double_sided(self.prim.id()))
+    }
+
     /// This mesh as the view `V`; `None` only while the mesh is being dropped.
     fn view<V: TransparentWrapper<Mesh>>(&self) -> Option<Arc<V>> {
         Some(V::wrap_arc(self.me.upgrade()?))
@@ -67,16 +89,33 @@ impl ContainerDataSource for Mesh {
             None
         }
     }
+
+    /// `subdivisionScheme`, `doubleSided` and `topology/FIELD` are read from the shared
+    /// topology (or the one delegate call) without handing out a view per level.
+    fn sample_at(&self, locator: &[Token], shutter_offset: f32) -> Option<Value> {
+        let t = tokens();
+        match locator {
+            [scheme] if *scheme == t.subdivision_scheme => Some(self.scheme()),
+            [double_sided] if *double_sided == t.double_sided => Some(self.double_sided()),
+            [topology, field] if *topology == t.topology => {
+                let topology = self.topology();
+                let array = |array: &Arc<[i32]>| Some(Value::IntArray(array.clone()));
+                match *field {
+                    f if f == t.face_vertex_counts => array(&topology.face_vertex_counts),
+                    f if f == t.face_vertex_indices => array(&topology.face_vertex_indices),
+                    f if f == t.hole_indices => array(&topology.hole_indices),
+                    f if f == t.orientation => Some(self.orientation()),
+                    _ => None,
+                }
+            }
+            _ => hydra_core::data_source::walk(self, locator, shutter_offset),
+        }
+    }
 }
 
 impl SampledDataSource for Mesh {
     fn value(&self, _shutter_offset: f32) -> Value {
-        let scheme = self.topology().scheme;
-        Value::Token(if scheme.is_empty() {
-            tokens().none
-        } else {
-            scheme
-        })
+        self.scheme()
     }
 
     fn value_kind(&self) -> Option<ValueKind> {
@@ -122,12 +161,7 @@ impl ContainerDataSource for Topology {
 
 impl SampledDataSource for Topology {
     fn value(&self, _shutter_offset: f32) -> Value {
-        let orientation = self.0.topology().orientation;
-        Value::Token(if orientation.is_empty() {
-            tokens().right_handed
-        } else {
-            orientation
-        })
+        self.0.orientation()
     }
 
     fn value_kind(&self) -> Option<ValueKind> {
@@ -170,8 +204,7 @@ struct DoubleSided(Mesh);
 
 impl SampledDataSource for DoubleSided {
     fn value(&self, _shutter_offset: f32) -> Value {
-        let prim = &self.0.prim;
-        Value::Bool(prim.delegate().double_sided(prim.id()))
+        self.0.double_sided()
     }
 
     fn value_kind(&self) -> Option<ValueKind> {

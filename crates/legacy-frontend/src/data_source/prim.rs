@@ -1,6 +1,6 @@
 //! The legacy prim itself: its id, type, class and delegate, the one cache it keeps (primvar
-//! descriptors), and the handle its data sources hold. What it lists and serves is in
-//! [`legacy_prim`](super::legacy_prim).
+//! descriptors, a handle to a shared set), and the handle its data sources hold. What it lists
+//! and serves is in [`legacy_prim`](super::legacy_prim).
 
 use hydra_core::legacy::{PrimClass, SceneDelegate, scene_delegate};
 use hydra_core::locator::Locator;
@@ -10,13 +10,15 @@ use hydra_core::sync::{Arc, RwLock, Weak, read, write};
 use hydra_core::token::Token;
 use hydra_core::tokens::tokens;
 
+use super::descriptors::{self, DescriptorSet};
+
 /// The data of one prim inserted through the legacy render index; see the module docs.
 pub struct LegacyPrimDataSource {
     pub(super) id: Path,
     pub(super) ty: Token,
     pub(super) class: PrimClass,
     pub(super) delegate: Arc<dyn SceneDelegate>,
-    primvars: RwLock<Option<Box<[scene_delegate::PrimvarDescriptor]>>>,
+    primvars: RwLock<Option<DescriptorSet>>,
     /// The data sources handed out hold the prim rather than clones of its id and delegate: the
     /// delegate is shared by every prim, so counting references to it from parallel syncs
     /// would make every thread write one cache line.
@@ -72,23 +74,13 @@ impl LegacyPrimDataSource {
         if let Some(cached) = read(&self.primvars).as_deref() {
             return f(cached);
         }
-        // One exact-size slice (no header, no spare capacity), allocated once: the answers are
-        // copied into it, or the answer holding every descriptor is kept as it came.
-        let mut answers = scene_delegate::interpolations()
+        // The set kept is shared with every prim that has the same descriptors (see
+        // `descriptors`), so nothing of this prim's own is allocated.
+        let answers = scene_delegate::interpolations()
             .map(|interpolation| self.delegate.primvar_descriptors(&self.id, interpolation));
-        let total: usize = answers.iter().map(Vec::len).sum();
-        let gathered = match answers.iter_mut().find(|answer| answer.len() == total) {
-            Some(all) => std::mem::take(all),
-            None => {
-                let mut all = Vec::with_capacity(total);
-                for answer in &answers {
-                    all.extend_from_slice(answer);
-                }
-                all
-            }
-        };
+        let set = descriptors::intern(&answers);
         let mut cache = write(&self.primvars);
-        f(cache.get_or_insert(gathered.into_boxed_slice()))
+        f(cache.get_or_insert(set))
     }
 
     /// This prim's handle; `None` only while the prim is being dropped.

@@ -192,16 +192,37 @@ impl ContainerDataSource for Primvar {
     }
 }
 
+/// The value of the non-indexed primvar `name` of `prim`: `get` at offset 0, else (or when
+/// `get` has nothing) the nearest `sample_primvar`.
+pub(crate) fn primvar_value(
+    prim: &LegacyPrimDataSource,
+    name: Token,
+    shutter_offset: f32,
+) -> Value {
+    let (delegate, id) = (prim.delegate(), prim.id());
+    if shutter_offset == 0.0 {
+        let value = delegate.get(id, name);
+        if !value.is_empty() {
+            return value;
+        }
+    }
+    nearest(&delegate.sample_primvar(id, name), shutter_offset).unwrap_or_default()
+}
+
+/// The indices of the indexed primvar `name` of `prim` (`indexed_primvar`; empty when the
+/// delegate has none).
+pub(crate) fn primvar_indices(prim: &LegacyPrimDataSource, name: Token) -> Value {
+    Value::IntArray(
+        prim.delegate()
+            .indexed_primvar(prim.id(), name)
+            .map(|(_, i)| i)
+            .unwrap_or_else(|| Arc::from(Vec::new())),
+    )
+}
+
 impl SampledDataSource for Primvar {
     fn value(&self, shutter_offset: f32) -> Value {
-        let (name, delegate, id) = (self.descriptor.name, self.prim.delegate(), self.prim.id());
-        if shutter_offset == 0.0 {
-            let value = delegate.get(id, name);
-            if !value.is_empty() {
-                return value;
-            }
-        }
-        nearest(&delegate.sample_primvar(id, name), shutter_offset).unwrap_or_default()
+        primvar_value(&self.prim, self.descriptor.name, shutter_offset)
     }
 
     fn value_kind(&self) -> Option<ValueKind> {
@@ -235,15 +256,7 @@ fn indexed_primvar(prim: PrimHandle, descriptor: &PrimvarDescriptor) -> Containe
         }))
         .indices(DelegateValue::uniform(
             Some(ValueKind::IntArray),
-            move || {
-                Value::IntArray(
-                    indices
-                        .delegate
-                        .indexed_primvar(&indices.id, name)
-                        .map(|(_, i)| i)
-                        .unwrap_or_else(|| Arc::from(Vec::new())),
-                )
-            },
+            move || primvar_indices(&indices, name),
         ))
         .build()
 }

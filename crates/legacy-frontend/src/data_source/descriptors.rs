@@ -1,0 +1,133 @@
+//! Primvar descriptor sets shared between prims.
+//!
+//! A delegate gives most prims the same descriptors (every mesh of a kind has `points`,
+//! `normals`, `displayColor`), so a prim's cache holds a handle to one shared, immutable set
+//! instead of its own copy: at 100k cubes, three descriptors a prim, that is a 112-byte
+//! allocation per prim saved. Sets live in one table for the process (as tokens do); a set no
+//! prim holds any more is pruned when the table has doubled since the last prune, so the
+//! table stays within twice the sets in use. Each thread first compares with the set it
+//! interned last: a sync of many alike prims takes no lock.
+
+use std::cell::RefCell;
+
+use hydra_core::legacy::PrimvarDescriptor;
+use hydra_core::sync::{Arc, LazyLock, Mutex, lock};
+use rustc_hash::FxHashSet;
+
+/// One prim's descriptors, shared with every prim that has the same ones.
+pub(crate) type DescriptorSet = Arc<[PrimvarDescriptor]>;
+
+/// The interned sets, and the size at which dead ones are next pruned.
+struct Table {
+    sets: FxHashSet<DescriptorSet>,
+    prune_at: usize,
+}
+
+/// Below this many sets the table is never pruned.
+const MIN_PRUNE: usize = 64;
+
+static TABLE: LazyLock<Mutex<Table>> = LazyLock::new(|| {
+    Mutex::new(Table {
+        sets: FxHashSet::default(),
+        prune_at: MIN_PRUNE,
+    })
+});
+
+thread_local! {
+    static LAST: RefCell<Option<DescriptorSet>> = const { RefCell::new(None) };
+}
+
+/// The shared set holding the descriptors of `answers` (one per interpolation), in order.
+pub(crate) fn intern(answers: &[Vec<PrimvarDescriptor>]) -> DescriptorSet {
+    let holds_answers = |set: &[PrimvarDescriptor]| {
+        let mut rest = set;
+        for answer in answers {
+            match rest.split_at_checked(answer.len()) {
+                Some((head, tail)) if head == answer.as_slice() => rest = tail,
+                _ => return false,
+            }
+        }
+        rest.is_empty()
+    };
+    let last = LAST.with(|last| {
+        last.borrow()
+            .as_ref()
+            .filter(|set| holds_answers(set))
+            .cloned()
+    });
+    if let Some(set) = last {
+        return set;
+    }
+    let descriptors: Vec<PrimvarDescriptor> = answers.iter().flatten().copied().collect();
+    let set = {
+        let mut table = lock(&TABLE);
+        match table.sets.get(descriptors.as_slice()) {
+            Some(set) => set.clone(),
+            None => {
+                if table.sets.len() >= table.prune_at {
+                    table.sets.retain(|set| Arc::strong_count(set) > 1);
+                    table.prune_at = (table.sets.len() * 2).max(MIN_PRUNE);
+                }
+                let set: DescriptorSet = Arc::from(descriptors);
+                table.sets.insert(set.clone());
+                set
+            }
+        }
+    };
+    LAST.with(|last| *last.borrow_mut() = Some(set.clone()));
+    set
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use hydra_core::token::Token;
+
+    fn descriptor(name: &str) -> PrimvarDescriptor {
+        PrimvarDescriptor {
+            name: Token::new(name),
+            ..PrimvarDescriptor::points()
+        }
+    }
+
+    #[test]
+    fn equal_descriptors_share_one_set() {
+        let a = intern(&[vec![descriptor("sharedA")], vec![descriptor("sharedB")]]);
+        let b = intern(&[vec![descriptor("sharedA"), descriptor("sharedB")], vec![]]);
+        assert!(
+            Arc::ptr_eq(&a, &b),
+            "the same descriptors, however the answers split them"
+        );
+        assert_eq!(*a, [descriptor("sharedA"), descriptor("sharedB")]);
+        let other = intern(&[vec![descriptor("sharedB"), descriptor("sharedA")]]);
+        assert!(!Arc::ptr_eq(&a, &other), "order is part of the set");
+        // Another thread finds the same set through the table, not its own last one.
+        let c =
+            std::thread::spawn(|| intern(&[vec![descriptor("sharedA"), descriptor("sharedB")]]))
+                .join()
+                .expect("the thread");
+        assert!(Arc::ptr_eq(&a, &c));
+    }
+
+    #[test]
+    fn sets_no_prim_holds_are_pruned() {
+        let kept = intern(&[vec![descriptor("keptSet")]]);
+        for i in 0..4 * MIN_PRUNE {
+            drop(intern(&[vec![descriptor(&format!("dropped{i}"))]]));
+        }
+        let table = lock(&TABLE);
+        assert!(table.sets.contains(&*kept));
+        assert!(
+            table.sets.len() <= table.prune_at,
+            "{} sets, pruned at {}",
+            table.sets.len(),
+            table.prune_at
+        );
+        let dead = table
+            .sets
+            .iter()
+            .filter(|set| Arc::strong_count(set) == 1)
+            .count();
+        assert!(dead <= table.prune_at, "{dead} dead sets");
+    }
+}
