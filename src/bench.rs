@@ -4,7 +4,8 @@
 //! The scenario is the C++ peer's (cubes of 8 points and 6 quads, [`cubes`]); the baseline of
 //! every emulation ratio is the porting kit's emulation switch turned off (a full render index
 //! fed by the legacy delegate, not a bare loop). Every figure is the best of
-//! [`Options::repeats`] runs, and says what it measured. [`check`] runs the same code paths at
+//! [`Options::repeats`] runs, and says what it measured; the ways compared take turns, one run
+//! of each per round, so that a slow spell of a shared machine falls on both. [`check`] runs the same code paths at
 //! a tiny size and compares what each way synced, so `cargo test` keeps them honest without
 //! timing anything.
 //!
@@ -175,23 +176,36 @@ fn pool(threads: usize) -> Result<rayon::ThreadPool, BenchError> {
 
 /// The best of `repeats` runs of `way` over `n` cubes on `pool`, by each phase separately.
 fn best(way: Way, n: usize, repeats: usize, pool: &rayon::ThreadPool) -> Run {
+    best_of_each(&[way], n, repeats, pool)
+        .pop()
+        .expect("one way, one best")
+}
+
+/// The best of `repeats` runs of each of `ways` over `n` cubes on `pool`, by each phase
+/// separately, the ways taking turns (one run of each per round): a ratio of two ways then
+/// compares runs made seconds apart, not minutes.
+fn best_of_each(ways: &[Way], n: usize, repeats: usize, pool: &rayon::ThreadPool) -> Vec<Run> {
     let paths = cubes::paths(n);
-    let mut best: Option<Run> = None;
+    let mut best: Vec<Option<Run>> = ways.iter().map(|_| None).collect();
     for _ in 0..repeats.max(1) {
-        let run = pool.install(|| sync::run(way, &paths));
-        best = Some(match best {
-            None => run,
-            Some(b) => Run {
-                populate: b.populate.min(run.populate),
-                first_sync: b.first_sync.min(run.first_sync),
-                mark_all: b.mark_all.min(run.mark_all),
-                sync_all: b.sync_all.min(run.sync_all),
-                one_edit: b.one_edit.min(run.one_edit),
-                synced: b.synced,
-            },
-        });
+        for (way, best) in ways.iter().zip(&mut best) {
+            let run = pool.install(|| sync::run(*way, &paths));
+            *best = Some(match best.take() {
+                None => run,
+                Some(b) => Run {
+                    populate: b.populate.min(run.populate),
+                    first_sync: b.first_sync.min(run.first_sync),
+                    mark_all: b.mark_all.min(run.mark_all),
+                    sync_all: b.sync_all.min(run.sync_all),
+                    one_edit: b.one_edit.min(run.one_edit),
+                    synced: b.synced,
+                },
+            });
+        }
     }
-    best.expect("at least one run")
+    best.into_iter()
+        .map(|run| run.expect("at least one run"))
+        .collect()
 }
 
 fn figure(key: &'static str, value: f64, detail: String, bar: Option<&'static str>) -> Figure {
@@ -258,10 +272,16 @@ pub fn run(options: &Options, progress: &mut dyn FnMut(&str)) -> Result<Report, 
     let many = pool(threads)?;
     let one = pool(1)?;
     let mut figures = Vec::new();
-    progress("direct and emulated sync");
-    let direct = best(Way::Direct, n, repeats, &many);
-    let emulated = best(Way::Emulated, n, repeats, &many);
-    let native = best(Way::Native, n, repeats, &many);
+    progress("direct, emulated, native and standard sync");
+    let mut runs = best_of_each(
+        &[Way::Direct, Way::Emulated, Way::Native, Way::Standard],
+        n,
+        repeats,
+        &many,
+    )
+    .into_iter();
+    let mut next = || runs.next().expect("a run of each way");
+    let (direct, emulated, native, standard) = (next(), next(), next(), next());
     for (way, run) in [(Way::Emulated, &emulated), (Way::Native, &native)] {
         if state(run) != state(&direct) {
             return Err(BenchError::Mismatch {
@@ -278,8 +298,9 @@ pub fn run(options: &Options, progress: &mut dyn FnMut(&str)) -> Result<Report, 
         Some("at most 2, aim 1.2"),
     ));
     progress("one-thread sync");
-    let direct_1 = best(Way::Direct, n, repeats, &one);
-    let emulated_1 = best(Way::Emulated, n, repeats, &one);
+    let mut runs = best_of_each(&[Way::Direct, Way::Emulated], n, repeats, &one).into_iter();
+    let mut next = || runs.next().expect("a run of each way");
+    let (direct_1, emulated_1) = (next(), next());
     figures.push(emulated_over_direct(
         "emulated_over_direct_sync_1thread",
         format!("first sync, {n} cubes, best of {repeats}, 1 thread"),
@@ -324,8 +345,6 @@ pub fn run(options: &Options, progress: &mut dyn FnMut(&str)) -> Result<Report, 
         ),
         None,
     ));
-    progress("standard chain");
-    let standard = best(Way::Standard, n, repeats, &many);
     if state(&standard) != state(&direct) {
         return Err(BenchError::Mismatch {
             a: Way::Direct,

@@ -78,7 +78,7 @@ pub fn run(args: &Args, out: &mut impl Write) -> Result<(), CliError> {
                 mib(direct_heap),
                 mib(emulated_heap)
             ),
-            bar: Some("at most 512"),
+            bar: Some("at most 256, aim 128"),
         });
         report.figures.push(hydra::bench::Figure {
             key: "shim_peak_rss_bytes_per_prim",

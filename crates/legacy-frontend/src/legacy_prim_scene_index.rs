@@ -54,22 +54,36 @@ impl LegacyPrimSceneIndex {
 
     /// Adds (or resyncs) legacy prims. Nothing is asked of the delegates. Sends one Added batch.
     pub fn add_legacy_prims(&self, prims: Vec<LegacyPrim>) {
-        let mut entries = Vec::with_capacity(prims.len());
-        {
+        let entries: Vec<PrimEntry> = {
             let mut legacy = write(&self.legacy);
-            for prim in prims {
-                let data =
-                    LegacyPrimDataSource::new(prim.id.clone(), prim.ty, prim.class, prim.delegate);
-                let as_container: ContainerHandle = data.clone();
-                let container = match prim.native {
-                    Some(native) => OverlayContainer::handle([native, as_container]),
-                    None => as_container,
-                };
-                legacy.insert(prim.id.clone(), data);
-                entries.push(PrimEntry::new(prim.id, prim.ty, Some(container)));
-            }
-        }
+            prims
+                .into_iter()
+                .map(|prim| Self::entry(&mut legacy, prim))
+                .collect()
+        };
         self.retained.add_prims(entries);
+    }
+
+    /// Adds (or resyncs) one legacy prim, as [`add_legacy_prims`](Self::add_legacy_prims)
+    /// without the batch's allocations (the render index inserts prims one by one).
+    pub fn add_legacy_prim(&self, prim: LegacyPrim) {
+        let entry = Self::entry(&mut write(&self.legacy), prim);
+        self.retained.add_prim(entry);
+    }
+
+    /// Records `prim`'s data source in `legacy` and returns its entry.
+    fn entry(
+        legacy: &mut FxHashMap<Path, Arc<LegacyPrimDataSource>>,
+        prim: LegacyPrim,
+    ) -> PrimEntry {
+        let data = LegacyPrimDataSource::new(prim.id.clone(), prim.ty, prim.class, prim.delegate);
+        let as_container: ContainerHandle = data.clone();
+        let container = match prim.native {
+            Some(native) => OverlayContainer::handle([native, as_container]),
+            None => as_container,
+        };
+        legacy.insert(prim.id.clone(), data);
+        PrimEntry::new(prim.id, prim.ty, Some(container))
     }
 
     /// Removes legacy prims sparsely (see the module docs).

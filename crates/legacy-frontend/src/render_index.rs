@@ -174,13 +174,13 @@ impl FrontRenderIndex {
             sink.insert(class, ty, &id, delegate);
             return Ok(());
         }
-        self.legacy.add_legacy_prims(vec![LegacyPrim {
+        self.legacy.add_legacy_prim(LegacyPrim {
             id,
             ty,
             class,
             delegate,
             native,
-        }]);
+        });
         Ok(())
     }
 

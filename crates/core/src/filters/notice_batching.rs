@@ -85,7 +85,8 @@ impl Queue {
                 });
             }
         }
-        notice::order_added(&mut added);
+        // `added` holds each path once already (`added_at`).
+        notice::parents_first(&mut added);
         let mut dirtied = Vec::with_capacity(self.dirtied.len());
         for (path, locators, sequence) in &self.dirtied {
             let resynced = self

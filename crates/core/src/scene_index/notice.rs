@@ -65,7 +65,7 @@ pub struct RenamedEntry {
 /// Rule 1: drops repeated paths (keeping the first position and the last type) and orders
 /// parents before children, otherwise keeping the given order.
 pub fn order_added(entries: &mut Vec<AddedEntry>) {
-    if entries.len() > 1 {
+    if entries.len() > 1 && has_repeats(entries) {
         let mut first_at: FxHashMap<Path, usize> = FxHashMap::default();
         let mut kept: Vec<AddedEntry> = Vec::with_capacity(entries.len());
         for entry in entries.drain(..) {
@@ -79,7 +79,20 @@ pub fn order_added(entries: &mut Vec<AddedEntry>) {
         }
         *entries = kept;
     }
-    // A stable sort by depth puts every parent before its children and keeps siblings in order.
+    parents_first(entries);
+}
+
+/// True if a path is repeated in `entries`: looked for with borrowed paths, so a batch without
+/// repeats (the common one) clones none.
+fn has_repeats(entries: &[AddedEntry]) -> bool {
+    let mut seen: FxHashSet<&Path> = FxHashSet::default();
+    seen.reserve(entries.len());
+    !entries.iter().all(|entry| seen.insert(&entry.path))
+}
+
+/// The ordering half of rule 1, for entries known to hold no repeated path: a stable sort by
+/// depth puts every parent before its children and keeps siblings in order.
+pub(crate) fn parents_first(entries: &mut [AddedEntry]) {
     if entries
         .windows(2)
         .any(|w| w[0].path.element_count() > w[1].path.element_count())

@@ -173,8 +173,29 @@ impl Table {
         );
     }
 
+    /// Adds `entry` (with its missing ancestors) or replaces its type and data, recording the
+    /// Added entries.
+    fn put(&mut self, entry: PrimEntry, added: &mut impl Extend<AddedEntry>) {
+        if let Some(node) = self.nodes.get_mut(&entry.path) {
+            node.ty = entry.ty;
+            node.data = entry.data;
+        } else {
+            self.ensure_ancestors(&entry.path, added);
+            self.insert_new(
+                entry.path.clone(),
+                entry.ty,
+                entry.data,
+                Children::default(),
+            );
+        }
+        added.extend([AddedEntry {
+            path: entry.path,
+            ty: entry.ty,
+        }]);
+    }
+
     /// Creates the missing ancestors of `path`, top-down, recording an Added entry for each.
-    fn ensure_ancestors(&mut self, path: &Path, added: &mut Vec<AddedEntry>) {
+    fn ensure_ancestors(&mut self, path: &Path, added: &mut impl Extend<AddedEntry>) {
         let mut missing: SmallVec<[Path; 8]> = SmallVec::new();
         let mut current = path.parent().cloned();
         while let Some(ancestor) = current {
@@ -186,10 +207,10 @@ impl Table {
         }
         for ancestor in missing.into_iter().rev() {
             self.insert_new(ancestor.clone(), Token::empty(), None, Children::default());
-            added.push(AddedEntry {
+            added.extend([AddedEntry {
                 path: ancestor,
                 ty: Token::empty(),
-            });
+            }]);
         }
     }
 
@@ -254,25 +275,20 @@ impl RetainedSceneIndex {
         {
             let mut table = write(&self.table);
             for entry in entries {
-                if let Some(node) = table.nodes.get_mut(&entry.path) {
-                    node.ty = entry.ty;
-                    node.data = entry.data;
-                } else {
-                    table.ensure_ancestors(&entry.path, &mut added);
-                    table.insert_new(
-                        entry.path.clone(),
-                        entry.ty,
-                        entry.data,
-                        Children::default(),
-                    );
-                }
-                added.push(AddedEntry {
-                    path: entry.path,
-                    ty: entry.ty,
-                });
+                table.put(entry, &mut added);
             }
         }
         notice::order_added(&mut added);
+        self.sender.send_added(self, &added);
+    }
+
+    /// Adds one prim (or resyncs it), as [`add_prims`](Self::add_prims) with one entry but
+    /// without the batch's allocations: inserting prims one by one is the legacy render
+    /// index's way.
+    pub fn add_prim(&self, entry: PrimEntry) {
+        // The missing ancestors top-down, then the prim: parents first, each path once.
+        let mut added: SmallVec<[AddedEntry; 4]> = SmallVec::new();
+        write(&self.table).put(entry, &mut added);
         self.sender.send_added(self, &added);
     }
 
@@ -514,6 +530,35 @@ mod tests {
             .unwrap();
         insta::assert_snapshot!("retained_scripted_edits", recorder.take_transcript());
         assert_eq!(traversal(&scene), ["/", "/Other", "/Other/Geometry"]);
+    }
+
+    #[test]
+    fn adding_prims_one_by_one_sends_and_holds_what_one_batch_of_each_would() {
+        let edits = [
+            entry("/World/Geom/Cube", "mesh"),
+            entry("/World", "xform"),
+            entry("/World/Geom/Cube", "basisCurves"),
+            entry("/World/Cam", "camera"),
+        ];
+        let (one_by_one, heard_singly) = observed();
+        let (batches, heard_in_batches) = observed();
+        for edit in edits {
+            one_by_one.add_prim(edit.clone());
+            batches.add_prims(vec![edit]);
+        }
+        let transcript = heard_singly.take_transcript();
+        assert_eq!(transcript, heard_in_batches.take_transcript());
+        assert!(
+            transcript.starts_with(
+                "added /World ()\nadded /World/Geom ()\nadded /World/Geom/Cube (mesh)\n"
+            ),
+            "{transcript}"
+        );
+        assert_eq!(traversal(&one_by_one), traversal(&batches));
+        assert_eq!(
+            one_by_one.prim(&p("/World/Geom/Cube")).ty,
+            Token::new("basisCurves")
+        );
     }
 
     #[test]
