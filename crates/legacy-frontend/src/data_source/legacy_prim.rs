@@ -118,26 +118,67 @@ impl Name {
     }
 }
 
+const CAMERA: [Name; 2] = [Name::Camera, Name::Xform];
+const LIGHT: [Name; 3] = [Name::Light, Name::Xform, Name::Material];
+const MATERIAL: [Name; 1] = [Name::Material];
+const INSTANCER: [Name; 4] = [
+    Name::Xform,
+    Name::Primvars,
+    Name::InstancerTopology,
+    Name::InstancedBy,
+];
+
+/// What a prim lists, decided by its class and type once, when it is inserted (every `get`
+/// and locator-addressed read consults it).
+#[derive(Clone, Copy, PartialEq, Eq, Debug)]
+pub(crate) enum Listing {
+    Mesh,
+    BasisCurves,
+    Gprim,
+    Camera,
+    Light,
+    Material,
+    Instancer,
+    Nothing,
+}
+
+impl Listing {
+    /// The listing of a prim of `class` and type `ty`.
+    pub(crate) fn of(class: PrimClass, ty: Token) -> Listing {
+        let t = tokens();
+        match class {
+            PrimClass::Rprim if ty == t.mesh => Listing::Mesh,
+            PrimClass::Rprim if ty == t.basis_curves => Listing::BasisCurves,
+            PrimClass::Rprim => Listing::Gprim,
+            PrimClass::Sprim if ty == t.camera => Listing::Camera,
+            PrimClass::Sprim if light_types().contains(&ty) => Listing::Light,
+            PrimClass::Sprim if ty == t.material => Listing::Material,
+            PrimClass::Instancer => Listing::Instancer,
+            PrimClass::Sprim | PrimClass::Bprim => Listing::Nothing,
+        }
+    }
+
+    fn names(self) -> &'static [Name] {
+        match self {
+            Listing::Mesh => &MESH,
+            Listing::BasisCurves => &BASIS_CURVES,
+            Listing::Gprim => &GPRIM,
+            Listing::Camera => &CAMERA,
+            Listing::Light => &LIGHT,
+            Listing::Material => &MATERIAL,
+            Listing::Instancer => &INSTANCER,
+            Listing::Nothing => &[],
+        }
+    }
+
+    fn has(self, name: Name) -> bool {
+        self.names().contains(&name)
+    }
+}
+
 impl LegacyPrimDataSource {
     fn listed(&self) -> &'static [Name] {
-        let t = tokens();
-        match self.class {
-            PrimClass::Rprim if self.ty == t.mesh => &MESH,
-            PrimClass::Rprim if self.ty == t.basis_curves => &BASIS_CURVES,
-            PrimClass::Rprim => &GPRIM,
-            PrimClass::Sprim if self.ty == t.camera => &[Name::Camera, Name::Xform],
-            PrimClass::Sprim if light_types().contains(&self.ty) => {
-                &[Name::Light, Name::Xform, Name::Material]
-            }
-            PrimClass::Sprim if self.ty == t.material => &[Name::Material],
-            PrimClass::Instancer => &[
-                Name::Xform,
-                Name::Primvars,
-                Name::InstancerTopology,
-                Name::InstancedBy,
-            ],
-            PrimClass::Sprim | PrimClass::Bprim => &[],
-        }
+        self.listing.names()
     }
 
     fn build(&self, name: Name) -> Option<DataSource> {
@@ -199,7 +240,7 @@ impl ContainerDataSource for LegacyPrimDataSource {
     fn sample_at(&self, locator: &[Token], shutter_offset: f32) -> Option<Value> {
         let t = tokens();
         let (delegate, id) = (&self.delegate, &self.id);
-        let has = |name: Name| self.listed().contains(&name);
+        let has = |name: Name| self.listing.has(name);
         match locator {
             [xform, matrix]
                 if *xform == t.xform

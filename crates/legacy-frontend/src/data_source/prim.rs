@@ -1,6 +1,6 @@
-//! The legacy prim itself: its id, type, class and delegate, the one cache it keeps (primvar
-//! descriptors, a handle to a shared set), and the handle its data sources hold. What it lists
-//! and serves is in [`legacy_prim`](super::legacy_prim).
+//! The legacy prim itself: its id, what it lists (from its class and type) and its delegate,
+//! the one cache it keeps (primvar descriptors, a handle to a shared set), and the handle its
+//! data sources hold. What it lists and serves is in [`legacy_prim`](super::legacy_prim).
 
 use hydra_core::legacy::{PrimClass, SceneDelegate, scene_delegate};
 use hydra_core::locator::Locator;
@@ -11,12 +11,13 @@ use hydra_core::token::Token;
 use hydra_core::tokens::tokens;
 
 use super::descriptors::{self, DescriptorSet};
+use super::legacy_prim::Listing;
 
 /// The data of one prim inserted through the legacy render index; see the module docs.
 pub struct LegacyPrimDataSource {
     pub(super) id: Path,
-    pub(super) ty: Token,
-    pub(super) class: PrimClass,
+    /// What it lists, from its class and type (all the data source needs of them).
+    pub(super) listing: Listing,
     pub(super) delegate: Arc<dyn SceneDelegate>,
     primvars: RwLock<Option<DescriptorSet>>,
     /// The data sources handed out hold the prim rather than clones of its id and delegate: the
@@ -38,8 +39,7 @@ impl LegacyPrimDataSource {
     ) -> Arc<LegacyPrimDataSource> {
         Arc::new_cyclic(|me| LegacyPrimDataSource {
             id,
-            ty,
-            class,
+            listing: Listing::of(class, ty),
             delegate,
             primvars: RwLock::new(None),
             me: me.clone(),
