@@ -5,6 +5,7 @@
 //! | `prim` | the legacy prim: id, type, class, delegate, the primvar-descriptor cache, the handle its data sources hold |
 //! | `descriptors` | primvar descriptor sets shared between prims (interned) |
 //! | [`legacy_prim`] | what each prim type lists and what each name calls (the container) |
+//! | `listing` | the names a prim lists, decided from its class and type at insertion |
 //! | `view` | `xform`, `visibility`, `purpose`, `materialBindings`, `primvars`: views of the prim |
 //! | `mesh` | the `mesh` container and its topology fields |
 //! | `params` | camera and light parameters |
@@ -12,6 +13,7 @@
 
 mod descriptors;
 pub mod legacy_prim;
+mod listing;
 mod mesh;
 mod params;
 mod prim;

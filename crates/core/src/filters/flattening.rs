@@ -162,7 +162,7 @@ struct Others {
     purpose: Option<Token>,
     /// Constant primvars this prim passes to its children (found when a child first asks),
     /// and the handed-out container.
-    primvars: Option<(PassedPrimvars, Option<DataSource>)>,
+    primvars: Option<(PassedPrimvars, FlatPrimvars)>,
     bindings: Option<(Arc<[Binding]>, Option<DataSource>)>,
 }
 
@@ -582,6 +582,16 @@ impl FlattenedPrim {
             .resolve::<Purpose>(&self.path, self.input.as_ref(), self.epoch)
     }
 
+    /// The flattened primvars, cached or computed now.
+    fn flat_primvars(&self) -> FlatPrimvars {
+        self.inner
+            .cached(&self.path, Primvars::cached_output)
+            .unwrap_or_else(|| {
+                self.inner
+                    .resolve::<Primvars>(&self.path, self.input.as_ref(), self.epoch)
+            })
+    }
+
     /// The flattened container `A` (primvars, bindings): cached, or deferred until asked.
     fn contained<A: Contained>(&self) -> DataSource {
         if let Some(cached) = self.inner.cached(&self.path, A::cached_output) {
@@ -619,6 +629,15 @@ impl ContainerDataSource for FlattenedPrim {
             [purpose, field] if *purpose == t.purpose && *field == t.purpose => {
                 Some(Value::Token(self.purpose()))
             }
+            // A prim inheriting no constant primvars has its own as they are: the input
+            // answers, by locator (a legacy prim without building its primvars containers).
+            [primvars, _, ..] if *primvars == t.primvars => match self.flat_primvars() {
+                FlatPrimvars::Own(_) => self.input.as_ref()?.sample_at(locator, shutter_offset),
+                FlatPrimvars::Nothing => None,
+                FlatPrimvars::Composed(data) => {
+                    walk(data.as_container()?.as_ref(), &locator[1..], shutter_offset)
+                }
+            },
             _ => walk(self, locator, shutter_offset),
         }
     }
@@ -869,5 +888,6 @@ mod inherited;
 mod tests;
 
 use inherited::{
-    Contained, MaterialBindings, PassedPrimvars, Primvars, Purpose, Visibility, Xform,
+    Contained, FlatPrimvars, Inherited, MaterialBindings, PassedPrimvars, Primvars, Purpose,
+    Visibility, Xform,
 };

@@ -38,143 +38,23 @@
 use hydra_core::data_source::lazy::LazyContainer;
 use hydra_core::data_source::retained::{RetainedContainer, RetainedSampled, RetainedVector};
 use hydra_core::data_source::{ContainerDataSource, ContainerHandle, DataSource, Names};
-use hydra_core::legacy::translator::light_types;
-use hydra_core::legacy::{PrimClass, SceneDelegate};
+use hydra_core::legacy::SceneDelegate;
 use hydra_core::path::Path;
 use hydra_core::schema::{
     ExtentSchema, InstancedBySchema, InstancerTopologySchema, MaterialSchema,
 };
 use hydra_core::sync::{Arc, OnceLock};
 use hydra_core::token::Token;
-use hydra_core::tokens::{Tokens, tokens};
+use hydra_core::tokens::tokens;
 use hydra_core::value::{Value, ValueKind};
 
+use super::listing::Name;
 use super::mesh::Mesh;
 use super::params::{camera_param_names, light_param_names, params};
 use super::prim::{LegacyPrimDataSource, PrimHandle};
 use super::sampled::DelegateValue;
 use super::view::{Bindings, Leaf, Primvars, container, primvar_indices, primvar_value};
 use hydra_core::data_source::leaf::{PURPOSE, VISIBILITY, XFORM};
-
-/// What every rprim lists; meshes and basis curves add their own container.
-const GPRIM: [Name; 7] = [
-    Name::Xform,
-    Name::Visibility,
-    Name::Purpose,
-    Name::Extent,
-    Name::MaterialBindings,
-    Name::InstancedBy,
-    Name::Primvars,
-];
-const MESH: [Name; 8] = gprim_and(Name::Mesh);
-const BASIS_CURVES: [Name; 8] = gprim_and(Name::BasisCurves);
-
-const fn gprim_and(last: Name) -> [Name; 8] {
-    let mut names = [last; 8];
-    let mut i = 0;
-    while i < GPRIM.len() {
-        names[i] = GPRIM[i];
-        i += 1;
-    }
-    names
-}
-
-#[derive(Clone, Copy, PartialEq, Eq)]
-enum Name {
-    Xform,
-    Visibility,
-    Purpose,
-    Extent,
-    MaterialBindings,
-    InstancedBy,
-    Primvars,
-    Mesh,
-    BasisCurves,
-    Camera,
-    Light,
-    Material,
-    InstancerTopology,
-}
-
-impl Name {
-    /// The name's token in `t` (taken as an argument: `get` compares against several names,
-    /// and each `tokens()` call is a check of the lazily built table).
-    fn token(self, t: &Tokens) -> Token {
-        match self {
-            Name::Xform => t.xform,
-            Name::Visibility => t.visibility,
-            Name::Purpose => t.purpose,
-            Name::Extent => t.extent,
-            Name::MaterialBindings => t.material_bindings,
-            Name::InstancedBy => t.instanced_by,
-            Name::Primvars => t.primvars,
-            Name::Mesh => t.mesh,
-            Name::BasisCurves => t.basis_curves,
-            Name::Camera => t.camera,
-            Name::Light => t.light,
-            Name::Material => t.material,
-            Name::InstancerTopology => t.instancer_topology,
-        }
-    }
-}
-
-const CAMERA: [Name; 2] = [Name::Camera, Name::Xform];
-const LIGHT: [Name; 3] = [Name::Light, Name::Xform, Name::Material];
-const MATERIAL: [Name; 1] = [Name::Material];
-const INSTANCER: [Name; 4] = [
-    Name::Xform,
-    Name::Primvars,
-    Name::InstancerTopology,
-    Name::InstancedBy,
-];
-
-/// What a prim lists, decided by its class and type once, when it is inserted (every `get`
-/// and locator-addressed read consults it).
-#[derive(Clone, Copy, PartialEq, Eq, Debug)]
-pub(crate) enum Listing {
-    Mesh,
-    BasisCurves,
-    Gprim,
-    Camera,
-    Light,
-    Material,
-    Instancer,
-    Nothing,
-}
-
-impl Listing {
-    /// The listing of a prim of `class` and type `ty`.
-    pub(crate) fn of(class: PrimClass, ty: Token) -> Listing {
-        let t = tokens();
-        match class {
-            PrimClass::Rprim if ty == t.mesh => Listing::Mesh,
-            PrimClass::Rprim if ty == t.basis_curves => Listing::BasisCurves,
-            PrimClass::Rprim => Listing::Gprim,
-            PrimClass::Sprim if ty == t.camera => Listing::Camera,
-            PrimClass::Sprim if light_types().contains(&ty) => Listing::Light,
-            PrimClass::Sprim if ty == t.material => Listing::Material,
-            PrimClass::Instancer => Listing::Instancer,
-            PrimClass::Sprim | PrimClass::Bprim => Listing::Nothing,
-        }
-    }
-
-    fn names(self) -> &'static [Name] {
-        match self {
-            Listing::Mesh => &MESH,
-            Listing::BasisCurves => &BASIS_CURVES,
-            Listing::Gprim => &GPRIM,
-            Listing::Camera => &CAMERA,
-            Listing::Light => &LIGHT,
-            Listing::Material => &MATERIAL,
-            Listing::Instancer => &INSTANCER,
-            Listing::Nothing => &[],
-        }
-    }
-
-    fn has(self, name: Name) -> bool {
-        self.names().contains(&name)
-    }
-}
 
 impl LegacyPrimDataSource {
     fn listed(&self) -> &'static [Name] {

@@ -11,7 +11,7 @@ use hydra_core::token::Token;
 use hydra_core::tokens::tokens;
 
 use super::descriptors::{self, DescriptorSet};
-use super::legacy_prim::Listing;
+use super::listing::Listing;
 
 /// The data of one prim inserted through the legacy render index; see the module docs.
 pub struct LegacyPrimDataSource {

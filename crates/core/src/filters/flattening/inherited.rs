@@ -48,6 +48,12 @@ pub(super) trait Inherited {
         above: &Self::Passed,
         opinion: Self::Opinion,
     ) -> (Self::Passed, Self::Output);
+    /// False if `output` is as cheap to compute again as to look up (it depends on nothing
+    /// above, which the read just found passes nothing): the prim is then not stored, unless a
+    /// child's walk stores it for what it passes down.
+    fn worth_caching(_output: &Self::Output) -> bool {
+        true
+    }
     /// What a cached prim passes down.
     fn cached_passed(worlds: &Worlds, entry: &Entry) -> Option<Self::Passed>;
     /// What a cached prim hands out.
@@ -101,10 +107,12 @@ impl Inner {
         };
         if let Some(passed) = near {
             let (own_passed, result) = A::inherit(self, path, &passed, opinion);
-            let output = result.clone();
-            self.store_one(epoch, path, |worlds, entry| {
-                A::store(worlds, entry, own_passed, output)
-            });
+            if A::worth_caching(&result) {
+                let output = result.clone();
+                self.store_one(epoch, path, |worlds, entry| {
+                    A::store(worlds, entry, own_passed, output)
+                });
+            }
             return result;
         }
         let mut chain: Walk<A::Opinion> = Walk::new();
@@ -297,10 +305,22 @@ impl PassedPrimvars {
     }
 }
 
+/// A prim's flattened `primvars`.
+#[derive(Clone)]
+pub(super) enum FlatPrimvars {
+    /// No primvars of its own, none inherited.
+    Nothing,
+    /// Exactly its own `primvars` container (nothing inherited), so a read can go straight to
+    /// the input, by locator.
+    Own(DataSource),
+    /// Inherited constant primvars, under its own if it has any.
+    Composed(DataSource),
+}
+
 impl Inherited for Primvars {
     type Opinion = Option<PrimvarsSchema>;
     type Passed = PassedPrimvars;
-    type Output = Option<DataSource>;
+    type Output = FlatPrimvars;
 
     fn unset() -> PassedPrimvars {
         PassedPrimvars::Ready(Arc::from(Vec::new()))
@@ -313,19 +333,20 @@ impl Inherited for Primvars {
         _: &Path,
         above: &PassedPrimvars,
         own: Option<PrimvarsSchema>,
-    ) -> (PassedPrimvars, Option<DataSource>) {
+    ) -> (PassedPrimvars, FlatPrimvars) {
         let above = above.get();
         let data = match &own {
-            None => {
-                (!above.is_empty()).then(|| RetainedContainer::data_source(above.iter().cloned()))
-            }
+            None if above.is_empty() => FlatPrimvars::Nothing,
+            None => FlatPrimvars::Composed(RetainedContainer::data_source(above.iter().cloned())),
             Some(authored) if above.is_empty() => {
-                Some(DataSource::Container(authored.container().clone()))
+                FlatPrimvars::Own(DataSource::Container(authored.container().clone()))
             }
-            Some(authored) => Some(DataSource::Container(OverlayContainer::handle([
-                authored.container().clone(),
-                RetainedContainer::handle(above.iter().cloned()),
-            ]))),
+            Some(authored) => {
+                FlatPrimvars::Composed(DataSource::Container(OverlayContainer::handle([
+                    authored.container().clone(),
+                    RetainedContainer::handle(above.iter().cloned()),
+                ])))
+            }
         };
         let passed = match own {
             None => PassedPrimvars::Ready(above.clone()),
@@ -342,22 +363,25 @@ impl Inherited for Primvars {
         let (passed, _) = entry.others()?.primvars.as_ref()?;
         Some(PassedPrimvars::Ready(passed.get().clone()))
     }
-    fn cached_output(_: &Worlds, entry: &Entry) -> Option<Option<DataSource>> {
+    /// Own primvars as they are, or none: a leaf (nearly every prim a renderer syncs) keeps
+    /// no cache entry for them.
+    fn worth_caching(output: &FlatPrimvars) -> bool {
+        matches!(output, FlatPrimvars::Composed(_))
+    }
+    fn cached_output(_: &Worlds, entry: &Entry) -> Option<FlatPrimvars> {
         entry.others()?.primvars.as_ref().map(|v| v.1.clone())
     }
-    fn store(
-        _: &mut Worlds,
-        entry: &mut Entry,
-        passed: PassedPrimvars,
-        output: Option<DataSource>,
-    ) {
+    fn store(_: &mut Worlds, entry: &mut Entry, passed: PassedPrimvars, output: FlatPrimvars) {
         entry.others_mut().primvars = Some((passed, output));
     }
 }
 
 impl Contained for Primvars {
-    fn data_source(output: Option<DataSource>) -> DataSource {
-        output.unwrap_or_else(empty_container)
+    fn data_source(output: FlatPrimvars) -> DataSource {
+        match output {
+            FlatPrimvars::Nothing => empty_container(),
+            FlatPrimvars::Own(data) | FlatPrimvars::Composed(data) => data,
+        }
     }
 }
 

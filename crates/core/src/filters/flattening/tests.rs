@@ -895,3 +895,57 @@ fn a_deciding_opinion_is_read_not_cached_until_a_child_needs_it() {
         "dirtied /Legacy { xform }\ndirtied /Legacy/Child { xform }\n"
     );
 }
+
+#[test]
+fn a_primvar_read_by_locator_agrees_with_the_walk_whatever_is_inherited() {
+    let input = RetainedSceneIndex::new();
+    add(
+        &input,
+        "/A",
+        vec![primvars(&[
+            ("displayOpacity", "constant", 0.5),
+            ("vertexOnly", "vertex", 1.0),
+        ])],
+    );
+    // Own primvars over inherited ones, inherited only, own only, and none at all.
+    add(
+        &input,
+        "/A/B",
+        vec![primvars(&[("displayOpacity", "uniform", 0.25)])],
+    );
+    add(&input, "/A/C", vec![]);
+    add(&input, "/D", vec![primvars(&[("width", "vertex", 2.0)])]);
+    add(&input, "/E", vec![]);
+    let handle: SceneIndexHandle = input.clone();
+    let tk = tokens();
+    let names = ["displayOpacity", "vertexOnly", "width", "missing"];
+    let fields = [tk.primvar_value, tk.interpolation, tk.indices];
+    for path in ["/A", "/A/B", "/A/C", "/D", "/E"] {
+        for name in names {
+            for field in fields {
+                let locator = [tk.primvars, t(name), field];
+                let (one, other) = (
+                    FlatteningSceneIndex::new(handle.clone()),
+                    FlatteningSceneIndex::new(handle.clone()),
+                );
+                let addressed = one.prim(&p(path)).data.unwrap().sample_at(&locator, 0.0);
+                let walked = walk(other.prim(&p(path)).data.unwrap().as_ref(), &locator, 0.0);
+                assert_eq!(addressed, walked, "{path} {locator:?}");
+            }
+        }
+    }
+    let flat = FlatteningSceneIndex::new(handle);
+    let value = |path: &str, name: &str| {
+        flat.prim(&p(path))
+            .data
+            .unwrap()
+            .sample_at(&[tk.primvars, t(name), tk.primvar_value], 0.0)
+    };
+    assert_eq!(value("/A/C", "displayOpacity"), Some(Value::Float(0.5)));
+    assert_eq!(value("/A/B", "displayOpacity"), Some(Value::Float(0.25)));
+    assert_eq!(value("/D", "width"), Some(Value::Float(2.0)));
+    assert_eq!(value("/E", "width"), None);
+    // Read again after the first reads (some cached, some not stored): the same answers.
+    assert_eq!(value("/A/C", "displayOpacity"), Some(Value::Float(0.5)));
+    assert_eq!(value("/D", "width"), Some(Value::Float(2.0)));
+}
