@@ -551,6 +551,9 @@ struct FlattenedPrim {
     path: Path,
     epoch: u64,
     inner: Arc<Inner>,
+    /// The flattened primvars, resolved by the first primvar read through this handle (as a
+    /// deferred container resolves once): a sync holds one handle and reads several.
+    primvars: OnceLock<FlatPrimvars>,
     me: Weak<FlattenedPrim>,
 }
 
@@ -582,14 +585,12 @@ impl FlattenedPrim {
             .resolve::<Purpose>(&self.path, self.input.as_ref(), self.epoch)
     }
 
-    /// The flattened primvars, cached or computed now.
-    fn flat_primvars(&self) -> FlatPrimvars {
-        self.inner
-            .cached(&self.path, Primvars::cached_output)
-            .unwrap_or_else(|| {
-                self.inner
-                    .resolve::<Primvars>(&self.path, self.input.as_ref(), self.epoch)
-            })
+    /// The flattened primvars, resolved once per handle.
+    fn flat_primvars(&self) -> &FlatPrimvars {
+        self.primvars.get_or_init(|| {
+            self.inner
+                .resolve::<Primvars>(&self.path, self.input.as_ref(), self.epoch)
+        })
     }
 
     /// The flattened container `A` (primvars, bindings): cached, or deferred until asked.
@@ -622,6 +623,11 @@ impl ContainerDataSource for FlattenedPrim {
         match locator {
             [xform, matrix] if *xform == t.xform && *matrix == t.matrix => {
                 Some(Value::Matrix4d(self.world(shutter_offset)))
+            }
+            // A flattened matrix is a world matrix (the shared data source the view hands out
+            // says so too; reading it here counts no reference to it).
+            [xform, reset] if *xform == t.xform && *reset == t.reset_xform_stack => {
+                Some(Value::Bool(true))
             }
             [visibility, field] if *visibility == t.visibility && *field == t.visibility => {
                 Some(Value::Bool(self.visible()))
@@ -797,6 +803,7 @@ impl SceneIndex for FlatteningSceneIndex {
             path: path.clone(),
             epoch,
             inner: self.inner.clone(),
+            primvars: OnceLock::new(),
             me: me.clone(),
         });
         Prim {
@@ -888,6 +895,5 @@ mod inherited;
 mod tests;
 
 use inherited::{
-    Contained, FlatPrimvars, Inherited, MaterialBindings, PassedPrimvars, Primvars, Purpose,
-    Visibility, Xform,
+    Contained, FlatPrimvars, MaterialBindings, PassedPrimvars, Primvars, Purpose, Visibility, Xform,
 };

@@ -113,7 +113,8 @@ impl ContainerDataSource for LegacyPrimDataSource {
     }
 
     /// `xform/matrix` (at offset 0), `visibility/visibility` and `purpose/purpose` are one
-    /// delegate call each, as their views would make; `primvars/NAME/primvarValue` and
+    /// delegate call each, as their views would make, and `xform/resetXformStack` is true
+    /// without touching the shared data source the view hands out; `primvars/NAME/primvarValue` and
     /// `primvars/NAME/indices` look the descriptor up and make the value's delegate call,
     /// without the `primvars` view and the primvar container the walk would build; anything
     /// else is the walk.
@@ -129,6 +130,11 @@ impl ContainerDataSource for LegacyPrimDataSource {
                     && has(Name::Xform) =>
             {
                 Some(Value::Matrix4d(delegate.transform(id)))
+            }
+            [xform, reset]
+                if *xform == t.xform && *reset == t.reset_xform_stack && has(Name::Xform) =>
+            {
+                Some(Value::Bool(true))
             }
             [visibility, field]
                 if *visibility == t.visibility

@@ -167,10 +167,9 @@ impl Inherited for Xform {
         let t = tokens();
         let read = |field: Token| data.and_then(|d| d.sample_at(&[t.xform, field], 0.0));
         LocalAtZero {
-            matrix: read(t.matrix).as_ref().and_then(DMat4::from_value),
+            matrix: read(t.matrix).and_then(DMat4::take),
             reset: read(t.reset_xform_stack)
-                .as_ref()
-                .and_then(bool::from_value)
+                .and_then(bool::take)
                 .unwrap_or(false),
         }
     }
