@@ -59,16 +59,27 @@ impl Queue {
         self.sequence
     }
 
-    /// The sequence of the latest removal of `path` or one of its ancestors.
+    /// True if `path` or one of its ancestors was removed after `sequence`.
     fn removed_after(&self, path: &Path, sequence: u64) -> bool {
-        self.removed_depths
-            .range(..=path.element_count())
-            .filter_map(|&depth| path.ancestor_with_element_count(depth))
-            .any(|a| self.removed.get(&a).is_some_and(|&r| r > sequence))
+        !self.removed.is_empty()
+            && self
+                .removed_depths
+                .range(..=path.element_count())
+                .filter_map(|&depth| path.ancestor_with_element_count(depth))
+                .any(|a| self.removed.get(&a).is_some_and(|&r| r > sequence))
     }
 
+    /// The consolidated batch; the queue is left empty at the same depth. What it held is
+    /// moved into the entries, not cloned.
     fn take(&mut self) -> (Vec<RemovedEntry>, Vec<AddedEntry>, Vec<DirtiedEntry>) {
-        let mut removed: Vec<RemovedEntry> = self
+        let mut queue = std::mem::replace(
+            self,
+            Queue {
+                depth: self.depth,
+                ..Queue::default()
+            },
+        );
+        let mut removed: Vec<RemovedEntry> = queue
             .removed
             .keys()
             .cloned()
@@ -76,35 +87,24 @@ impl Queue {
             .collect();
         removed.sort_by(|a, b| a.path.cmp(&b.path));
         notice::prune_removed(&mut removed);
-        let mut added: Vec<AddedEntry> = Vec::with_capacity(self.added.len());
-        for (path, ty, sequence) in &self.added {
-            if !self.removed_after(path, *sequence) {
-                added.push(AddedEntry {
-                    path: path.clone(),
-                    ty: *ty,
-                });
+        let mut dirtied = Vec::with_capacity(queue.dirtied.len());
+        for (path, locators, sequence) in std::mem::take(&mut queue.dirtied) {
+            let resynced = queue
+                .added_at
+                .get(&path)
+                .is_some_and(|&i| !queue.removed_after(&path, queue.added[i].2));
+            if !resynced && !queue.removed_after(&path, sequence) {
+                dirtied.push(DirtiedEntry { path, locators });
+            }
+        }
+        let mut added: Vec<AddedEntry> = Vec::with_capacity(queue.added.len());
+        for (path, ty, sequence) in std::mem::take(&mut queue.added) {
+            if !queue.removed_after(&path, sequence) {
+                added.push(AddedEntry { path, ty });
             }
         }
         // `added` holds each path once already (`added_at`).
         notice::parents_first(&mut added);
-        let mut dirtied = Vec::with_capacity(self.dirtied.len());
-        for (path, locators, sequence) in &self.dirtied {
-            let resynced = self
-                .added_at
-                .get(path)
-                .is_some_and(|&i| !self.removed_after(path, self.added[i].2));
-            if !resynced && !self.removed_after(path, *sequence) {
-                dirtied.push(DirtiedEntry {
-                    path: path.clone(),
-                    locators: locators.clone(),
-                });
-            }
-        }
-        let depth = self.depth;
-        *self = Queue {
-            depth,
-            ..Queue::default()
-        };
         (removed, added, dirtied)
     }
 }
