@@ -378,10 +378,9 @@ pub fn run(options: &Options, progress: &mut dyn FnMut(&str)) -> Result<Report, 
     progress("flattening");
     let (wide, wide_paths) = filters::wide_scene(100, 100);
     let (deep, deep_paths) = filters::chain_scene(1000);
-    let wide_f64 = filters::flatten_all(&wide, &wide_paths, Precision::F64, repeats);
+    let (wide_f64, local) = filters::flatten_beside_local_reads(&wide, &wide_paths, repeats);
     let wide_f32 = filters::flatten_all(&wide, &wide_paths, Precision::F32, repeats);
     let deep_f64 = filters::flatten_all(&deep, &deep_paths, Precision::F64, repeats * 4);
-    let local = filters::local_reads(&wide, &wide_paths, repeats);
     figures.push(figure(
         "flatten_deep_over_wide_per_prim",
         deep_f64 / wide_f64,

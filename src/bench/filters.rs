@@ -140,6 +140,22 @@ pub fn input_reads(input: &Arc<RetainedSceneIndex>, paths: &[Path], repeats: usi
     time.as_nanos() as f64 / paths.len() as f64
 }
 
+/// Per-prim nanoseconds of a cold f64 flatten of every prim and of reading every local matrix
+/// from the input ([`local_reads`]), best of `repeats` rounds of one pass each, taking turns:
+/// the ratio of the two then compares passes made moments apart.
+pub fn flatten_beside_local_reads(
+    input: &Arc<RetainedSceneIndex>,
+    paths: &[Path],
+    repeats: usize,
+) -> (f64, f64) {
+    let (mut flatten, mut local) = (f64::MAX, f64::MAX);
+    for _ in 0..repeats.max(1) {
+        flatten = flatten.min(flatten_all(input, paths, Precision::F64, 1));
+        local = local.min(local_reads(input, paths, 1));
+    }
+    (flatten, local)
+}
+
 /// Per-prim nanoseconds to flatten every prim once, from a cold cache.
 pub fn flatten_all(
     input: &Arc<RetainedSceneIndex>,
