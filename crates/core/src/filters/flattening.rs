@@ -656,7 +656,10 @@ impl ContainerDataSource for FlattenedPrim {
             Name::Xform => self.view::<Leaf<XFORM>>(),
             Name::Visibility => self.view::<Leaf<VISIBILITY>>(),
             Name::Purpose => self.view::<Leaf<PURPOSE>>(),
-            Name::Primvars => Some(self.contained::<Primvars>()),
+            Name::Primvars => Some(match self.primvars.get() {
+                Some(resolved) => Primvars::data_source(resolved.clone()),
+                None => self.contained::<Primvars>(),
+            }),
             Name::MaterialBindings => Some(self.contained::<MaterialBindings>()),
         }
     }

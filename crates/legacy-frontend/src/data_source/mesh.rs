@@ -42,21 +42,11 @@ impl Mesh {
     }
 
     fn scheme(&self) -> Value {
-        let scheme = self.topology().scheme;
-        Value::Token(if scheme.is_empty() {
-            tokens().none
-        } else {
-            scheme
-        })
+        token_or(self.topology().scheme, tokens().none)
     }
 
     fn orientation(&self) -> Value {
-        let orientation = self.topology().orientation;
-        Value::Token(if orientation.is_empty() {
-            tokens().right_handed
-        } else {
-            orientation
-        })
+        token_or(self.topology().orientation, tokens().right_handed)
     }
 
     fn double_sided(&self) -> Value {
@@ -67,6 +57,11 @@ impl Mesh {
     fn view<V: TransparentWrapper<Mesh>>(&self) -> Option<Arc<V>> {
         Some(V::wrap_arc(self.me.upgrade()?))
     }
+}
+
+/// `token`, or Hydra's default when the delegate gave none.
+fn token_or(token: Token, default: Token) -> Value {
+    Value::Token(if token.is_empty() { default } else { token })
 }
 
 impl ContainerDataSource for Mesh {

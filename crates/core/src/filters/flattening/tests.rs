@@ -246,8 +246,9 @@ fn material_bindings_nearest_wins_unless_an_ancestor_is_stronger() {
     assert_eq!(bound(&scene, "/", all), None);
 }
 
-#[test]
-fn constant_primvars_are_inherited_unless_overridden() {
+/// `/A` with a constant and a vertex primvar, `/A/B` overriding the constant one (as uniform),
+/// `/A/C` with none of its own.
+fn inheriting_primvars() -> Arc<RetainedSceneIndex> {
     let input = RetainedSceneIndex::new();
     add(
         &input,
@@ -263,6 +264,12 @@ fn constant_primvars_are_inherited_unless_overridden() {
         vec![primvars(&[("displayOpacity", "uniform", 0.25)])],
     );
     add(&input, "/A/C", vec![]);
+    input
+}
+
+#[test]
+fn constant_primvars_are_inherited_unless_overridden() {
+    let input = inheriting_primvars();
     let scene = flattened(&input);
     let value = |path: &str, name: &str| -> Option<Value> {
         let data = scene.prim(&p(path)).data.unwrap();
@@ -898,22 +905,9 @@ fn a_deciding_opinion_is_read_not_cached_until_a_child_needs_it() {
 
 #[test]
 fn a_primvar_read_by_locator_agrees_with_the_walk_whatever_is_inherited() {
-    let input = RetainedSceneIndex::new();
-    add(
-        &input,
-        "/A",
-        vec![primvars(&[
-            ("displayOpacity", "constant", 0.5),
-            ("vertexOnly", "vertex", 1.0),
-        ])],
-    );
-    // Own primvars over inherited ones, inherited only, own only, and none at all.
-    add(
-        &input,
-        "/A/B",
-        vec![primvars(&[("displayOpacity", "uniform", 0.25)])],
-    );
-    add(&input, "/A/C", vec![]);
+    // Own primvars over inherited ones (/A/B), inherited only (/A/C), own only (/A, /D), and
+    // none at all (/E).
+    let input = inheriting_primvars();
     add(&input, "/D", vec![primvars(&[("width", "vertex", 2.0)])]);
     add(&input, "/E", vec![]);
     let handle: SceneIndexHandle = input.clone();
