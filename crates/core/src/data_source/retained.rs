@@ -80,11 +80,29 @@ impl ContainerDataSource for RetainedContainer {
     }
 
     fn get(&self, name: Token) -> Option<DataSource> {
+        self.find(name).cloned()
+    }
+
+    /// The walk, each level borrowed instead of handed out (no reference count per level); a
+    /// nested container answers the rest of the locator its own way.
+    fn sample_at(&self, locator: &[Token], shutter_offset: f32) -> Option<Value> {
+        let (&first, rest) = locator.split_first()?;
+        let found = self.find(first)?;
+        if rest.is_empty() {
+            Some(found.as_sampled()?.value(shutter_offset))
+        } else {
+            found.as_container()?.sample_at(rest, shutter_offset)
+        }
+    }
+}
+
+impl RetainedContainer {
+    fn find(&self, name: Token) -> Option<&DataSource> {
         let position = match &self.index {
             Some(index) => *index.get(&name)?,
             None => self.entries.iter().position(|(n, _)| *n == name)?,
         };
-        Some(self.entries[position].1.clone())
+        Some(&self.entries[position].1)
     }
 }
 
@@ -227,6 +245,49 @@ impl SampledDataSource for RetainedMultiSampled {
 mod tests {
     use super::*;
     use crate::testing::t;
+
+    #[test]
+    fn a_read_by_locator_agrees_with_the_walk() {
+        let inner = RetainedContainer::handle([
+            (t("value"), RetainedSampled::data_source(2.5f32)),
+            (
+                t("deeper"),
+                RetainedContainer::data_source([(t("leaf"), RetainedSampled::data_source(7))]),
+            ),
+        ]);
+        // Enough names to be indexed, and a few: both lookups.
+        let many: Vec<(Token, DataSource)> = (0..40)
+            .map(|i| (t(&format!("n{i}")), RetainedSampled::data_source(i)))
+            .chain([(t("inner"), DataSource::Container(inner.clone()))])
+            .collect();
+        for outer in [
+            RetainedContainer::handle(many),
+            RetainedContainer::handle([(t("inner"), DataSource::Container(inner))]),
+        ] {
+            let locators: [&[&str]; 8] = [
+                &["inner", "value"],
+                &["inner", "deeper", "leaf"],
+                &["inner", "deeper"],
+                &["inner"],
+                &["inner", "missing"],
+                &["inner", "value", "below"],
+                &["n3"],
+                &[],
+            ];
+            for locator in locators {
+                let tokens: Vec<Token> = locator.iter().map(|n| t(n)).collect();
+                assert_eq!(
+                    outer.sample_at(&tokens, 0.0),
+                    crate::data_source::walk(outer.as_ref(), &tokens, 0.0),
+                    "{locator:?}"
+                );
+            }
+            assert_eq!(
+                outer.sample_at(&[t("inner"), t("deeper"), t("leaf")], 0.0),
+                Some(Value::Int(7))
+            );
+        }
+    }
 
     #[test]
     fn container_keeps_insertion_order_and_last_value() {
