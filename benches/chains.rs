@@ -1,12 +1,11 @@
 //! One way through the pipeline at a time, for a profiler: emulation off (direct), the minimal
 //! chain (frontend straight to backend) and the standard chain (merging, flattening, dependency
-//! forwarding), each a
-//! full run of `hydra::bench::sync::run` (populate, first sync, mark all, sync all, edits).
-//! `hydra-emu bench` reports the same comparison; this target runs one way alone so that a
-//! tool such as callgrind or dhat sees only it.
+//! forwarding), each a full run of `hydra::bench::sync::run` (populate, first sync, mark all,
+//! sync all, edits). `hydra-emu bench` reports the same comparisons; this target runs one way
+//! alone so that a tool such as callgrind or dhat sees only it.
 //!
-//! Run: `cargo bench --bench chains -- [--way direct|minimal|standard] [--cubes N]` (the two chains and
-//! 20,000 cubes by default); under a profiler, e.g. `RAYON_NUM_THREADS=1 valgrind
+//! Run: `cargo bench --bench chains -- [--way direct|minimal|standard] [--cubes N]` (the two
+//! chains and 20,000 cubes by default); under a profiler, e.g. `RAYON_NUM_THREADS=1 valgrind
 //! --tool=callgrind target/release/deps/chains-* --way standard`.
 
 use hydra::bench::cubes::paths;

@@ -24,7 +24,7 @@
 //! | `extent`, `instancedBy` | `extent` / `instancer_id` once per container handed out | per handle |
 //! | `materialBindings` | `material_id` when its names or binding are read | no |
 //! | `mesh`, `basisCurves` | `mesh_topology` / `basis_curves_topology` **once per container handed out**, shared by all its children; `double_sided` on read | per handle |
-//! | `primvars` | `primvar_descriptors` for each interpolation when its names or a primvar are first read (getting the container is free), then `get` / `sample_primvar` / `indexed_primvar` on each value read | **descriptors cached** in the prim (only the descriptors, not built data sources, to keep the per-prim cost small) until a `primvars` locator is dirtied ([`LegacyPrimDataSource::invalidate`]) |
+//! | `primvars` | `primvar_descriptors` for each interpolation when its names or a primvar are first read (getting the container is free), then `get` / `sample_primvar` / `indexed_primvar` on each value read | **descriptors cached** in the prim (only the descriptors, not built data sources, to keep the per-prim cost small; a handle to a set shared by every prim with the same descriptors) until a `primvars` locator is dirtied ([`LegacyPrimDataSource::invalidate`]) |
 //! | `camera` / `light` | `camera_param` / `light_param` per field on each read | no |
 //! | `material` | `material_resource` once per container handed out | per handle |
 //! | `instancerTopology` | `instancer_prototypes` and `instance_indices` once per container handed out | per handle |
@@ -114,10 +114,10 @@ impl ContainerDataSource for LegacyPrimDataSource {
 
     /// `xform/matrix` (at offset 0), `visibility/visibility` and `purpose/purpose` are one
     /// delegate call each, as their views would make, and `xform/resetXformStack` is true
-    /// without touching the shared data source the view hands out; `primvars/NAME/primvarValue` and
-    /// `primvars/NAME/indices` look the descriptor up and make the value's delegate call,
-    /// without the `primvars` view and the primvar container the walk would build; anything
-    /// else is the walk.
+    /// without touching the shared data source the view hands out;
+    /// `primvars/NAME/primvarValue` and `primvars/NAME/indices` look the descriptor up and make
+    /// the value's delegate call, without the `primvars` view and the primvar container the
+    /// walk would build; anything else is the walk.
     fn sample_at(&self, locator: &[Token], shutter_offset: f32) -> Option<Value> {
         let t = tokens();
         let (delegate, id) = (&self.delegate, &self.id);
