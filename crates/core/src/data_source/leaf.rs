@@ -21,7 +21,7 @@ use crate::data_source::{DataSource, Names, SampledHandle};
 use crate::sync::LazyLock;
 use crate::token::Token;
 use crate::tokens::tokens;
-use crate::value::ValueKind;
+use crate::value::{Value, ValueKind};
 
 /// The `xform` container: `matrix` (a `Matrix4d`) and `resetXformStack` (true).
 pub const XFORM: u8 = 0;
@@ -61,11 +61,18 @@ pub fn get(
 ) -> Option<DataSource> {
     if name == value_field(kind) {
         field().map(DataSource::Sampled)
-    } else if kind == XFORM && name == tokens().reset_xform_stack {
+    } else if constant(kind, name).is_some() {
         Some(TRUE.clone())
     } else {
         None
     }
+}
+
+/// The value of `name` if it is the container's constant field (`resetXformStack` of `xform`:
+/// true), as [`get`] hands it out, without touching the one shared data source behind it (a
+/// read by locator of every prim would count references to it from every sync thread).
+pub fn constant(kind: u8, name: Token) -> Option<Value> {
+    (kind == XFORM && name == tokens().reset_xform_stack).then_some(Value::Bool(true))
 }
 
 /// The kind of value the field of the container `kind` holds.
@@ -96,5 +103,24 @@ mod tests {
             crate::value::Value::Bool(true)
         );
         assert!(get(VISIBILITY, tokens().reset_xform_stack, || None).is_none());
+    }
+
+    #[test]
+    fn a_constant_is_what_get_hands_out_for_every_field_but_the_value() {
+        for kind in [XFORM, VISIBILITY, PURPOSE] {
+            for name in names(kind).into_iter().chain([tokens().primvars]) {
+                if name == value_field(kind) {
+                    assert_eq!(constant(kind, name), None, "{name}");
+                    continue;
+                }
+                let handed_out =
+                    get(kind, name, || None).and_then(|d| d.as_sampled().map(|s| s.value(0.0)));
+                assert_eq!(constant(kind, name), handed_out, "{kind} {name}");
+            }
+        }
+        assert_eq!(
+            constant(XFORM, tokens().reset_xform_stack),
+            Some(Value::Bool(true))
+        );
     }
 }

@@ -624,11 +624,8 @@ impl ContainerDataSource for FlattenedPrim {
             [xform, matrix] if *xform == t.xform && *matrix == t.matrix => {
                 Some(Value::Matrix4d(self.world(shutter_offset)))
             }
-            // A flattened matrix is a world matrix (the shared data source the view hands out
-            // says so too; reading it here counts no reference to it).
-            [xform, reset] if *xform == t.xform && *reset == t.reset_xform_stack => {
-                Some(Value::Bool(true))
-            }
+            // `resetXformStack`: a flattened matrix is a world matrix.
+            [xform, field] if *xform == t.xform => leaf::constant(XFORM, *field),
             [visibility, field] if *visibility == t.visibility && *field == t.visibility => {
                 Some(Value::Bool(self.visible()))
             }

@@ -54,7 +54,7 @@ use super::params::{camera_param_names, light_param_names, params};
 use super::prim::{LegacyPrimDataSource, PrimHandle};
 use super::sampled::DelegateValue;
 use super::view::{Bindings, Leaf, Primvars, container, primvar_indices, primvar_value};
-use hydra_core::data_source::leaf::{PURPOSE, VISIBILITY, XFORM};
+use hydra_core::data_source::leaf::{self, PURPOSE, VISIBILITY, XFORM};
 
 impl LegacyPrimDataSource {
     fn listed(&self) -> &'static [Name] {
@@ -113,8 +113,8 @@ impl ContainerDataSource for LegacyPrimDataSource {
     }
 
     /// `xform/matrix` (at offset 0), `visibility/visibility` and `purpose/purpose` are one
-    /// delegate call each, as their views would make, and `xform/resetXformStack` is true
-    /// without touching the shared data source the view hands out;
+    /// delegate call each, as their views would make, and `xform/resetXformStack` is
+    /// [`leaf::constant`] (no count on the shared data source the view hands out);
     /// `primvars/NAME/primvarValue` and `primvars/NAME/indices` look the descriptor up and make
     /// the value's delegate call, without the `primvars` view and the primvar container the
     /// walk would build; anything else is the walk.
@@ -131,10 +131,8 @@ impl ContainerDataSource for LegacyPrimDataSource {
             {
                 Some(Value::Matrix4d(delegate.transform(id)))
             }
-            [xform, reset]
-                if *xform == t.xform && *reset == t.reset_xform_stack && has(Name::Xform) =>
-            {
-                Some(Value::Bool(true))
+            [xform, field] if *xform == t.xform && *field != t.matrix && has(Name::Xform) => {
+                leaf::constant(XFORM, *field)
             }
             [visibility, field]
                 if *visibility == t.visibility

@@ -49,6 +49,19 @@ impl Mesh {
         token_or(self.topology().orientation, tokens().right_handed)
     }
 
+    /// The topology's integer array `field` (one of the `*_INDICES` / `*_COUNTS` constants).
+    fn array(&self, field: u8) -> Value {
+        let topology = self.topology();
+        Value::IntArray(
+            match field {
+                FACE_VERTEX_COUNTS => &topology.face_vertex_counts,
+                FACE_VERTEX_INDICES => &topology.face_vertex_indices,
+                _ => &topology.hole_indices,
+            }
+            .clone(),
+        )
+    }
+
     fn double_sided(&self) -> Value {
         Value::Bool(self.prim.delegate().double_sided(self.prim.id()))
     }
@@ -92,17 +105,11 @@ impl ContainerDataSource for Mesh {
         match locator {
             [scheme] if *scheme == t.subdivision_scheme => Some(self.scheme()),
             [double_sided] if *double_sided == t.double_sided => Some(self.double_sided()),
-            [topology, field] if *topology == t.topology => {
-                let topology = self.topology();
-                let array = |array: &Arc<[i32]>| Some(Value::IntArray(array.clone()));
-                match *field {
-                    f if f == t.face_vertex_counts => array(&topology.face_vertex_counts),
-                    f if f == t.face_vertex_indices => array(&topology.face_vertex_indices),
-                    f if f == t.hole_indices => array(&topology.hole_indices),
-                    f if f == t.orientation => Some(self.orientation()),
-                    _ => None,
-                }
-            }
+            [topology, field] if *topology == t.topology => match array_field(*field) {
+                Some(array) => Some(self.array(array)),
+                None if *field == t.orientation => Some(self.orientation()),
+                None => None,
+            },
             _ => hydra_core::data_source::walk(self, locator, shutter_offset),
         }
     }
@@ -138,19 +145,14 @@ impl ContainerDataSource for Topology {
     }
 
     fn get(&self, name: Token) -> Option<DataSource> {
-        let t = tokens();
-        let array: Arc<dyn SampledDataSource> = match name {
-            _ if name == t.face_vertex_counts => {
-                self.0.view::<TopologyArray<FACE_VERTEX_COUNTS>>()?
-            }
-            _ if name == t.face_vertex_indices => {
-                self.0.view::<TopologyArray<FACE_VERTEX_INDICES>>()?
-            }
-            _ if name == t.hole_indices => self.0.view::<TopologyArray<HOLE_INDICES>>()?,
-            _ if name == t.orientation => self.0.view::<Topology>()?,
-            _ => return None,
+        let field: Arc<dyn SampledDataSource> = match array_field(name) {
+            Some(FACE_VERTEX_COUNTS) => self.0.view::<TopologyArray<FACE_VERTEX_COUNTS>>()?,
+            Some(FACE_VERTEX_INDICES) => self.0.view::<TopologyArray<FACE_VERTEX_INDICES>>()?,
+            Some(_) => self.0.view::<TopologyArray<HOLE_INDICES>>()?,
+            None if name == tokens().orientation => self.0.view::<Topology>()?,
+            None => return None,
         };
-        Some(DataSource::Sampled(array))
+        Some(DataSource::Sampled(field))
     }
 }
 
@@ -168,6 +170,18 @@ const FACE_VERTEX_COUNTS: u8 = 0;
 const FACE_VERTEX_INDICES: u8 = 1;
 const HOLE_INDICES: u8 = 2;
 
+/// Which integer array of `mesh/topology` `name` is, if it is one.
+fn array_field(name: Token) -> Option<u8> {
+    let t = tokens();
+    [
+        (t.face_vertex_counts, FACE_VERTEX_COUNTS),
+        (t.face_vertex_indices, FACE_VERTEX_INDICES),
+        (t.hole_indices, HOLE_INDICES),
+    ]
+    .into_iter()
+    .find_map(|(token, field)| (token == name).then_some(field))
+}
+
 /// An integer array of `mesh/topology` (`FIELD` names which), cloned from the mesh's topology
 /// on each read.
 #[derive(TransparentWrapper)]
@@ -176,15 +190,7 @@ struct TopologyArray<const FIELD: u8>(Mesh);
 
 impl<const FIELD: u8> SampledDataSource for TopologyArray<FIELD> {
     fn value(&self, _shutter_offset: f32) -> Value {
-        let topology = self.0.topology();
-        Value::IntArray(
-            match FIELD {
-                FACE_VERTEX_COUNTS => &topology.face_vertex_counts,
-                FACE_VERTEX_INDICES => &topology.face_vertex_indices,
-                _ => &topology.hole_indices,
-            }
-            .clone(),
-        )
+        self.0.array(FIELD)
     }
 
     fn value_kind(&self) -> Option<ValueKind> {

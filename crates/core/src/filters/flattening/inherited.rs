@@ -16,9 +16,7 @@ use crate::data_source::overlay::OverlayContainer;
 use crate::data_source::retained::RetainedContainer;
 use crate::data_source::{ContainerHandle, DataSource};
 use crate::path::Path;
-use crate::schema::{
-    MaterialBindingSchema, MaterialBindingsSchema, PrimvarsSchema, PurposeSchema, VisibilitySchema,
-};
+use crate::schema::{MaterialBindingSchema, MaterialBindingsSchema, PrimvarsSchema, value_at};
 use crate::sync::{Arc, OnceLock, read, write};
 use crate::token::Token;
 use crate::tokens::tokens;
@@ -208,8 +206,8 @@ impl Inherited for Visibility {
         true
     }
     fn read(data: Option<&ContainerHandle>) -> Option<bool> {
-        let schema = VisibilitySchema::from_prim(data?)?;
-        schema.visibility()?.value(0.0).ok()
+        let t = tokens();
+        value_at(data?, &[t.visibility, t.visibility], 0.0)
     }
     fn decides(opinion: &Option<bool>) -> bool {
         *opinion == Some(false)
@@ -241,8 +239,8 @@ impl Inherited for Purpose {
         tokens().geometry
     }
     fn read(data: Option<&ContainerHandle>) -> Option<Token> {
-        let schema = PurposeSchema::from_prim(data?)?;
-        schema.purpose()?.value(0.0).ok()
+        let t = tokens();
+        value_at(data?, &[t.purpose, t.purpose], 0.0)
     }
     fn decides(opinion: &Option<Token>) -> bool {
         opinion.is_some()
