@@ -63,6 +63,72 @@ pub trait ContainerDataSource: Send + Sync {
     fn sample_at(&self, locator: &[Token], shutter_offset: f32) -> Option<Value> {
         walk(self, locator, shutter_offset)
     }
+    /// The values at `base` followed by each of `fields`: `each(i, value)` for each field
+    /// `i` that has one, in order (what [`sample_at`](Self::sample_at) gives for `base` + the
+    /// field; a field without a value is skipped). The value is handed over, not stored, so a
+    /// reader keeps only the payload it wants.
+    ///
+    /// For a reader of several fields of one group (the backend's adapter reads five of
+    /// `mesh` for a topology): the default ([`walk_fields`]) gets the container at `base`
+    /// once and reads each field from it by locator. A container that fetches one thing for
+    /// all the fields overrides it (a legacy prim asks its delegate for the whole mesh
+    /// topology once, without the `mesh` container), and must agree with the default.
+    fn sample_fields(
+        &self,
+        base: &[Token],
+        fields: &[&[Token]],
+        shutter_offset: f32,
+        each: &mut dyn FnMut(usize, Value),
+    ) {
+        walk_fields(self, base, fields, shutter_offset, each);
+    }
+}
+
+/// [`ContainerDataSource::sample_fields`] as the default: the container at `base` got once
+/// (`get` per level), then [`ContainerDataSource::sample_at`] for each field of it; nothing
+/// when `base` is missing (and, when it is a value, only the empty field reads it).
+pub fn walk_fields<C: ContainerDataSource + ?Sized>(
+    container: &C,
+    base: &[Token],
+    fields: &[&[Token]],
+    shutter_offset: f32,
+    each: &mut dyn FnMut(usize, Value),
+) {
+    let Some((&first, rest)) = base.split_first() else {
+        return sample_each(container, fields, shutter_offset, each);
+    };
+    let mut current = container.get(first);
+    for &name in rest {
+        current = current
+            .and_then(DataSource::into_container)
+            .and_then(|c| c.get(name));
+    }
+    match current {
+        Some(DataSource::Container(found)) => {
+            sample_each(found.as_ref(), fields, shutter_offset, each)
+        }
+        // A value at `base` itself is what an empty field reads.
+        Some(DataSource::Sampled(value)) => {
+            for (i, _) in fields.iter().enumerate().filter(|(_, f)| f.is_empty()) {
+                each(i, value.value(shutter_offset));
+            }
+        }
+        _ => {}
+    }
+}
+
+/// `each(i, value)` for each of `fields` that `container` has a value at.
+fn sample_each<C: ContainerDataSource + ?Sized>(
+    container: &C,
+    fields: &[&[Token]],
+    shutter_offset: f32,
+    each: &mut dyn FnMut(usize, Value),
+) {
+    for (i, field) in fields.iter().enumerate() {
+        if let Some(value) = container.sample_at(field, shutter_offset) {
+            each(i, value);
+        }
+    }
 }
 
 /// [`ContainerDataSource::sample_at`] as the walk: `get` per level, then the sampled data
@@ -410,6 +476,53 @@ mod tests {
         let typed = TypedSampled::<DMat4>::from_data_source(&matrix).unwrap();
         assert_eq!(typed.value(0.0), Ok(DMat4::IDENTITY));
         assert!(TypedSampled::<f64>::from_data_source(&DataSource::Block).is_none());
+    }
+
+    #[test]
+    fn fields_are_read_from_the_base_container_as_each_would_be() {
+        let inner = RetainedContainer::data_source([
+            (t("a"), RetainedSampled::data_source(1)),
+            (
+                t("deeper"),
+                RetainedContainer::data_source([(t("b"), RetainedSampled::data_source(2))]),
+            ),
+        ]);
+        let root = RetainedContainer::handle([
+            (t("inner"), inner),
+            (t("value"), RetainedSampled::data_source(3)),
+        ]);
+        let fields: [&[Token]; 5] = [
+            &[t("a")],
+            &[t("deeper"), t("b")],
+            &[t("deeper")],
+            &[t("missing")],
+            &[],
+        ];
+        for base in [
+            &["inner"][..],
+            &[],
+            &["value"],
+            &["missing"],
+            &["inner", "deeper"],
+        ] {
+            let base: Vec<Token> = base.iter().map(|n| t(n)).collect();
+            let mut read = Vec::new();
+            walk_fields(root.as_ref(), &base, &fields, 0.0, &mut |i, v| {
+                read.push((i, v))
+            });
+            let each: Vec<(usize, Value)> = fields
+                .iter()
+                .enumerate()
+                .filter_map(|(i, field)| {
+                    let locator: Vec<Token> = base.iter().chain(field.iter()).copied().collect();
+                    Some((i, root.sample_at(&locator, 0.0)?))
+                })
+                .collect();
+            assert_eq!(read, each, "{base:?}");
+        }
+        let mut read = Vec::new();
+        root.sample_fields(&[t("inner")], &fields, 0.0, &mut |i, v| read.push((i, v)));
+        assert_eq!(read, [(0, Value::Int(1)), (1, Value::Int(2))]);
     }
 
     #[test]

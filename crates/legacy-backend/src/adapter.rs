@@ -12,7 +12,7 @@
 use std::borrow::Cow;
 
 use glam::{DMat4, DVec3};
-use hydra_core::data_source::{ContainerHandle, DataSource, locate};
+use hydra_core::data_source::{ContainerHandle, locate};
 use hydra_core::legacy::{
     BasisCurvesTopology, MaterialNetwork, MaterialNode, MeshTopology, PrimvarDescriptor,
     SceneDelegate,
@@ -28,7 +28,7 @@ use hydra_core::schema::{
 use hydra_core::sync::Arc;
 use hydra_core::token::Token;
 use hydra_core::tokens::tokens;
-use hydra_core::value::Value;
+use hydra_core::value::{Value, ValueType};
 
 /// Serves the `SceneDelegate` API from a scene index; see the module docs.
 ///
@@ -122,34 +122,43 @@ impl SceneDelegate for SceneIndexAdapterSceneDelegate<'_> {
     }
 
     fn mesh_topology(&self, id: &Path) -> MeshTopology {
-        // The `mesh` container is got once; its fields are locator-addressed reads from it (a
-        // container can answer `topology/faceVertexCounts` without handing out `topology`).
+        // Five fields of `mesh` in one read: a container can answer them together (a legacy
+        // prim with one delegate call, building no `mesh` container). As in Hydra, a topology
+        // needs both its counts and its indices.
         let t = tokens();
-        let Some(mesh) = self.data(id).and_then(|data| MeshSchema::from_prim(&data)) else {
+        let Some(data) = self.data(id) else {
             return MeshTopology::default();
         };
-        let mesh = mesh.container();
-        let scheme = value_at(mesh, &[t.subdivision_scheme], 0.0).unwrap_or(t.none);
-        if mesh
-            .get(t.topology)
-            .and_then(DataSource::into_container)
-            .is_none()
-        {
-            return MeshTopology {
-                scheme,
-                ..MeshTopology::default()
-            };
-        }
-        let ints = |field: Token| {
-            value_at(mesh, &[t.topology, field], 0.0).unwrap_or_else(|| Arc::from(Vec::new()))
+        let mut topology = MeshTopology::default();
+        let (mut counts, mut indices) = (None, None);
+        data.sample_fields(
+            &[t.mesh],
+            &[
+                &[t.topology, t.face_vertex_counts],
+                &[t.topology, t.face_vertex_indices],
+                &[t.topology, t.hole_indices],
+                &[t.topology, t.orientation],
+                &[t.subdivision_scheme],
+            ],
+            0.0,
+            &mut |field, value| match field {
+                0 => counts = Arc::<[i32]>::take(value),
+                1 => indices = Arc::<[i32]>::take(value),
+                2 => topology.hole_indices = Arc::take(value).unwrap_or_default(),
+                3 => topology.orientation = Token::take(value).unwrap_or_default(),
+                _ => topology.scheme = Token::take(value).unwrap_or_default(),
+            },
+        );
+        let (Some(face_vertex_counts), Some(face_vertex_indices)) = (counts, indices) else {
+            return MeshTopology::default();
         };
+        let or = |token: Token, default: Token| if token.is_empty() { default } else { token };
         MeshTopology {
-            scheme,
-            orientation: value_at(mesh, &[t.topology, t.orientation], 0.0)
-                .unwrap_or(t.right_handed),
-            face_vertex_counts: ints(t.face_vertex_counts),
-            face_vertex_indices: ints(t.face_vertex_indices),
-            hole_indices: ints(t.hole_indices),
+            scheme: or(topology.scheme, t.none),
+            orientation: or(topology.orientation, t.right_handed),
+            face_vertex_counts,
+            face_vertex_indices,
+            hole_indices: topology.hole_indices,
         }
     }
 

@@ -550,3 +550,80 @@ fn the_adapter_de_indexes_a_primvar_that_has_indices_and_reads_a_plain_one_direc
     assert_eq!(get("both"), Value::FloatArray(Arc::from(vec![1.0, 1.0])));
     assert_eq!(get("missing"), Value::Empty);
 }
+
+#[test]
+fn the_adapter_reads_a_mesh_topology_with_hydras_defaults_and_needs_counts_and_indices() {
+    use crate::SceneIndexAdapterSceneDelegate;
+    use hydra_core::data_source::DataSource;
+    use hydra_core::data_source::retained::RetainedContainer;
+    use hydra_core::schema::{MeshSchema, MeshTopologySchema};
+    let t = tokens();
+    let ints = |v: &[i32]| Arc::<[i32]>::from(v.to_vec());
+    let scene = RetainedSceneIndex::new();
+    let mesh = |name: &str, mesh| {
+        PrimEntry::new(
+            Path::parse(name).unwrap(),
+            t.mesh,
+            Some(RetainedContainer::handle([(
+                t.mesh,
+                DataSource::Container(mesh),
+            )])),
+        )
+    };
+    let full = MeshSchema::builder()
+        .subdivision_scheme(t.catmull_clark)
+        .topology(
+            MeshTopologySchema::builder()
+                .face_vertex_counts(ints(&[3, 3]))
+                .face_vertex_indices(ints(&[0, 1, 2, 2, 1, 3]))
+                .hole_indices(ints(&[1]))
+                .orientation(t.left_handed)
+                .build(),
+        )
+        .build();
+    let defaults = MeshSchema::builder()
+        .topology(
+            MeshTopologySchema::builder()
+                .face_vertex_counts(ints(&[3]))
+                .face_vertex_indices(ints(&[0, 1, 2]))
+                .build(),
+        )
+        .build();
+    let no_indices = MeshSchema::builder()
+        .subdivision_scheme(t.catmull_clark)
+        .topology(
+            MeshTopologySchema::builder()
+                .face_vertex_counts(ints(&[3]))
+                .build(),
+        )
+        .build();
+    scene.add_prims(vec![
+        mesh("/Full", full),
+        mesh("/Defaults", defaults),
+        mesh("/NoIndices", no_indices),
+    ]);
+    let adapter = SceneIndexAdapterSceneDelegate::new(scene.as_ref());
+    let topology = |name: &str| adapter.mesh_topology(&Path::parse(name).unwrap());
+    assert_eq!(
+        topology("/Full"),
+        MeshTopology {
+            scheme: t.catmull_clark,
+            orientation: t.left_handed,
+            face_vertex_counts: ints(&[3, 3]),
+            face_vertex_indices: ints(&[0, 1, 2, 2, 1, 3]),
+            hole_indices: ints(&[1]),
+        }
+    );
+    assert_eq!(
+        topology("/Defaults"),
+        MeshTopology {
+            scheme: t.none,
+            orientation: t.right_handed,
+            face_vertex_counts: ints(&[3]),
+            face_vertex_indices: ints(&[0, 1, 2]),
+            hole_indices: ints(&[]),
+        }
+    );
+    assert_eq!(topology("/NoIndices"), MeshTopology::default());
+    assert_eq!(topology("/Missing"), MeshTopology::default());
+}

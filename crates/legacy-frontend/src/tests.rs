@@ -761,3 +761,62 @@ fn primvar_and_mesh_field_reads_agree_with_the_walk() {
         None
     );
 }
+
+#[test]
+fn mesh_fields_read_together_agree_with_the_walk_and_fetch_the_topology_once() {
+    let index = index();
+    let recording = counting();
+    index
+        .insert_rprim(tokens().mesh, recording.clone(), p("/Counted"))
+        .unwrap();
+    index
+        .insert_sprim(tokens().camera, counting(), p("/Camera"))
+        .unwrap();
+    let t = tokens();
+    let missing = Token::new("missing");
+    let fields: [&[Token]; 8] = [
+        &[t.subdivision_scheme],
+        &[t.double_sided],
+        &[t.topology, t.face_vertex_counts],
+        &[t.topology, t.face_vertex_indices],
+        &[t.topology, t.hole_indices],
+        &[t.topology, t.orientation],
+        &[t.topology, missing],
+        &[t.topology],
+    ];
+    let scene = index.scene_index();
+    for path in ["/Counted", "/Camera"] {
+        let data = scene.prim(&p(path)).data.unwrap();
+        for base in [&[t.mesh][..], &[t.xform], &[missing], &[]] {
+            let mut together = vec![None; fields.len()];
+            data.sample_fields(base, &fields, 0.0, &mut |i, value| {
+                together[i] = Some(value)
+            });
+            let mut walked = vec![None; fields.len()];
+            hydra_core::data_source::walk_fields(data.as_ref(), base, &fields, 0.0, &mut |i, v| {
+                walked[i] = Some(v)
+            });
+            assert_eq!(together, walked, "{path} {base:?}");
+            let one_by_one: Vec<Option<Value>> = fields
+                .iter()
+                .map(|field| {
+                    let locator: Vec<Token> = base.iter().chain(field.iter()).copied().collect();
+                    data.sample_at(&locator, 0.0)
+                })
+                .collect();
+            assert_eq!(together, one_by_one, "{path} {base:?}");
+        }
+    }
+    let data = scene.prim(&p("/Counted")).data.unwrap();
+    recording.take_calls();
+    let mut read = 0;
+    data.sample_fields(&[t.mesh], &fields[2..6], 0.0, &mut |_, _| read += 1);
+    assert_eq!(read, 4, "the counts, indices, holes and orientation");
+    assert_eq!(calls_of(&recording), [("mesh_topology", 1)]);
+    data.sample_fields(&[t.mesh], &[&[t.double_sided]], 0.0, &mut |_, _| {});
+    assert_eq!(
+        calls_of(&recording),
+        [("double_sided", 1)],
+        "no topology fetched for a field that does not need it"
+    );
+}

@@ -70,7 +70,7 @@ use crate::data_source::leaf::{self, PURPOSE, VISIBILITY, XFORM};
 use crate::data_source::retained::RetainedContainer;
 use crate::data_source::{
     ContainerDataSource, ContainerHandle, DataSource, Names, SampleTimes, SampledDataSource,
-    SampledHandle, TypedSampled, merged_sample_times, walk,
+    SampledHandle, TypedSampled, merged_sample_times, walk, walk_fields,
 };
 use crate::locator::Locator;
 use crate::locator_set::LocatorSet;
@@ -642,6 +642,23 @@ impl ContainerDataSource for FlattenedPrim {
                 }
             },
             _ => walk(self, locator, shutter_offset),
+        }
+    }
+
+    /// Fields below a name this filter does not flatten are the input's: it answers them all
+    /// at once (a legacy prim reads a whole mesh topology with one delegate call).
+    fn sample_fields(
+        &self,
+        base: &[Token],
+        fields: &[&[Token]],
+        shutter_offset: f32,
+        each: &mut dyn FnMut(usize, Value),
+    ) {
+        match (base.first(), &self.input) {
+            (Some(&first), Some(input)) if Name::from_token(first).is_none() => {
+                input.sample_fields(base, fields, shutter_offset, each)
+            }
+            _ => walk_fields(self, base, fields, shutter_offset, each),
         }
     }
 

@@ -23,7 +23,7 @@
 //! | `visibility` / `purpose` | `visible` / `render_tag` on each read | no |
 //! | `extent`, `instancedBy` | `extent` / `instancer_id` once per container handed out | per handle |
 //! | `materialBindings` | `material_id` when its names or binding are read | no |
-//! | `mesh`, `basisCurves` | `mesh_topology` / `basis_curves_topology` **once per container handed out**, shared by all its children; `double_sided` on read | per handle |
+//! | `mesh`, `basisCurves` | `mesh_topology` / `basis_curves_topology` **once per container handed out**, shared by all its children; `double_sided` on read; several `mesh` fields read at once (`sample_fields`, as the adapter reads a topology) share one `mesh_topology` call and build no container | per handle (or per read) |
 //! | `primvars` | `primvar_descriptors` for each interpolation when its names or a primvar are first read (getting the container is free), then `get` / `sample_primvar` / `indexed_primvar` on each value read | **descriptors cached** in the prim (only the descriptors, not built data sources, to keep the per-prim cost small; a handle to a set shared by every prim with the same descriptors) until a `primvars` locator is dirtied ([`LegacyPrimDataSource::invalidate`]) |
 //! | `camera` / `light` | `camera_param` / `light_param` per field on each read | no |
 //! | `material` | `material_resource` once per container handed out | per handle |
@@ -164,6 +164,24 @@ impl ContainerDataSource for LegacyPrimDataSource {
                 }
             }
             _ => hydra_core::data_source::walk(self, locator, shutter_offset),
+        }
+    }
+
+    /// Fields of `mesh` are answered with one `mesh_topology` call for all of them, without
+    /// the `mesh` container (which would fetch the topology once per container handed out);
+    /// anything else is the default.
+    fn sample_fields(
+        &self,
+        base: &[Token],
+        fields: &[&[Token]],
+        shutter_offset: f32,
+        each: &mut dyn FnMut(usize, Value),
+    ) {
+        match base {
+            [mesh] if *mesh == tokens().mesh && self.listing.has(Name::Mesh) => {
+                super::mesh::sample_fields(self, fields, each)
+            }
+            _ => hydra_core::data_source::walk_fields(self, base, fields, shutter_offset, each),
         }
     }
 }

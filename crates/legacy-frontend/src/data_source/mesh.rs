@@ -14,10 +14,10 @@ use hydra_core::data_source::{ContainerDataSource, DataSource, Names, SampledDat
 use hydra_core::legacy::MeshTopology;
 use hydra_core::sync::{Arc, OnceLock, Weak};
 use hydra_core::token::Token;
-use hydra_core::tokens::tokens;
+use hydra_core::tokens::{Tokens, tokens};
 use hydra_core::value::{Value, ValueKind};
 
-use super::prim::PrimHandle;
+use super::prim::{LegacyPrimDataSource, PrimHandle};
 
 /// The `mesh` container (`topology`, `subdivisionScheme`, `doubleSided`), and the sampled data
 /// source of `subdivisionScheme` (`none` when the delegate gives none).
@@ -41,25 +41,9 @@ impl Mesh {
             .get_or_init(|| self.prim.delegate().mesh_topology(self.prim.id()))
     }
 
-    fn scheme(&self) -> Value {
-        token_or(self.topology().scheme, tokens().none)
-    }
-
-    fn orientation(&self) -> Value {
-        token_or(self.topology().orientation, tokens().right_handed)
-    }
-
-    /// The topology's integer array `field` (one of the `*_INDICES` / `*_COUNTS` constants).
-    fn array(&self, field: u8) -> Value {
-        let topology = self.topology();
-        Value::IntArray(
-            match field {
-                FACE_VERTEX_COUNTS => &topology.face_vertex_counts,
-                FACE_VERTEX_INDICES => &topology.face_vertex_indices,
-                _ => &topology.hole_indices,
-            }
-            .clone(),
-        )
+    /// `field` of this mesh's shared topology.
+    fn topology_field(&self, field: TopologyField) -> Value {
+        topology_value(self.topology(), field)
     }
 
     fn double_sided(&self) -> Value {
@@ -75,6 +59,88 @@ impl Mesh {
 /// `token`, or Hydra's default when the delegate gave none.
 fn token_or(token: Token, default: Token) -> Value {
     Value::Token(if token.is_empty() { default } else { token })
+}
+
+/// A sampled field below `mesh`: the one place that maps locators to what a legacy mesh
+/// answers, for its views, its read by locator and the prim's [`sample_fields`].
+#[derive(Clone, Copy)]
+enum Field {
+    /// Read from the topology.
+    Topology(TopologyField),
+    /// A delegate call of its own.
+    DoubleSided,
+}
+
+/// A field read from the delegate's mesh topology.
+#[derive(Clone, Copy)]
+enum TopologyField {
+    Scheme,
+    Orientation,
+    /// One of the `*_INDICES` / `*_COUNTS` constants.
+    Array(u8),
+}
+
+impl Field {
+    /// The field at `locator` below `mesh`; `None` where the mesh has no sampled field.
+    fn at(t: &Tokens, locator: &[Token]) -> Option<Field> {
+        match locator {
+            [scheme] if *scheme == t.subdivision_scheme => {
+                Some(Field::Topology(TopologyField::Scheme))
+            }
+            [double_sided] if *double_sided == t.double_sided => Some(Field::DoubleSided),
+            [topology, field] if *topology == t.topology => match array_field(*field) {
+                Some(array) => Some(Field::Topology(TopologyField::Array(array))),
+                None if *field == t.orientation => {
+                    Some(Field::Topology(TopologyField::Orientation))
+                }
+                None => None,
+            },
+            _ => None,
+        }
+    }
+}
+
+/// The value of `field` of `topology`, with Hydra's defaults.
+fn topology_value(topology: &MeshTopology, field: TopologyField) -> Value {
+    let t = tokens();
+    match field {
+        TopologyField::Scheme => token_or(topology.scheme, t.none),
+        TopologyField::Orientation => token_or(topology.orientation, t.right_handed),
+        TopologyField::Array(array) => Value::IntArray(
+            match array {
+                FACE_VERTEX_COUNTS => &topology.face_vertex_counts,
+                FACE_VERTEX_INDICES => &topology.face_vertex_indices,
+                _ => &topology.hole_indices,
+            }
+            .clone(),
+        ),
+    }
+}
+
+/// `mesh` + each of `fields` of `prim`, as the `mesh` container would answer them, with at
+/// most one `mesh_topology` call (made only if a topology field is asked) and no container.
+pub(crate) fn sample_fields(
+    prim: &LegacyPrimDataSource,
+    fields: &[&[Token]],
+    each: &mut dyn FnMut(usize, Value),
+) {
+    let t = tokens();
+    let mut topology: Option<MeshTopology> = None;
+    for (i, locator) in fields.iter().enumerate() {
+        match Field::at(t, locator) {
+            Some(Field::DoubleSided) => {
+                each(i, Value::Bool(prim.delegate().double_sided(prim.id())))
+            }
+            Some(Field::Topology(field)) => each(
+                i,
+                topology_value(
+                    topology.get_or_insert_with(|| prim.delegate().mesh_topology(prim.id())),
+                    field,
+                ),
+            ),
+            None => {}
+        }
+    }
 }
 
 impl ContainerDataSource for Mesh {
@@ -99,25 +165,19 @@ impl ContainerDataSource for Mesh {
     }
 
     /// `subdivisionScheme`, `doubleSided` and `topology/FIELD` are read from the shared
-    /// topology (or the one delegate call) without handing out a view per level.
-    fn sample_at(&self, locator: &[Token], shutter_offset: f32) -> Option<Value> {
-        let t = tokens();
-        match locator {
-            [scheme] if *scheme == t.subdivision_scheme => Some(self.scheme()),
-            [double_sided] if *double_sided == t.double_sided => Some(self.double_sided()),
-            [topology, field] if *topology == t.topology => match array_field(*field) {
-                Some(array) => Some(self.array(array)),
-                None if *field == t.orientation => Some(self.orientation()),
-                None => None,
-            },
-            _ => hydra_core::data_source::walk(self, locator, shutter_offset),
-        }
+    /// topology (or the one delegate call) without handing out a view per level; nothing else
+    /// below `mesh` is sampled.
+    fn sample_at(&self, locator: &[Token], _shutter_offset: f32) -> Option<Value> {
+        Field::at(tokens(), locator).map(|field| match field {
+            Field::DoubleSided => self.double_sided(),
+            Field::Topology(field) => self.topology_field(field),
+        })
     }
 }
 
 impl SampledDataSource for Mesh {
     fn value(&self, _shutter_offset: f32) -> Value {
-        self.scheme()
+        self.topology_field(TopologyField::Scheme)
     }
 
     fn value_kind(&self) -> Option<ValueKind> {
@@ -158,7 +218,7 @@ impl ContainerDataSource for Topology {
 
 impl SampledDataSource for Topology {
     fn value(&self, _shutter_offset: f32) -> Value {
-        self.0.orientation()
+        self.0.topology_field(TopologyField::Orientation)
     }
 
     fn value_kind(&self) -> Option<ValueKind> {
@@ -190,7 +250,7 @@ struct TopologyArray<const FIELD: u8>(Mesh);
 
 impl<const FIELD: u8> SampledDataSource for TopologyArray<FIELD> {
     fn value(&self, _shutter_offset: f32) -> Value {
-        self.0.array(FIELD)
+        self.0.topology_field(TopologyField::Array(FIELD))
     }
 
     fn value_kind(&self) -> Option<ValueKind> {

@@ -943,3 +943,96 @@ fn a_primvar_read_by_locator_agrees_with_the_walk_whatever_is_inherited() {
     assert_eq!(value("/A/C", "displayOpacity"), Some(Value::Float(0.5)));
     assert_eq!(value("/D", "width"), Some(Value::Float(2.0)));
 }
+
+#[test]
+fn fields_read_together_agree_with_reading_each() {
+    // Flattened groups (xform, visibility, primvars) and one passed through from the input
+    // (mesh), on a prim that inherits constant primvars (/A/C), on ones that do not, and on
+    // one whose world transform is not its local one (/T/M).
+    let input = inheriting_primvars();
+    let tk = tokens();
+    let mesh = (
+        tk.mesh,
+        DataSource::Container(
+            crate::schema::MeshSchema::builder()
+                .subdivision_scheme(t("catmullClark"))
+                .topology(
+                    crate::schema::MeshTopologySchema::builder()
+                        .face_vertex_counts(Arc::<[i32]>::from(vec![3]))
+                        .face_vertex_indices(Arc::<[i32]>::from(vec![0, 1, 2]))
+                        .build(),
+                )
+                .build(),
+        ),
+    );
+    add(&input, "/T", vec![xform(translate(1.0), false)]);
+    add(&input, "/T/M", vec![mesh, xform(translate(2.0), false)]);
+    let flat = FlatteningSceneIndex::new(input);
+    let groups: [(Vec<Token>, Vec<Vec<Token>>); 5] = [
+        (
+            vec![tk.mesh],
+            vec![
+                vec![tk.subdivision_scheme],
+                vec![tk.topology, tk.face_vertex_counts],
+                vec![tk.topology, tk.face_vertex_indices],
+                vec![tk.topology, tk.hole_indices],
+                vec![tk.topology],
+            ],
+        ),
+        (
+            vec![tk.xform],
+            vec![vec![tk.matrix], vec![tk.reset_xform_stack]],
+        ),
+        (vec![tk.visibility], vec![vec![tk.visibility]]),
+        (
+            vec![tk.primvars, t("displayOpacity")],
+            vec![
+                vec![tk.primvar_value],
+                vec![tk.interpolation],
+                vec![tk.indices],
+            ],
+        ),
+        (
+            vec![],
+            vec![
+                vec![tk.xform, tk.matrix],
+                vec![tk.mesh, tk.subdivision_scheme],
+            ],
+        ),
+    ];
+    for path in ["/A", "/A/C", "/T/M", "/Nowhere"] {
+        let Some(data) = flat.prim(&p(path)).data else {
+            continue;
+        };
+        for (base, fields) in &groups {
+            let fields: Vec<&[Token]> = fields.iter().map(Vec::as_slice).collect();
+            let mut together = vec![None; fields.len()];
+            data.sample_fields(base, &fields, 0.0, &mut |i, value| {
+                together[i] = Some(value)
+            });
+            let each: Vec<Option<Value>> = fields
+                .iter()
+                .map(|field| {
+                    let locator: Vec<Token> = base.iter().chain(field.iter()).copied().collect();
+                    data.sample_at(&locator, 0.0)
+                })
+                .collect();
+            assert_eq!(together, each, "{path} {base:?}");
+        }
+    }
+    let mut read = Vec::new();
+    flat.prim(&p("/T/M")).data.unwrap().sample_fields(
+        &[],
+        &[&[tk.mesh, tk.subdivision_scheme], &[tk.xform, tk.matrix]],
+        0.0,
+        &mut |i, value| read.push((i, value)),
+    );
+    assert_eq!(
+        read,
+        [
+            (0, Value::Token(t("catmullClark"))),
+            (1, Value::Matrix4d(translate(3.0)))
+        ],
+        "the input's mesh, the flattened transform"
+    );
+}
