@@ -31,7 +31,7 @@ use crate::token::Token;
 pub use notice::{AddedEntry, DirtiedEntry, RemovedEntry, RenamedEntry};
 pub use observer::{NoticeSender, SceneIndexObserver};
 pub use prim_view::PrimView;
-pub use retained::{PrimEntry, RetainedSceneIndex, RetainedSceneIndexError};
+pub use retained::{HeldAdded, PrimEntry, RetainedSceneIndex, RetainedSceneIndexError};
 
 /// A prim as a scene index serves it. A prim that does not exist has the empty type and no data.
 #[derive(Clone, Default)]

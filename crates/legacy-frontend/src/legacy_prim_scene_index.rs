@@ -6,6 +6,14 @@
 //! rest still comes from its `SceneDelegate` methods). Removal is sparse, as in Hydra: a prim
 //! with children is resynced to the empty type (its children stay); a childless prim is
 //! removed. Dirtying first drops the legacy caches the locators cover.
+//!
+//! **Held Added notices.** Between [`hold_added`](LegacyPrimSceneIndex::hold_added) and the
+//! matching [`release_added`](LegacyPrimSceneIndex::release_added) (the render index's batch;
+//! they nest) prims added one by one are in the scene at once but announced together, in one
+//! Added notice, when the outermost batch ends or before the index sends anything else
+//! (so observers see changes in the order they were made). A batch of inserts then costs one
+//! notice instead of one per prim; the notice batching scene index after this one would have
+//! consolidated them anyway.
 
 use hydra_core::data_source::overlay::OverlayContainer;
 use hydra_core::data_source::{ContainerHandle, Names};
@@ -13,10 +21,10 @@ use hydra_core::legacy::{PrimClass, SceneDelegate};
 use hydra_core::locator_set::LocatorSet;
 use hydra_core::path::Path;
 use hydra_core::scene_index::{
-    DirtiedEntry, NoticeSender, Prim, PrimEntry, RetainedSceneIndex, RetainedSceneIndexError,
-    SceneIndex,
+    DirtiedEntry, HeldAdded, NoticeSender, Prim, PrimEntry, RetainedSceneIndex,
+    RetainedSceneIndexError, SceneIndex,
 };
-use hydra_core::sync::{Arc, RwLock, read, write};
+use hydra_core::sync::{Arc, Mutex, RwLock, lock, read, write};
 use hydra_core::token::Token;
 use rustc_hash::FxHashMap;
 
@@ -41,6 +49,14 @@ pub struct LegacyPrim {
 pub struct LegacyPrimSceneIndex {
     retained: Arc<RetainedSceneIndex>,
     legacy: RwLock<FxHashMap<Path, Arc<LegacyPrimDataSource>>>,
+    held: Mutex<Held>,
+}
+
+/// Added entries held during a batch, and how deep the batches are nested.
+#[derive(Default)]
+struct Held {
+    depth: usize,
+    added: HeldAdded,
 }
 
 impl LegacyPrimSceneIndex {
@@ -49,11 +65,43 @@ impl LegacyPrimSceneIndex {
         Arc::new(LegacyPrimSceneIndex {
             retained: RetainedSceneIndex::new(),
             legacy: RwLock::default(),
+            held: Mutex::default(),
         })
+    }
+
+    /// Opens a (nested) batch: Added notices of prims added one by one are held until the
+    /// outermost batch ends (see the module docs).
+    pub fn hold_added(&self) {
+        lock(&self.held).depth += 1;
+    }
+
+    /// Closes a batch; closing the outermost one sends the held Added notice. An unmatched
+    /// release does nothing.
+    pub fn release_added(&self) {
+        {
+            let mut held = lock(&self.held);
+            if held.depth == 0 {
+                return;
+            }
+            held.depth -= 1;
+            if held.depth > 0 {
+                return;
+            }
+        }
+        self.send_held();
+    }
+
+    /// Sends what is held now, before another notice of this index (batches stay open).
+    fn send_held(&self) {
+        let mut added = std::mem::take(&mut lock(&self.held).added);
+        if !added.is_empty() {
+            self.retained.send_held(&mut added);
+        }
     }
 
     /// Adds (or resyncs) legacy prims. Nothing is asked of the delegates. Sends one Added batch.
     pub fn add_legacy_prims(&self, prims: Vec<LegacyPrim>) {
+        self.send_held();
         let entries: Vec<PrimEntry> = {
             let mut legacy = write(&self.legacy);
             prims
@@ -65,10 +113,17 @@ impl LegacyPrimSceneIndex {
     }
 
     /// Adds (or resyncs) one legacy prim, as [`add_legacy_prims`](Self::add_legacy_prims)
-    /// without the batch's allocations (the render index inserts prims one by one).
+    /// without the batch's allocations (the render index inserts prims one by one); in a
+    /// batch its Added notice is held (see the module docs).
     pub fn add_legacy_prim(&self, prim: LegacyPrim) {
         let entry = Self::entry(&mut write(&self.legacy), prim);
-        self.retained.add_prim(entry);
+        let mut held = lock(&self.held);
+        if held.depth > 0 {
+            self.retained.add_prim_held(entry, &mut held.added);
+        } else {
+            drop(held);
+            self.retained.add_prim(entry);
+        }
     }
 
     /// Records `prim`'s data source in `legacy` and returns its entry.
@@ -88,6 +143,7 @@ impl LegacyPrimSceneIndex {
 
     /// Removes legacy prims sparsely (see the module docs).
     pub fn remove_legacy_prims(&self, ids: Vec<Path>) -> Result<(), RetainedSceneIndexError> {
+        self.send_held();
         let mut typeless = Vec::new();
         let mut removed = Vec::new();
         for id in ids {
@@ -120,6 +176,7 @@ impl LegacyPrimSceneIndex {
         &self,
         entries: Vec<DirtiedEntry>,
     ) -> Result<(), RetainedSceneIndexError> {
+        self.send_held();
         {
             let legacy = read(&self.legacy);
             for entry in &entries {
@@ -144,6 +201,7 @@ impl LegacyPrimSceneIndex {
         let Some(data) = read(&self.legacy).get(id).cloned() else {
             return Err(RetainedSceneIndexError::NotFound { path: id.clone() });
         };
+        self.send_held();
         data.invalidate(&locators);
         let as_container: ContainerHandle = data;
         let container = match native {

@@ -130,10 +130,14 @@ impl FrontRenderIndex {
     /// Opens a (nested) notice batch.
     pub fn begin_batch(&self) {
         self.batching.begin_batch();
+        self.legacy.hold_added();
     }
 
     /// Closes a batch; the outermost end sends the consolidated notices.
     pub fn end_batch(&self) {
+        // The legacy scene index's held Added notice reaches the batching scene index while
+        // it still batches, so it is consolidated with the rest.
+        self.legacy.release_added();
         self.batching.end_batch();
     }
 

@@ -820,3 +820,42 @@ fn mesh_fields_read_together_agree_with_the_walk_and_fetch_the_topology_once() {
         "no topology fetched for a field that does not need it"
     );
 }
+
+#[test]
+fn in_a_batch_the_legacy_scene_index_announces_its_inserts_together_and_in_order() {
+    let index = index();
+    let recorder = RecordingObserver::new();
+    let observer: Arc<dyn SceneIndexObserver> = recorder.clone();
+    hydra_core::scene_index::SceneIndex::add_observer(
+        index.legacy_scene_index().as_ref(),
+        &observer,
+    );
+    let delegate: Arc<dyn SceneDelegate> = counting();
+    index.begin_batch();
+    for name in ["/G/A", "/G/B", "/H"] {
+        index
+            .insert_rprim(tokens().mesh, delegate.clone(), p(name))
+            .unwrap();
+    }
+    assert!(
+        index.scene_index().prim(&p("/G/B")).is_defined(),
+        "queries see an insert at once"
+    );
+    assert!(recorder.take().is_empty(), "the Added notice is held");
+    // A removal sends what is held first, so the order of changes is kept.
+    index.remove_rprim(&p("/G/A")).unwrap();
+    index.begin_batch();
+    index
+        .insert_rprim(tokens().mesh, delegate.clone(), p("/G/C"))
+        .unwrap();
+    index.end_batch();
+    assert!(
+        index.scene_index().prim(&p("/G/C")).is_defined(),
+        "an inner batch's end sends nothing yet"
+    );
+    index.end_batch();
+    index
+        .insert_rprim(tokens().mesh, delegate, p("/Later"))
+        .unwrap();
+    insta::assert_snapshot!("legacy_index_held_inserts", recorder.take_transcript());
+}

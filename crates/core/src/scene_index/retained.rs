@@ -25,8 +25,6 @@
 //! Mutations may come from any thread, but notices of concurrent mutations can interleave in
 //! any order: like Hydra, expect one thread to drive the changes of a scene.
 
-use std::collections::BTreeMap;
-
 use rustc_hash::FxHashMap;
 use smallvec::SmallVec;
 
@@ -54,6 +52,20 @@ impl PrimEntry {
     /// A prim entry.
     pub fn new(path: Path, ty: Token, data: Option<ContainerHandle>) -> PrimEntry {
         PrimEntry { path, ty, data }
+    }
+}
+
+/// Added entries a [`RetainedSceneIndex`] made but has not sent yet
+/// ([`RetainedSceneIndex::add_prim_held`]); only the index that made them can send them
+/// ([`RetainedSceneIndex::send_held`]). Dropping unsent entries loses their notice: the
+/// holder sends them before it drops them.
+#[derive(Default)]
+pub struct HeldAdded(Vec<AddedEntry>);
+
+impl HeldAdded {
+    /// True when nothing is held.
+    pub fn is_empty(&self) -> bool {
+        self.0.is_empty()
     }
 }
 
@@ -97,26 +109,50 @@ struct Node {
 }
 
 /// A node's children by position. Boxed, and absent while there are none: most prims are
-/// leaves, and an empty map inline would be 24 of each table slot's bytes, a pointer is 8
+/// leaves, and an empty list inline would be 24 of each table slot's bytes, a pointer is 8
 /// (16 bytes a prim at 100k prims, the table's slots being a power of two).
 #[derive(Default)]
-#[expect(
-    clippy::box_collection,
-    reason = "the box keeps the slot small; a map's own allocation is only its nodes"
-)]
-struct Children(Option<Box<BTreeMap<u64, Token>>>);
+struct Children(Option<Box<ChildList>>);
+
+/// Children in the order they were added: `(seq, name)` sorted by `seq`, since a new child
+/// always gets the next one. Adding appends (a search tree spent some 350 instructions a
+/// child on a thousand siblings); removing finds the child by binary search and leaves an
+/// empty name in its place, and the list is compacted once half of it is such holes, so
+/// removing many siblings stays O(log n) each, amortized.
+struct ChildList {
+    entries: Vec<(u64, Token)>,
+    holes: usize,
+}
 
 impl Children {
     fn insert(&mut self, seq: u64, name: Token) {
-        self.0.get_or_insert_default().insert(seq, name);
+        let list = self.0.get_or_insert_with(|| {
+            Box::new(ChildList {
+                entries: Vec::new(),
+                holes: 0,
+            })
+        });
+        debug_assert!(list.entries.last().is_none_or(|&(last, _)| last < seq));
+        list.entries.push((seq, name));
     }
 
     fn remove(&mut self, seq: u64) {
-        if let Some(map) = &mut self.0 {
-            map.remove(&seq);
-            if map.is_empty() {
-                self.0 = None;
-            }
+        let Some(list) = &mut self.0 else {
+            return;
+        };
+        let Ok(at) = list.entries.binary_search_by_key(&seq, |&(seq, _)| seq) else {
+            return;
+        };
+        if list.entries[at].1.is_empty() {
+            return;
+        }
+        list.entries[at].1 = Token::empty();
+        list.holes += 1;
+        if list.holes == list.entries.len() {
+            self.0 = None;
+        } else if list.holes * 2 > list.entries.len() {
+            list.entries.retain(|(_, name)| !name.is_empty());
+            list.holes = 0;
         }
     }
 
@@ -125,7 +161,12 @@ impl Children {
     }
 
     fn names(&self) -> impl DoubleEndedIterator<Item = Token> + '_ {
-        self.0.iter().flat_map(|map| map.values().copied())
+        self.0.iter().flat_map(|list| {
+            list.entries
+                .iter()
+                .map(|&(_, name)| name)
+                .filter(|name| !name.is_empty())
+        })
     }
 }
 
@@ -289,6 +330,23 @@ impl RetainedSceneIndex {
         // The missing ancestors top-down, then the prim: parents first, each path once.
         let mut added: SmallVec<[AddedEntry; 4]> = SmallVec::new();
         write(&self.table).put(entry, &mut added);
+        self.sender.send_added(self, &added);
+    }
+
+    /// Adds one prim as [`add_prim`](Self::add_prim) does, but keeps its Added entries in
+    /// `held` instead of sending them: for a caller that adds many prims one by one and
+    /// announces them together, in one notice, with [`send_held`](Self::send_held) (the
+    /// legacy scene index during a render index batch). Queries see the prim at once.
+    pub fn add_prim_held(&self, entry: PrimEntry, held: &mut HeldAdded) {
+        write(&self.table).put(entry, &mut held.0);
+    }
+
+    /// Sends the entries `held` gathered as one Added batch (repeats dropped, parents first)
+    /// and empties it. The holder must call it before the index sends anything else, so that
+    /// observers see the changes in the order they were made.
+    pub fn send_held(&self, held: &mut HeldAdded) {
+        let mut added = std::mem::take(&mut held.0);
+        notice::order_added(&mut added);
         self.sender.send_added(self, &added);
     }
 
@@ -476,6 +534,67 @@ mod tests {
             RetainedSampled::data_source(path.len() as i32),
         )]);
         PrimEntry::new(p(path), Token::new(ty), Some(data))
+    }
+
+    #[test]
+    fn sibling_order_survives_removing_most_of_them_and_adding_again() {
+        let scene = RetainedSceneIndex::new();
+        scene.add_prims(
+            (0..50)
+                .map(|i| entry(&format!("/P/C{i}"), "mesh"))
+                .collect(),
+        );
+        let mut kept: Vec<String> = Vec::new();
+        // One at a time, so that the child list fills with holes and compacts on the way.
+        for i in 0..50 {
+            if i % 7 == 0 {
+                kept.push(format!("C{i}"));
+            } else {
+                scene.remove_prims(vec![p(&format!("/P/C{i}"))]).unwrap();
+            }
+        }
+        assert_eq!(child_names(scene.as_ref(), "/P"), kept);
+        // A removed name added again goes last; a kept one resynced keeps its place.
+        scene.add_prims(vec![entry("/P/C3", "mesh"), entry("/P/C14", "points")]);
+        kept.push("C3".to_owned());
+        assert_eq!(child_names(scene.as_ref(), "/P"), kept);
+        for name in &kept {
+            scene.remove_prims(vec![p(&format!("/P/{name}"))]).unwrap();
+        }
+        assert!(child_names(scene.as_ref(), "/P").is_empty());
+        scene.add_prim(entry("/P/Again", "mesh"));
+        assert_eq!(child_names(scene.as_ref(), "/P"), ["Again"]);
+    }
+
+    #[test]
+    fn held_added_entries_are_sent_once_in_order() {
+        let scene = RetainedSceneIndex::new();
+        let recorder = RecordingObserver::new();
+        let observer: Arc<dyn SceneIndexObserver> = recorder.clone();
+        scene.notice_sender().add(&observer);
+        let mut held = HeldAdded::default();
+        scene.add_prim_held(entry("/A/B", "mesh"), &mut held);
+        scene.add_prim_held(entry("/A/C", "mesh"), &mut held);
+        scene.add_prim_held(entry("/A", "xform"), &mut held);
+        assert!(scene.contains(&p("/A/C")), "in the scene at once");
+        assert!(recorder.take().is_empty(), "nothing sent while held");
+        scene.send_held(&mut held);
+        assert!(held.is_empty());
+        let added = |path: &str, ty: &str| AddedEntry {
+            path: p(path),
+            ty: Token::new(ty),
+        };
+        assert_eq!(
+            recorder.take(),
+            [Notice::Added(vec![
+                added("/A", "xform"),
+                added("/A/B", "mesh"),
+                added("/A/C", "mesh"),
+            ])],
+            "one batch: each path once with its last type, parents first"
+        );
+        scene.send_held(&mut held);
+        assert!(recorder.take().is_empty(), "nothing held, nothing sent");
     }
 
     fn dirty(path: &str, locators: &[&str]) -> DirtiedEntry {
