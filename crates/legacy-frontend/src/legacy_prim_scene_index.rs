@@ -117,6 +117,26 @@ impl LegacyPrimSceneIndex {
     /// batch its Added notice is held (see the module docs).
     pub fn add_legacy_prim(&self, prim: LegacyPrim) {
         let entry = Self::entry(&mut write(&self.legacy), prim);
+        self.add_entry(entry);
+    }
+
+    /// Adds a legacy prim where there is none, as [`add_legacy_prim`](Self::add_legacy_prim);
+    /// gives it back, adding nothing, if a legacy prim is at its id already. The check and
+    /// the add are one step (the render index's insert).
+    pub fn add_new_legacy_prim(&self, prim: LegacyPrim) -> Result<(), LegacyPrim> {
+        let entry = {
+            let mut legacy = write(&self.legacy);
+            if legacy.contains_key(&prim.id) {
+                return Err(prim);
+            }
+            Self::entry(&mut legacy, prim)
+        };
+        self.add_entry(entry);
+        Ok(())
+    }
+
+    /// Adds one prim's entry to the scene, its Added notice held in a batch.
+    fn add_entry(&self, entry: PrimEntry) {
         let mut held = lock(&self.held);
         if held.depth > 0 {
             self.retained.add_prim_held(entry, &mut held.added);
@@ -209,6 +229,32 @@ impl LegacyPrimSceneIndex {
             None => as_container,
         };
         self.retained.set_prim_data(id, Some(container), locators)
+    }
+
+    /// The class and type of the legacy prim at `id`.
+    pub fn class_and_type(&self, id: &Path) -> Option<(PrimClass, Token)> {
+        read(&self.legacy).get(id).map(|data| data.class_and_type())
+    }
+
+    /// Number of legacy prims.
+    pub fn len(&self) -> usize {
+        read(&self.legacy).len()
+    }
+
+    /// True when there are no legacy prims.
+    pub fn is_empty(&self) -> bool {
+        self.len() == 0
+    }
+
+    /// The ids and types of the legacy prims of `class`, in no particular order.
+    pub fn legacy_prims_of(&self, class: PrimClass) -> Vec<(Path, Token)> {
+        read(&self.legacy)
+            .iter()
+            .filter_map(|(id, data)| {
+                let (found, ty) = data.class_and_type();
+                (found == class).then(|| (id.clone(), ty))
+            })
+            .collect()
     }
 
     /// True if a legacy prim is at `id`.

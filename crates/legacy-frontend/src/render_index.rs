@@ -72,9 +72,15 @@ pub struct FrontRenderIndex {
     legacy: Arc<LegacyPrimSceneIndex>,
     batching: Arc<NoticeBatchingSceneIndex>,
     translator: Arc<DirtyBitsTranslator>,
-    prims: RwLock<FxHashMap<Path, (PrimClass, Token)>>,
     /// With emulation off, where prims and bits go instead of the legacy scene index.
-    direct: Option<Arc<dyn DirectSink>>,
+    direct: Option<Direct>,
+}
+
+/// Emulation off: the sink prims and bits go to, and the inserted prims' classes and types
+/// (with emulation on, the legacy scene index's prims are the table).
+struct Direct {
+    sink: Arc<dyn DirectSink>,
+    prims: RwLock<FxHashMap<Path, (PrimClass, Token)>>,
 }
 
 impl FrontRenderIndex {
@@ -87,7 +93,6 @@ impl FrontRenderIndex {
             legacy,
             batching,
             translator,
-            prims: RwLock::default(),
             direct: None,
         }
     }
@@ -102,7 +107,10 @@ impl FrontRenderIndex {
         sink: Arc<dyn DirectSink>,
     ) -> FrontRenderIndex {
         FrontRenderIndex {
-            direct: Some(sink),
+            direct: Some(Direct {
+                sink,
+                prims: RwLock::default(),
+            }),
             ..FrontRenderIndex::new(translator)
         }
     }
@@ -143,7 +151,10 @@ impl FrontRenderIndex {
 
     /// Number of inserted prims.
     pub fn len(&self) -> usize {
-        read(&self.prims).len()
+        match &self.direct {
+            Some(direct) => read(&direct.prims).len(),
+            None => self.legacy.len(),
+        }
     }
 
     /// True when nothing is inserted.
@@ -153,7 +164,10 @@ impl FrontRenderIndex {
 
     /// The class and type `id` was inserted with.
     pub fn prim_type(&self, id: &Path) -> Option<(PrimClass, Token)> {
-        read(&self.prims).get(id).copied()
+        match &self.direct {
+            Some(direct) => read(&direct.prims).get(id).copied(),
+            None => self.legacy.class_and_type(id),
+        }
     }
 
     fn insert(
@@ -167,25 +181,26 @@ impl FrontRenderIndex {
         if native.is_some() && self.direct.is_some() {
             return Err(RenderIndexError::NeedsEmulation { id });
         }
-        {
-            let mut prims = write(&self.prims);
-            if prims.contains_key(&id) {
-                return Err(RenderIndexError::AlreadyInserted { id });
+        if let Some(direct) = &self.direct {
+            {
+                let mut prims = write(&direct.prims);
+                if prims.contains_key(&id) {
+                    return Err(RenderIndexError::AlreadyInserted { id });
+                }
+                prims.insert(id.clone(), (class, ty));
             }
-            prims.insert(id.clone(), (class, ty));
-        }
-        if let Some(sink) = &self.direct {
-            sink.insert(class, ty, &id, delegate);
+            direct.sink.insert(class, ty, &id, delegate);
             return Ok(());
         }
-        self.legacy.add_legacy_prim(LegacyPrim {
-            id,
-            ty,
-            class,
-            delegate,
-            native,
-        });
-        Ok(())
+        self.legacy
+            .add_new_legacy_prim(LegacyPrim {
+                id,
+                ty,
+                class,
+                delegate,
+                native,
+            })
+            .map_err(|prim| RenderIndexError::AlreadyInserted { id: prim.id })
     }
 
     /// Inserts a prim of `class` and type `ty` served by `delegate`: what
@@ -264,9 +279,9 @@ impl FrontRenderIndex {
 
     fn remove(&self, class: PrimClass, id: &Path) -> Result<(), RenderIndexError> {
         self.check(class, id)?;
-        write(&self.prims).remove(id);
-        if let Some(sink) = &self.direct {
-            sink.remove(id);
+        if let Some(direct) = &self.direct {
+            write(&direct.prims).remove(id);
+            direct.sink.remove(id);
             return Ok(());
         }
         self.legacy
@@ -300,21 +315,21 @@ impl FrontRenderIndex {
     }
 
     fn check(&self, class: PrimClass, id: &Path) -> Result<Token, RenderIndexError> {
-        match read(&self.prims).get(id) {
+        match self.prim_type(id) {
             None => Err(RenderIndexError::NotInserted { id: id.clone() }),
-            Some(&(found, _)) if found != class => Err(RenderIndexError::WrongClass {
+            Some((found, _)) if found != class => Err(RenderIndexError::WrongClass {
                 id: id.clone(),
                 expected: class,
                 found,
             }),
-            Some(&(_, ty)) => Ok(ty),
+            Some((_, ty)) => Ok(ty),
         }
     }
 
     fn mark(&self, class: PrimClass, id: &Path, bits: u32) -> Result<(), RenderIndexError> {
         let ty = self.check(class, id)?;
-        if let Some(sink) = &self.direct {
-            sink.mark_dirty(id, bits);
+        if let Some(direct) = &self.direct {
+            direct.sink.mark_dirty(id, bits);
             return Ok(());
         }
         let locators = self.translator.bits_to_locators(class, ty, bits);
@@ -361,17 +376,18 @@ impl FrontRenderIndex {
     /// did not come from a legacy delegate; here every inserted rprim is one).
     #[doc(alias = "MarkAllRprimsDirty")]
     pub fn mark_all_rprims_dirty(&self, bits: RprimDirtyBits) -> Result<(), RenderIndexError> {
-        let rprims: Vec<(Path, Token)> = read(&self.prims)
-            .iter()
-            .filter(|(_, (class, _))| *class == PrimClass::Rprim)
-            .map(|(id, (_, ty))| (id.clone(), *ty))
-            .collect();
-        if let Some(sink) = &self.direct {
-            for (id, _) in &rprims {
-                sink.mark_dirty(id, bits.bits());
+        if let Some(direct) = &self.direct {
+            let rprims: Vec<Path> = read(&direct.prims)
+                .iter()
+                .filter(|(_, (class, _))| *class == PrimClass::Rprim)
+                .map(|(id, _)| id.clone())
+                .collect();
+            for id in &rprims {
+                direct.sink.mark_dirty(id, bits.bits());
             }
             return Ok(());
         }
+        let rprims = self.legacy.legacy_prims_of(PrimClass::Rprim);
         let entries: Vec<DirtiedEntry> = rprims
             .into_iter()
             .map(|(path, ty)| DirtiedEntry {

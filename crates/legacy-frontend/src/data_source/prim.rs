@@ -18,6 +18,10 @@ pub struct LegacyPrimDataSource {
     pub(super) id: Path,
     /// What it lists, from its class and type (all the data source needs of them).
     pub(super) listing: Listing,
+    /// Kept for the render index, whose prim table this is (they fit the allocation's
+    /// padding: the prim's allocation stays the same size).
+    class: PrimClass,
+    ty: Token,
     pub(super) delegate: Arc<dyn SceneDelegate>,
     primvars: RwLock<Option<DescriptorSet>>,
     /// The data sources handed out hold the prim rather than clones of its id and delegate: the
@@ -40,6 +44,8 @@ impl LegacyPrimDataSource {
         Arc::new_cyclic(|me| LegacyPrimDataSource {
             id,
             listing: Listing::of(class, ty),
+            class,
+            ty,
             delegate,
             primvars: RwLock::new(None),
             me: me.clone(),
@@ -49,6 +55,11 @@ impl LegacyPrimDataSource {
     /// The prim's id.
     pub(crate) fn id(&self) -> &Path {
         &self.id
+    }
+
+    /// The class and type the prim was inserted with.
+    pub fn class_and_type(&self) -> (PrimClass, Token) {
+        (self.class, self.ty)
     }
 
     /// The delegate serving this prim.
