@@ -819,6 +819,13 @@ fn mesh_fields_read_together_agree_with_the_walk_and_fetch_the_topology_once() {
         [("double_sided", 1)],
         "no topology fetched for a field that does not need it"
     );
+    // An array asked twice is whole both times (the first was moved out of the topology).
+    let counts: &[Token] = &[t.topology, t.face_vertex_counts];
+    let mut twice = Vec::new();
+    data.sample_fields(&[t.mesh], &[counts, counts], 0.0, &mut |_, v| twice.push(v));
+    let expected = Value::IntArray(Arc::from(vec![4]));
+    assert_eq!(twice, [expected.clone(), expected]);
+    assert_eq!(calls_of(&recording), [("mesh_topology", 2)]);
 }
 
 #[test]

@@ -60,12 +60,16 @@ impl PrimEntry {
 /// ([`RetainedSceneIndex::send_held`]). Dropping unsent entries loses their notice: the
 /// holder sends them before it drops them.
 #[derive(Default)]
-pub struct HeldAdded(Vec<AddedEntry>);
+pub struct HeldAdded {
+    added: Vec<AddedEntry>,
+    /// A held prim was resynced, so a path may be held twice.
+    resynced: bool,
+}
 
 impl HeldAdded {
     /// True when nothing is held.
     pub fn is_empty(&self) -> bool {
-        self.0.is_empty()
+        self.added.is_empty()
     }
 }
 
@@ -215,11 +219,12 @@ impl Table {
     }
 
     /// Adds `entry` (with its missing ancestors) or replaces its type and data, recording the
-    /// Added entries.
-    fn put(&mut self, entry: PrimEntry, added: &mut impl Extend<AddedEntry>) {
-        if let Some(node) = self.nodes.get_mut(&entry.path) {
+    /// Added entries; true if the prim was held already (a resync).
+    fn put(&mut self, entry: PrimEntry, added: &mut impl Extend<AddedEntry>) -> bool {
+        let existed = if let Some(node) = self.nodes.get_mut(&entry.path) {
             node.ty = entry.ty;
             node.data = entry.data;
+            true
         } else {
             self.ensure_ancestors(&entry.path, added);
             self.insert_new(
@@ -228,11 +233,13 @@ impl Table {
                 entry.data,
                 Children::default(),
             );
-        }
+            false
+        };
         added.extend([AddedEntry {
             path: entry.path,
             ty: entry.ty,
         }]);
+        existed
     }
 
     /// Creates the missing ancestors of `path`, top-down, recording an Added entry for each.
@@ -338,15 +345,24 @@ impl RetainedSceneIndex {
     /// announces them together, in one notice, with [`send_held`](Self::send_held) (the
     /// legacy scene index during a render index batch). Queries see the prim at once.
     pub fn add_prim_held(&self, entry: PrimEntry, held: &mut HeldAdded) {
-        write(&self.table).put(entry, &mut held.0);
+        // Only a resync can repeat a path already held: new prims and the ancestors made for
+        // them are new paths.
+        held.resynced |= write(&self.table).put(entry, &mut held.added);
     }
 
     /// Sends the entries `held` gathered as one Added batch (repeats dropped, parents first)
     /// and empties it. The holder must call it before the index sends anything else, so that
     /// observers see the changes in the order they were made.
     pub fn send_held(&self, held: &mut HeldAdded) {
-        let mut added = std::mem::take(&mut held.0);
-        notice::order_added(&mut added);
+        let HeldAdded {
+            mut added,
+            resynced,
+        } = std::mem::take(held);
+        if resynced {
+            notice::order_added(&mut added);
+        } else {
+            notice::parents_first(&mut added);
+        }
         self.sender.send_added(self, &added);
     }
 

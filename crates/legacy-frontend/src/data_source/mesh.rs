@@ -117,8 +117,11 @@ fn topology_value(topology: &MeshTopology, field: TopologyField) -> Value {
     }
 }
 
-/// `mesh` + each of `fields` of `prim`, as the `mesh` container would answer them, with at
-/// most one `mesh_topology` call (made only if a topology field is asked) and no container.
+/// `mesh` + each of `fields` of `prim`, as the `mesh` container would answer them, with one
+/// `mesh_topology` call (made only if a topology field is asked) and no container. The arrays
+/// are moved out of the topology fetched, not cloned: a delegate commonly shares one topology
+/// between its prims, and a clone and a drop are two writes to a count every sync thread
+/// shares. A field asked twice fetches the topology again.
 pub(crate) fn sample_fields(
     prim: &LegacyPrimDataSource,
     fields: &[&[Token]],
@@ -126,20 +129,41 @@ pub(crate) fn sample_fields(
 ) {
     let t = tokens();
     let mut topology: Option<MeshTopology> = None;
+    let mut moved = 0u8;
     for (i, locator) in fields.iter().enumerate() {
         match Field::at(t, locator) {
             Some(Field::DoubleSided) => {
                 each(i, Value::Bool(prim.delegate().double_sided(prim.id())))
             }
-            Some(Field::Topology(field)) => each(
-                i,
-                topology_value(
-                    topology.get_or_insert_with(|| prim.delegate().mesh_topology(prim.id())),
-                    field,
-                ),
-            ),
+            Some(Field::Topology(field)) => {
+                if let TopologyField::Array(array) = field
+                    && moved & (1 << array) != 0
+                {
+                    topology = None;
+                    moved = 0;
+                }
+                let fetched =
+                    topology.get_or_insert_with(|| prim.delegate().mesh_topology(prim.id()));
+                let value = match field {
+                    TopologyField::Array(array) => {
+                        moved |= 1 << array;
+                        Value::IntArray(std::mem::take(array_mut(fetched, array)))
+                    }
+                    field => topology_value(fetched, field),
+                };
+                each(i, value);
+            }
             None => {}
         }
+    }
+}
+
+/// The topology's integer array `array` (one of the `*_INDICES` / `*_COUNTS` constants).
+fn array_mut(topology: &mut MeshTopology, array: u8) -> &mut Arc<[i32]> {
+    match array {
+        FACE_VERTEX_COUNTS => &mut topology.face_vertex_counts,
+        FACE_VERTEX_INDICES => &mut topology.face_vertex_indices,
+        _ => &mut topology.hole_indices,
     }
 }
 
