@@ -57,7 +57,7 @@
 //! | [`dump`] | text dumps |
 //! | [`legacy`] | dirty bits, the dirty-bits ↔ locators translator, the `SceneDelegate` trait |
 //! | [`sync`] | the one place locks and atomics come from |
-//! | `testing` | test helpers (feature `test-util`): `p`, `t`, `check_notices`, a recording `SceneDelegate` |
+//! | `testing` | test helpers (feature `test-util`): `p`, `t`, `check_notices`, `fields_together_and_alone`, a recording `SceneDelegate` |
 
 pub mod data_source;
 pub mod dump;

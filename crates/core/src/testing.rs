@@ -1,6 +1,7 @@
 //! Helpers for tests of scene indices and delegates, here and in users' suites (feature
-//! `test-util`): short path and token constructors, a notice-transcript check, and a
-//! `SceneDelegate` that records the calls made to it.
+//! `test-util`): short path and token constructors, a notice-transcript check, a check of a
+//! container's reads of several fields, and a `SceneDelegate` that records the calls made
+//! to it.
 //!
 //! The constructors panic on malformed literals: they are for test code, where a typo should
 //! stop the test at once.
@@ -15,6 +16,7 @@
 
 use glam::{DMat4, DVec3};
 
+use crate::data_source::ContainerDataSource;
 use crate::legacy::{
     BasisCurvesTopology, MaterialNetwork, MeshTopology, PrimvarDescriptor, SceneDelegate,
 };
@@ -34,6 +36,29 @@ pub fn p(text: &str) -> Path {
 /// The token `text`.
 pub fn t(text: &str) -> Token {
     Token::new(text)
+}
+
+/// What `container.sample_fields(base, fields, ..)` hands over, by field (`None` for a field
+/// it skipped), beside what reading each field alone with `sample_at` gives: an override of
+/// `sample_fields` must make the two equal.
+pub fn fields_together_and_alone(
+    container: &dyn ContainerDataSource,
+    base: &[Token],
+    fields: &[&[Token]],
+    shutter_offset: f32,
+) -> (Vec<Option<Value>>, Vec<Option<Value>>) {
+    let mut together = vec![None; fields.len()];
+    container.sample_fields(base, fields, shutter_offset, &mut |i, value| {
+        together[i] = Some(value)
+    });
+    let alone = fields
+        .iter()
+        .map(|field| {
+            let locator: Vec<Token> = base.iter().chain(field.iter()).copied().collect();
+            container.sample_at(&locator, shutter_offset)
+        })
+        .collect();
+    (together, alone)
 }
 
 /// The names of `path`'s children in `scene`, as text, in the scene's order.

@@ -700,6 +700,21 @@ fn primvars_of_several_interpolations_are_gathered_in_order() {
     assert!(primvars.primvar(Token::new("missing")).is_none());
 }
 
+/// Every sampled field of a legacy `mesh`, one it does not have, and a container.
+fn mesh_fields() -> Vec<Vec<Token>> {
+    let t = tokens();
+    vec![
+        vec![t.subdivision_scheme],
+        vec![t.double_sided],
+        vec![t.topology, t.face_vertex_counts],
+        vec![t.topology, t.face_vertex_indices],
+        vec![t.topology, t.hole_indices],
+        vec![t.topology, t.orientation],
+        vec![t.topology, Token::new("missing")],
+        vec![t.topology],
+    ]
+}
+
 #[test]
 fn primvar_and_mesh_field_reads_agree_with_the_walk() {
     let index = index();
@@ -728,17 +743,7 @@ fn primvar_and_mesh_field_reads_agree_with_the_walk() {
             }
         }
         let mesh = data.get(t.mesh).and_then(|m| m.into_container()).unwrap();
-        let fields: [&[Token]; 8] = [
-            &[t.subdivision_scheme],
-            &[t.double_sided],
-            &[t.topology, t.face_vertex_counts],
-            &[t.topology, t.face_vertex_indices],
-            &[t.topology, t.hole_indices],
-            &[t.topology, t.orientation],
-            &[t.topology, missing],
-            &[t.topology],
-        ];
-        for locator in fields {
+        for locator in mesh_fields().iter().map(Vec::as_slice) {
             assert_eq!(
                 mesh.sample_at(locator, 0.0),
                 hydra_core::data_source::walk(mesh.as_ref(), locator, 0.0),
@@ -774,37 +779,20 @@ fn mesh_fields_read_together_agree_with_the_walk_and_fetch_the_topology_once() {
         .unwrap();
     let t = tokens();
     let missing = Token::new("missing");
-    let fields: [&[Token]; 8] = [
-        &[t.subdivision_scheme],
-        &[t.double_sided],
-        &[t.topology, t.face_vertex_counts],
-        &[t.topology, t.face_vertex_indices],
-        &[t.topology, t.hole_indices],
-        &[t.topology, t.orientation],
-        &[t.topology, missing],
-        &[t.topology],
-    ];
+    let owned = mesh_fields();
+    let fields: Vec<&[Token]> = owned.iter().map(Vec::as_slice).collect();
     let scene = index.scene_index();
     for path in ["/Counted", "/Camera"] {
         let data = scene.prim(&p(path)).data.unwrap();
         for base in [&[t.mesh][..], &[t.xform], &[missing], &[]] {
-            let mut together = vec![None; fields.len()];
-            data.sample_fields(base, &fields, 0.0, &mut |i, value| {
-                together[i] = Some(value)
-            });
+            let (together, alone) =
+                hydra_core::testing::fields_together_and_alone(data.as_ref(), base, &fields, 0.0);
+            assert_eq!(together, alone, "{path} {base:?}");
             let mut walked = vec![None; fields.len()];
             hydra_core::data_source::walk_fields(data.as_ref(), base, &fields, 0.0, &mut |i, v| {
                 walked[i] = Some(v)
             });
             assert_eq!(together, walked, "{path} {base:?}");
-            let one_by_one: Vec<Option<Value>> = fields
-                .iter()
-                .map(|field| {
-                    let locator: Vec<Token> = base.iter().chain(field.iter()).copied().collect();
-                    data.sample_at(&locator, 0.0)
-                })
-                .collect();
-            assert_eq!(together, one_by_one, "{path} {base:?}");
         }
     }
     let data = scene.prim(&p("/Counted")).data.unwrap();
