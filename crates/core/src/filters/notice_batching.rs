@@ -47,7 +47,11 @@ struct Queue {
     removed_depths: BTreeSet<usize>,
     /// Latest type and sequence of each added path, in first-seen order.
     added: Vec<(Path, Token, u64)>,
+    /// Where each path of `added[..indexed]` is. A batch that arrives when nothing is queued
+    /// is kept unindexed (a batch holds each path once, by the order rules): the common flush
+    /// of one batch of inserts then builds no map; any later notice indexes it first.
     added_at: FxHashMap<Path, usize>,
+    indexed: usize,
     /// Locators and latest sequence of each dirtied path, in first-seen order.
     dirtied: Vec<(Path, LocatorSet, u64)>,
     dirtied_at: FxHashMap<Path, usize>,
@@ -57,6 +61,19 @@ impl Queue {
     fn next(&mut self) -> u64 {
         self.sequence += 1;
         self.sequence
+    }
+
+    /// True when nothing at all is queued.
+    fn is_empty(&self) -> bool {
+        self.added.is_empty() && self.removed.is_empty() && self.dirtied.is_empty()
+    }
+
+    /// Puts every added path in `added_at`.
+    fn index_added(&mut self) {
+        for (at, (path, _, _)) in self.added.iter().enumerate().skip(self.indexed) {
+            self.added_at.insert(path.clone(), at);
+        }
+        self.indexed = self.added.len();
     }
 
     /// True if `path` or one of its ancestors was removed after `sequence`.
@@ -79,6 +96,9 @@ impl Queue {
                 ..Queue::default()
             },
         );
+        if !queue.dirtied.is_empty() {
+            queue.index_added();
+        }
         let mut removed: Vec<RemovedEntry> = queue
             .removed
             .keys()
@@ -179,6 +199,18 @@ impl SceneIndexObserver for NoticeBatchingSceneIndex {
             drop(queue);
             return self.sender.send_added(self, entries);
         }
+        if queue.is_empty() {
+            let queue = &mut *queue;
+            queue.added.reserve(entries.len());
+            for entry in entries {
+                queue.sequence += 1;
+                queue
+                    .added
+                    .push((entry.path.clone(), entry.ty, queue.sequence));
+            }
+            return;
+        }
+        queue.index_added();
         for entry in entries {
             let sequence = queue.next();
             match queue.added_at.get(&entry.path).copied() {
@@ -190,6 +222,7 @@ impl SceneIndexObserver for NoticeBatchingSceneIndex {
                 }
             }
         }
+        queue.indexed = queue.added.len();
     }
 
     fn prims_removed(&self, _input: &dyn SceneIndex, entries: &[RemovedEntry]) {
@@ -277,6 +310,43 @@ mod tests {
         assert!(!scene.is_batching());
         scene.end_batch(); // unmatched: nothing happens
         assert!(recorder.take().is_empty());
+    }
+
+    #[test]
+    fn a_first_added_batch_is_consolidated_with_what_follows() {
+        // The first batch is queued without an index; what comes later still finds its paths.
+        let (input, scene, recorder) = setup();
+        scene.begin_batch();
+        input.add_prims(vec![
+            PrimEntry::new(p("/A/B"), t("mesh"), None),
+            PrimEntry::new(p("/C"), t("mesh"), None),
+        ]);
+        input.add_prims(vec![PrimEntry::new(p("/A"), t("xform"), None)]);
+        input.dirty_prims(vec![dirty("/A/B", "xform")]).unwrap();
+        input.dirty_prims(vec![dirty("/C", "xform")]).unwrap();
+        input.remove_prims(vec![p("/C")]).unwrap();
+        scene.end_batch();
+        assert_eq!(
+            recorder.take_transcript(),
+            "removed /C
+--
+added /A (xform)
+added /A/B (mesh)
+"
+        );
+        // Only a first batch: sent as it came.
+        scene.begin_batch();
+        input.add_prims(vec![
+            PrimEntry::new(p("/D"), t("mesh"), None),
+            PrimEntry::new(p("/D/E"), t("mesh"), None),
+        ]);
+        scene.end_batch();
+        assert_eq!(
+            recorder.take_transcript(),
+            "added /D (mesh)
+added /D/E (mesh)
+"
+        );
     }
 
     #[test]
