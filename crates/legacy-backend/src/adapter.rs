@@ -129,8 +129,10 @@ impl SceneDelegate for SceneIndexAdapterSceneDelegate<'_> {
         let Some(data) = self.data(id) else {
             return MeshTopology::default();
         };
-        let mut topology = MeshTopology::default();
-        let (mut counts, mut indices) = (None, None);
+        // No `MeshTopology::default()` to fill in: its empty arrays are one shared allocation
+        // whose count every sync thread would write.
+        let (mut counts, mut indices, mut holes) = (None, None, None);
+        let (mut orientation, mut scheme) = (None, None);
         data.sample_fields(
             &[t.mesh],
             &[
@@ -144,21 +146,24 @@ impl SceneDelegate for SceneIndexAdapterSceneDelegate<'_> {
             &mut |field, value| match field {
                 0 => counts = Arc::<[i32]>::take(value),
                 1 => indices = Arc::<[i32]>::take(value),
-                2 => topology.hole_indices = Arc::take(value).unwrap_or_default(),
-                3 => topology.orientation = Token::take(value).unwrap_or_default(),
-                _ => topology.scheme = Token::take(value).unwrap_or_default(),
+                2 => holes = Arc::<[i32]>::take(value),
+                3 => orientation = Token::take(value),
+                _ => scheme = Token::take(value),
             },
         );
         let (Some(face_vertex_counts), Some(face_vertex_indices)) = (counts, indices) else {
             return MeshTopology::default();
         };
-        let or = |token: Token, default: Token| if token.is_empty() { default } else { token };
+        let or = |token: Option<Token>, default: Token| match token {
+            Some(token) if !token.is_empty() => token,
+            _ => default,
+        };
         MeshTopology {
-            scheme: or(topology.scheme, t.none),
-            orientation: or(topology.orientation, t.right_handed),
+            scheme: or(scheme, t.none),
+            orientation: or(orientation, t.right_handed),
             face_vertex_counts,
             face_vertex_indices,
-            hole_indices: topology.hole_indices,
+            hole_indices: holes.unwrap_or_default(),
         }
     }
 

@@ -121,49 +121,76 @@ fn topology_value(topology: &MeshTopology, field: TopologyField) -> Value {
 /// `mesh_topology` call (made only if a topology field is asked) and no container. The arrays
 /// are moved out of the topology fetched, not cloned: a delegate commonly shares one topology
 /// between its prims, and a clone and a drop are two writes to a count every sync thread
-/// shares. A field asked twice fetches the topology again.
+/// shares (as is putting an empty array in an array's place: every empty `Arc` slice is one
+/// shared allocation). A field asked twice fetches the topology again.
 pub(crate) fn sample_fields(
     prim: &LegacyPrimDataSource,
     fields: &[&[Token]],
     each: &mut dyn FnMut(usize, Value),
 ) {
     let t = tokens();
-    let mut topology: Option<MeshTopology> = None;
-    let mut moved = 0u8;
+    let mut fetched: Option<Fetched> = None;
     for (i, locator) in fields.iter().enumerate() {
         match Field::at(t, locator) {
             Some(Field::DoubleSided) => {
                 each(i, Value::Bool(prim.delegate().double_sided(prim.id())))
             }
             Some(Field::Topology(field)) => {
-                if let TopologyField::Array(array) = field
-                    && moved & (1 << array) != 0
-                {
-                    topology = None;
-                    moved = 0;
-                }
-                let fetched =
-                    topology.get_or_insert_with(|| prim.delegate().mesh_topology(prim.id()));
-                let value = match field {
-                    TopologyField::Array(array) => {
-                        moved |= 1 << array;
-                        Value::IntArray(std::mem::take(array_mut(fetched, array)))
-                    }
-                    field => topology_value(fetched, field),
+                let topology = match &mut fetched {
+                    Some(topology) if topology.has(field) => topology,
+                    _ => fetched.insert(Fetched::of(prim.delegate().mesh_topology(prim.id()))),
                 };
-                each(i, value);
+                each(i, topology.take(t, field));
             }
             None => {}
         }
     }
 }
 
-/// The topology's integer array `array` (one of the `*_INDICES` / `*_COUNTS` constants).
-fn array_mut(topology: &mut MeshTopology, array: u8) -> &mut Arc<[i32]> {
-    match array {
-        FACE_VERTEX_COUNTS => &mut topology.face_vertex_counts,
-        FACE_VERTEX_INDICES => &mut topology.face_vertex_indices,
-        _ => &mut topology.hole_indices,
+/// A topology fetched for one read of several fields, its arrays taken as they are read.
+struct Fetched {
+    scheme: Token,
+    orientation: Token,
+    arrays: [Option<Arc<[i32]>>; 3],
+}
+
+impl Fetched {
+    fn of(topology: MeshTopology) -> Fetched {
+        Fetched {
+            scheme: topology.scheme,
+            orientation: topology.orientation,
+            arrays: [
+                Some(topology.face_vertex_counts),
+                Some(topology.face_vertex_indices),
+                Some(topology.hole_indices),
+            ],
+        }
+    }
+
+    /// False for an array taken already.
+    fn has(&self, field: TopologyField) -> bool {
+        match field {
+            TopologyField::Array(array) => self
+                .arrays
+                .get(usize::from(array))
+                .is_some_and(Option::is_some),
+            _ => true,
+        }
+    }
+
+    /// `field`'s value, with Hydra's defaults (an array taken already reads empty: ask
+    /// [`has`](Self::has) first).
+    fn take(&mut self, t: &Tokens, field: TopologyField) -> Value {
+        match field {
+            TopologyField::Scheme => token_or(self.scheme, t.none),
+            TopologyField::Orientation => token_or(self.orientation, t.right_handed),
+            TopologyField::Array(array) => Value::IntArray(
+                self.arrays
+                    .get_mut(usize::from(array))
+                    .and_then(Option::take)
+                    .unwrap_or_default(),
+            ),
+        }
     }
 }
 
