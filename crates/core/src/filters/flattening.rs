@@ -138,8 +138,28 @@ type Walk<T> = SmallVec<[(Path, T); 4]>;
 /// One resolved binding: purpose key, material path, strongerThanDescendants.
 type Binding = (Token, Path, bool);
 
-/// Named primvar containers, as passed from a prim to its children.
-type InheritedPrimvars = Arc<[(Token, DataSource)]>;
+/// Named primvar containers, as passed from a prim to its children; nothing passed (the
+/// common case: few prims above the leaves hold constant primvars) is no allocation, so
+/// handing it down counts no reference every child of a parent, on every sync thread, would
+/// write.
+#[derive(Clone, Default)]
+struct InheritedPrimvars(Option<Arc<[(Token, DataSource)]>>);
+
+impl InheritedPrimvars {
+    fn is_empty(&self) -> bool {
+        self.0.is_none()
+    }
+
+    fn iter(&self) -> impl Iterator<Item = &(Token, DataSource)> {
+        self.0.iter().flat_map(|passed| passed.iter())
+    }
+}
+
+impl From<Vec<(Token, DataSource)>> for InheritedPrimvars {
+    fn from(passed: Vec<(Token, DataSource)>) -> InheritedPrimvars {
+        InheritedPrimvars((!passed.is_empty()).then(|| Arc::from(passed)))
+    }
+}
 
 #[derive(Default)]
 struct Entry {

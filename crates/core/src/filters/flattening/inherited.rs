@@ -297,7 +297,7 @@ impl PassedPrimvars {
                     .filter(|(n, _)| !constants.iter().any(|(c, _)| c == n))
                     .cloned(),
             );
-            Arc::from(merged)
+            InheritedPrimvars::from(merged)
         })
     }
 }
@@ -320,7 +320,7 @@ impl Inherited for Primvars {
     type Output = FlatPrimvars;
 
     fn unset() -> PassedPrimvars {
-        PassedPrimvars::Ready(Arc::from(Vec::new()))
+        PassedPrimvars::Ready(InheritedPrimvars::default())
     }
     fn read(data: Option<&ContainerHandle>) -> Option<PrimvarsSchema> {
         PrimvarsSchema::from_prim(data?)
