@@ -41,6 +41,17 @@ pub mod leaf {
     }
 }
 
+/// A number for the calling thread, threads taking numbers in turn: a hint for spreading
+/// writes over shards (the flattening's prim handles). Std's atomic and thread-local in every
+/// build, like the `leaf` locks: nothing modelled depends on which number a thread gets.
+pub fn thread_slot() -> usize {
+    static NEXT: std::sync::atomic::AtomicUsize = std::sync::atomic::AtomicUsize::new(0);
+    std::thread_local! {
+        static SLOT: usize = NEXT.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+    }
+    SLOT.with(|slot| *slot)
+}
+
 /// Locks a mutex, recovering the data if another thread panicked while holding it.
 pub fn lock<T: ?Sized>(mutex: &Mutex<T>) -> MutexGuard<'_, T> {
     mutex

@@ -570,14 +570,28 @@ struct FlattenedPrim {
     input: Option<ContainerHandle>,
     path: Path,
     epoch: u64,
-    inner: Arc<Inner>,
+    shard: Arc<Shard>,
     /// The flattened primvars, resolved by the first primvar read through this handle (as a
     /// deferred container resolves once): a sync holds one handle and reads several.
     primvars: OnceLock<FlatPrimvars>,
     me: Weak<FlattenedPrim>,
 }
 
+/// The flattening's state as a flattened prim holds it: one of several handles, picked by the
+/// thread that asks for the prim, so that prims handed out to parallel syncs count their
+/// references on different cache lines. With one shared count, written twice a prim by
+/// every thread, two threads read warm world matrices slower than one.
+#[repr(align(128))]
+struct Shard(Arc<Inner>);
+
+/// Handles per flattening scene index (more than the threads that commonly sync at once).
+const SHARDS: usize = 16;
+
 impl FlattenedPrim {
+    fn inner(&self) -> &Inner {
+        &self.shard.0
+    }
+
     /// This prim handed out as the view `V` (no allocation).
     fn view<V: TransparentWrapper<FlattenedPrim> + ContainerDataSource + 'static>(
         &self,
@@ -587,35 +601,35 @@ impl FlattenedPrim {
 
     fn world(&self, shutter_offset: f32) -> DMat4 {
         if shutter_offset == 0.0 {
-            self.inner
+            self.inner()
                 .resolve::<Xform>(&self.path, self.input.as_ref(), self.epoch)
                 .unwrap_or(DMat4::IDENTITY)
         } else {
-            self.inner.world_at(&self.path, shutter_offset)
+            self.inner().world_at(&self.path, shutter_offset)
         }
     }
 
     fn visible(&self) -> bool {
-        self.inner
+        self.inner()
             .resolve::<Visibility>(&self.path, self.input.as_ref(), self.epoch)
     }
 
     fn purpose(&self) -> Token {
-        self.inner
+        self.inner()
             .resolve::<Purpose>(&self.path, self.input.as_ref(), self.epoch)
     }
 
     /// The flattened primvars, resolved once per handle.
     fn flat_primvars(&self) -> &FlatPrimvars {
         self.primvars.get_or_init(|| {
-            self.inner
+            self.inner()
                 .resolve::<Primvars>(&self.path, self.input.as_ref(), self.epoch)
         })
     }
 
     /// The flattened container `A` (primvars, bindings): cached, or deferred until asked.
     fn contained<A: Contained>(&self) -> DataSource {
-        if let Some(cached) = self.inner.cached(&self.path, A::cached_output) {
+        if let Some(cached) = self.inner().cached(&self.path, A::cached_output) {
             return A::data_source(cached);
         }
         DataSource::Container(Arc::new(Deferred {
@@ -623,7 +637,7 @@ impl FlattenedPrim {
             path: self.path.clone(),
             own: self.input.clone(),
             epoch: self.epoch,
-            inner: self.inner.clone(),
+            inner: self.shard.0.clone(),
             resolved: OnceLock::new(),
         }))
     }
@@ -734,7 +748,7 @@ impl<const KIND: u8> SampledDataSource for Leaf<KIND> {
     fn sample_times(&self, start: f32, end: f32) -> Option<SampleTimes> {
         // Visibility and purpose are flattened at offset 0: constant over the shutter.
         (KIND == XFORM)
-            .then(|| self.0.inner.world_sample_times(&self.0.path, start, end))
+            .then(|| self.0.inner().world_sample_times(&self.0.path, start, end))
             .flatten()
     }
 }
@@ -777,6 +791,8 @@ impl ContainerDataSource for Deferred {
 /// module docs.
 pub struct FlatteningSceneIndex {
     inner: Arc<Inner>,
+    /// What the prims handed out hold (see [`Shard`]).
+    shards: [Arc<Shard>; SHARDS],
     sender: NoticeSender,
     input: FilterInput,
 }
@@ -800,6 +816,7 @@ impl FlatteningSceneIndex {
             bindings: RwLock::new(FxHashMap::default()),
         });
         Arc::new_cyclic(|me| FlatteningSceneIndex {
+            shards: std::array::from_fn(|_| Arc::new(Shard(inner.clone()))),
             inner,
             sender: NoticeSender::new(),
             input: FilterInput::new(input, me.clone()),
@@ -839,7 +856,7 @@ impl SceneIndex for FlatteningSceneIndex {
             input: input.data,
             path: path.clone(),
             epoch,
-            inner: self.inner.clone(),
+            shard: self.shards[crate::sync::thread_slot() % SHARDS].clone(),
             primvars: OnceLock::new(),
             me: me.clone(),
         });
