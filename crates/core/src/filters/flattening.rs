@@ -579,8 +579,7 @@ struct FlattenedPrim {
 
 /// The flattening's state as a flattened prim holds it: one of several handles, picked by the
 /// thread that asks for the prim, so that prims handed out to parallel syncs count their
-/// references on different cache lines. With one shared count, written twice a prim by
-/// every thread, two threads read warm world matrices slower than one.
+/// references on different cache lines instead of all writing one shared count twice a prim.
 #[repr(align(128))]
 struct Shard(Arc<Inner>);
 

@@ -200,13 +200,10 @@ impl SceneIndexObserver for NoticeBatchingSceneIndex {
             return self.sender.send_added(self, entries);
         }
         if queue.is_empty() {
-            let queue = &mut *queue;
             queue.added.reserve(entries.len());
             for entry in entries {
-                queue.sequence += 1;
-                queue
-                    .added
-                    .push((entry.path.clone(), entry.ty, queue.sequence));
+                let sequence = queue.next();
+                queue.added.push((entry.path.clone(), entry.ty, sequence));
             }
             return;
         }

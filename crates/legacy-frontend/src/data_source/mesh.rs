@@ -136,11 +136,12 @@ pub(crate) fn sample_fields(
                 each(i, Value::Bool(prim.delegate().double_sided(prim.id())))
             }
             Some(Field::Topology(field)) => {
-                let topology = match &mut fetched {
-                    Some(topology) if topology.has(field) => topology,
-                    _ => fetched.insert(Fetched::of(prim.delegate().mesh_topology(prim.id()))),
-                };
-                each(i, topology.take(t, field));
+                if !fetched.as_mut().is_some_and(|topology| topology.has(field)) {
+                    fetched = Some(Fetched::of(prim.delegate().mesh_topology(prim.id())));
+                }
+                if let Some(topology) = &mut fetched {
+                    each(i, topology.take(t, field));
+                }
             }
             None => {}
         }
@@ -151,7 +152,9 @@ pub(crate) fn sample_fields(
 struct Fetched {
     scheme: Token,
     orientation: Token,
-    arrays: [Option<Arc<[i32]>>; 3],
+    counts: Option<Arc<[i32]>>,
+    indices: Option<Arc<[i32]>>,
+    holes: Option<Arc<[i32]>>,
 }
 
 impl Fetched {
@@ -159,21 +162,25 @@ impl Fetched {
         Fetched {
             scheme: topology.scheme,
             orientation: topology.orientation,
-            arrays: [
-                Some(topology.face_vertex_counts),
-                Some(topology.face_vertex_indices),
-                Some(topology.hole_indices),
-            ],
+            counts: Some(topology.face_vertex_counts),
+            indices: Some(topology.face_vertex_indices),
+            holes: Some(topology.hole_indices),
+        }
+    }
+
+    /// Where the array `array` (one of the `*_INDICES` / `*_COUNTS` constants) is, until taken.
+    fn slot(&mut self, array: u8) -> &mut Option<Arc<[i32]>> {
+        match array {
+            FACE_VERTEX_COUNTS => &mut self.counts,
+            FACE_VERTEX_INDICES => &mut self.indices,
+            _ => &mut self.holes,
         }
     }
 
     /// False for an array taken already.
-    fn has(&self, field: TopologyField) -> bool {
+    fn has(&mut self, field: TopologyField) -> bool {
         match field {
-            TopologyField::Array(array) => self
-                .arrays
-                .get(usize::from(array))
-                .is_some_and(Option::is_some),
+            TopologyField::Array(array) => self.slot(array).is_some(),
             _ => true,
         }
     }
@@ -184,12 +191,9 @@ impl Fetched {
         match field {
             TopologyField::Scheme => token_or(self.scheme, t.none),
             TopologyField::Orientation => token_or(self.orientation, t.right_handed),
-            TopologyField::Array(array) => Value::IntArray(
-                self.arrays
-                    .get_mut(usize::from(array))
-                    .and_then(Option::take)
-                    .unwrap_or_default(),
-            ),
+            TopologyField::Array(array) => {
+                Value::IntArray(self.slot(array).take().unwrap_or_default())
+            }
         }
     }
 }
