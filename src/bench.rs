@@ -435,6 +435,18 @@ pub fn run(options: &Options, progress: &mut dyn FnMut(&str)) -> Result<Report, 
         ),
         Some("1.6 to 2.4"),
     ));
+    let (root_small, sent_small) = filters::root_edit((n / 800).max(2), 100, repeats);
+    let (root_large, sent_large) = filters::root_edit((n / 25).max(4), 100, repeats);
+    let per_small = root_small / sent_small.max(1) as f64;
+    let per_large = root_large / sent_large.max(1) as f64;
+    figures.push(figure(
+        "root_edit_per_entry_large_over_small",
+        per_large / per_small,
+        format!(
+            "root xform edit over cached prims, cost per entry sent: {sent_large} entries {per_large:.1} ns each over {sent_small} entries {per_small:.1} ns each"
+        ),
+        Some("at most 1.5"),
+    ));
     let edits = (n / 5).clamp(10, 20_000);
     let leaf_small = filters::leaf_edit(100, 100, edits);
     let large_groups = (large / 1000).max(2);
@@ -608,6 +620,7 @@ mod tests {
             "flatten_f32_max_rel_error",
             "flatten_f32_max_rel_error_far",
             "root_edit_2n_over_n",
+            "root_edit_per_entry_large_over_small",
             "leaf_edit_1m_over_10k",
             "notice_entry_filter_steps_per_s",
         ] {

@@ -168,9 +168,6 @@ struct Entry {
     /// The other names, boxed: the cache is one entry per read prim (and its ancestors), and a
     /// small entry keeps the table compact for the common transform-only reader.
     others: Option<Box<Others>>,
-    /// Registered children: every cached path's ancestors are registered, so a cached subtree
-    /// can be walked without asking the input.
-    children: Vec<Path>,
 }
 
 #[derive(Default)]
@@ -251,7 +248,7 @@ enum World {
 }
 
 /// The cached world matrices, in fixed-size chunks with a free list: a cache entry holds an
-/// index, so the table stays small (growing it moves 48-byte entries, not matrices), a cold
+/// index, so the table stays small (growing it moves 32-byte nodes, not matrices), a cold
 /// read allocates nothing per prim, and growing never copies a matrix. Its length is the most
 /// matrices cached at once.
 #[derive(Default)]
@@ -325,107 +322,6 @@ impl Worlds {
     }
 }
 
-#[derive(Default)]
-struct Cache {
-    entries: FxHashMap<Path, Entry>,
-    worlds: Worlds,
-}
-
-impl Cache {
-    /// The entry for `path`, created (and registered with its ancestors) if missing, with the
-    /// world matrices its `xform` points into.
-    fn slot(&mut self, path: &Path) -> (&mut Worlds, &mut Entry) {
-        if !self.entries.contains_key(path) {
-            let mut child = path.clone();
-            while let Some(parent) = child.parent().cloned() {
-                match self.entries.entry(parent) {
-                    std::collections::hash_map::Entry::Occupied(known) => {
-                        known.into_mut().children.push(child);
-                        break;
-                    }
-                    std::collections::hash_map::Entry::Vacant(missing) => {
-                        let parent = missing.key().clone();
-                        missing.insert(Entry {
-                            children: vec![child],
-                            ..Entry::default()
-                        });
-                        child = parent;
-                    }
-                }
-            }
-        }
-        (
-            &mut self.worlds,
-            self.entries.entry(path.clone()).or_default(),
-        )
-    }
-
-    /// Clears `names` on `path` itself.
-    fn clear_own(&mut self, path: &Path, names: &[Name]) {
-        if let Some(own) = self.entries.get_mut(path) {
-            for &name in names {
-                own.clear(name, &mut self.worlds);
-            }
-        }
-    }
-
-    /// Removes the cached subtree at `path` (the root clears everything).
-    fn remove_subtree(&mut self, path: &Path) {
-        if path.is_root() {
-            self.entries.clear();
-            self.worlds = Worlds::default();
-            return;
-        }
-        let Some(top) = self.entries.remove(path) else {
-            return;
-        };
-        if let Some(parent) = path
-            .parent()
-            .and_then(|parent| self.entries.get_mut(parent))
-        {
-            parent.children.retain(|child| child != path);
-        }
-        let mut stack: Vec<Entry> = vec![top];
-        while let Some(entry) = stack.pop() {
-            self.worlds.release(entry.xform);
-            stack.extend(
-                entry
-                    .children
-                    .iter()
-                    .filter_map(|child| self.entries.remove(child)),
-            );
-        }
-    }
-
-    /// Clears `names` on the cached subtree below `path` (not on `path` itself), descending
-    /// only through prims that had one of the names cached, and returns the dirtied entries.
-    fn invalidate_descendants(&mut self, path: &Path, names: &[Name], out: &mut Vec<DirtiedEntry>) {
-        let Some(entry) = self.entries.get(path) else {
-            return;
-        };
-        let mut stack: Vec<Path> = entry.children.clone();
-        while let Some(current) = stack.pop() {
-            let Some(entry) = self.entries.get_mut(&current) else {
-                continue;
-            };
-            let mut locators = LocatorSet::new();
-            for &name in names {
-                if entry.clear(name, &mut self.worlds) {
-                    locators.insert(Locator::from_token(name.token()));
-                }
-            }
-            if locators.is_empty() {
-                continue;
-            }
-            stack.extend(entry.children.iter().cloned());
-            out.push(DirtiedEntry {
-                path: current,
-                locators,
-            });
-        }
-    }
-}
-
 struct Inner {
     input: SceneIndexHandle,
     /// Bumped by every invalidation; a computation started before a bump does not cache.
@@ -493,10 +389,7 @@ fn xform_chain(input: &dyn SceneIndex, path: &Path) -> Vec<LocalXform> {
 impl Inner {
     fn cached<T>(&self, path: &Path, pick: impl Fn(&Worlds, &Entry) -> Option<T>) -> Option<T> {
         let cache = read(&self.cache);
-        cache
-            .entries
-            .get(path)
-            .and_then(|entry| pick(&cache.worlds, entry))
+        cache.get(path).and_then(|entry| pick(&cache.worlds, entry))
     }
 
     /// Caches values computed from a walk started at `epoch`, unless a notice invalidated
@@ -507,16 +400,18 @@ impl Inner {
             return;
         }
         for (path, value) in computed {
-            let (worlds, entry) = cache.slot(&path);
-            put(worlds, entry, value);
+            if let Some((worlds, entry)) = cache.slot(&path) {
+                put(worlds, entry, value);
+            }
         }
     }
 
     /// Caches one prim computed from data got at `epoch` (as [`Inner::store`]).
     fn store_one(&self, epoch: u64, path: &Path, put: impl FnOnce(&mut Worlds, &mut Entry)) {
         let mut cache = write(&self.cache);
-        if self.epoch.load(Ordering::Acquire) == epoch {
-            let (worlds, entry) = cache.slot(path);
+        if self.epoch.load(Ordering::Acquire) == epoch
+            && let Some((worlds, entry)) = cache.slot(path)
+        {
             put(worlds, entry);
         }
     }
@@ -829,11 +724,7 @@ impl FlatteningSceneIndex {
 
     /// Number of prims with at least one cached flattened value (for tests and benchmarks).
     pub fn cached_prim_count(&self) -> usize {
-        read(&self.inner.cache)
-            .entries
-            .values()
-            .filter(|e| NAMES.iter().any(|&n| e.has(n)))
-            .count()
+        read(&self.inner.cache).count_holding(&NAMES)
     }
 
     /// Takes the cache for an invalidation and bumps the epoch while holding it: a computation
@@ -915,7 +806,10 @@ impl SceneIndexObserver for FlatteningSceneIndex {
             self.sender.send_dirtied(self, entries);
             return;
         }
-        let mut descendants: Vec<DirtiedEntry> = Vec::new();
+        let mut forwarded = Forwarded {
+            input: entries,
+            out: Vec::new(),
+        };
         {
             let mut cache = self.invalidate();
             for entry in entries {
@@ -924,17 +818,15 @@ impl SceneIndexObserver for FlatteningSceneIndex {
                     continue;
                 }
                 cache.clear_own(&entry.path, &names);
-                cache.invalidate_descendants(&entry.path, &names, &mut descendants);
+                cache.invalidate_descendants(&entry.path, &names, &mut forwarded);
             }
         }
-        if descendants.is_empty() {
+        let mut out = forwarded.out;
+        if out.is_empty() {
             // Nothing cached below: the batch is unchanged, forwarded as the same slice.
             self.sender.send_dirtied(self, entries);
             return;
         }
-        let mut out: Vec<DirtiedEntry> = Vec::with_capacity(entries.len() + descendants.len());
-        out.extend_from_slice(entries);
-        out.append(&mut descendants);
         if entries.len() > 1 {
             // Descendants of one entry are distinct and below it; only several inputs repeat.
             notice::merge_dirtied(&mut out);
@@ -943,9 +835,31 @@ impl SceneIndexObserver for FlatteningSceneIndex {
     }
 }
 
+/// What a dirtied batch forwards: its own entries, then the descendants they dirty. The
+/// batch is copied when the first descendant comes (with none, it is forwarded as it is), so
+/// the entries are written once, in place, however many descendants follow.
+struct Forwarded<'a> {
+    input: &'a [DirtiedEntry],
+    out: Vec<DirtiedEntry>,
+}
+
+impl Extend<DirtiedEntry> for Forwarded<'_> {
+    fn extend<I: IntoIterator<Item = DirtiedEntry>>(&mut self, descendants: I) {
+        for entry in descendants {
+            if self.out.is_empty() {
+                self.out.extend_from_slice(self.input);
+            }
+            self.out.push(entry);
+        }
+    }
+}
+
+mod cache;
 mod inherited;
 #[cfg(test)]
 mod tests;
+
+use cache::Cache;
 
 use inherited::{
     Contained, FlatPrimvars, MaterialBindings, PassedPrimvars, Primvars, Purpose, Visibility, Xform,

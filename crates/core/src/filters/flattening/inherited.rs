@@ -80,14 +80,13 @@ impl Inner {
         let parent_passed = {
             let cache = read(&self.cache);
             if let Some(output) = cache
-                .entries
                 .get(path)
                 .and_then(|entry| A::cached_output(&cache.worlds, entry))
             {
                 return output;
             }
             path.parent()
-                .and_then(|parent| cache.entries.get(parent))
+                .and_then(|parent| cache.get(parent))
                 .and_then(|entry| A::cached_passed(&cache.worlds, entry))
         };
         let opinion = A::read(own);
