@@ -75,6 +75,19 @@ impl Cache {
     /// Adds nodes for `path` (not registered) and its unregistered ancestors, each linked
     /// first among its parent's children; returns the node of `path`.
     fn register(&mut self, path: &Path) -> Option<u32> {
+        let parent = match path.parent() {
+            None => NONE,
+            Some(parent) => match self.index.get(parent) {
+                Some(&known) => known,
+                None => self.register_chain(parent)?,
+            },
+        };
+        self.add_node(path.clone(), parent)
+    }
+
+    /// [`Cache::register`] for a path whose parent is not registered either (the first prim
+    /// read below a prim nobody read): a loop up to the nearest registered ancestor.
+    fn register_chain(&mut self, path: &Path) -> Option<u32> {
         let mut missing: SmallVec<[Path; 8]> = SmallVec::new();
         missing.push(path.clone());
         let mut parent = NONE;
@@ -88,33 +101,38 @@ impl Cache {
             current = at.parent();
         }
         while let Some(path) = missing.pop() {
-            let first_sibling = self.node(parent).map_or(NONE, |node| node.first_child);
-            let node = Node {
-                path: path.clone(),
-                entry: Entry::default(),
-                first_child: NONE,
-                next_sibling: first_sibling,
-            };
-            let at = match self.vacant.pop() {
-                Some(at) => {
-                    self.nodes[at as usize] = Some(node);
-                    at
-                }
-                None => {
-                    let at = u32::try_from(self.nodes.len())
-                        .ok()
-                        .filter(|&at| at != NONE)?;
-                    self.nodes.push(Some(node));
-                    at
-                }
-            };
-            if let Some(parent) = self.node_mut(parent) {
-                parent.first_child = at;
-            }
-            self.index.insert(path, at);
-            parent = at;
+            parent = self.add_node(path, parent)?;
         }
         Some(parent)
+    }
+
+    /// A new node for `path`, first among the children of `parent` (`NONE` for the root).
+    fn add_node(&mut self, path: Path, parent: u32) -> Option<u32> {
+        let first_sibling = self.node(parent).map_or(NONE, |node| node.first_child);
+        let node = Node {
+            path: path.clone(),
+            entry: Entry::default(),
+            first_child: NONE,
+            next_sibling: first_sibling,
+        };
+        let at = match self.vacant.pop() {
+            Some(at) => {
+                *self.nodes.get_mut(at as usize)? = Some(node);
+                at
+            }
+            None => {
+                let at = u32::try_from(self.nodes.len())
+                    .ok()
+                    .filter(|&at| at != NONE)?;
+                self.nodes.push(Some(node));
+                at
+            }
+        };
+        if let Some(parent) = self.node_mut(parent) {
+            parent.first_child = at;
+        }
+        self.index.insert(path, at);
+        Some(at)
     }
 
     /// Clears `names` on `path` itself.
