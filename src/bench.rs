@@ -363,18 +363,28 @@ pub fn run(options: &Options, progress: &mut dyn FnMut(&str)) -> Result<Report, 
     ));
     progress("scaling");
     let large = options.large;
-    let emulated_large = best(Way::Emulated, large, 1, &many);
+    // Best of as many runs as the 100k figure it is divided by: a lone run against a best of
+    // three reads the machine's noise as a scaling cost.
+    // The direct path beside it says how much of the step is the machine's (a table and a
+    // delegate ten times larger) and how much the emulation's.
+    let mut at_large =
+        best_of_each(&[Way::Direct, Way::Emulated], large, repeats, &many).into_iter();
+    let mut next = || at_large.next().expect("a run of each way");
+    let (direct_large, emulated_large) = (next(), next());
     figures.push(figure(
         "sync_1m_over_100k_per_prim",
         ns_per(emulated_large.first_sync, large) / ns_per(emulated.first_sync, n),
         format!(
-            "emulated first sync per prim, {large} cubes (one run) over {n}: {:.0} over {:.0} ns/prim",
+            "emulated first sync per prim, {large} cubes over {n}, best of {repeats} each: {:.0} over {:.0} ns/prim (direct: {:.0} over {:.0}, ratio {:.2})",
             ns_per(emulated_large.first_sync, large),
-            ns_per(emulated.first_sync, n)
+            ns_per(emulated.first_sync, n),
+            ns_per(direct_large.first_sync, large),
+            ns_per(direct.first_sync, n),
+            ns_per(direct_large.first_sync, large) / ns_per(direct.first_sync, n)
         ),
         Some("at most 1.3"),
     ));
-    drop(emulated_large);
+    drop((emulated_large, direct_large));
     progress("flattening");
     let (wide, wide_paths) = filters::wide_scene(100, 100);
     let (deep, deep_paths) = filters::chain_scene(1000);
