@@ -32,9 +32,11 @@ use std::time::{Duration, Instant};
 
 use hydra::backend::{BackRenderIndex as BackIndex, ReferenceRenderDelegate, RenderDelegate};
 use hydra::bench::cubes::{Cubes, paths};
+use hydra::core::filters::flattening::FlatteningSceneIndex;
 use hydra::core::legacy::{DirtyBitsTranslator, RprimDirtyBits, SceneDelegate};
 use hydra::core::path::Path;
-use hydra::core::scene_index::{RetainedSceneIndex, SceneIndexHandle};
+use hydra::core::scene_index::{RetainedSceneIndex, SceneIndex, SceneIndexHandle};
+use hydra::core::schema::{PurposeSchema, VisibilitySchema, XformSchema};
 use hydra::core::sync::Arc;
 use hydra::core::tokens::tokens;
 use hydra::frontend::FrontRenderIndex as FrontIndex;
@@ -209,6 +211,54 @@ fn memory_report() {
     );
 }
 
+/// Live heap bytes per prim the flattening's cache keeps for each flattened attribute read
+/// alone of every prim of a wide retained scene (101k prims; issue 17's bar: 64 B per
+/// attribute, beside the value itself: a world matrix is 128 B), then for all three.
+fn flattening_memory_report() {
+    let (input, paths) = hydra::bench::filters::wide_scene(1000, 100);
+    let handle: SceneIndexHandle = input.clone();
+    let xform = |data: &hydra::core::data_source::ContainerHandle| {
+        let matrix = XformSchema::from_prim(data).and_then(|x| x.matrix());
+        std::hint::black_box(matrix.map(|m| m.value(0.0)));
+    };
+    let visibility = |data: &hydra::core::data_source::ContainerHandle| {
+        let visible = VisibilitySchema::from_prim(data).and_then(|v| v.visibility());
+        std::hint::black_box(visible.map(|v| v.value(0.0)));
+    };
+    let purpose = |data: &hydra::core::data_source::ContainerHandle| {
+        let purpose = PurposeSchema::from_prim(data).and_then(|p| p.purpose());
+        std::hint::black_box(purpose.map(|p| p.value(0.0)));
+    };
+    let all = |data: &hydra::core::data_source::ContainerHandle| {
+        xform(data);
+        visibility(data);
+        purpose(data);
+    };
+    type Read<'a> = &'a dyn Fn(&hydra::core::data_source::ContainerHandle);
+    let reads: [(&str, Read); 4] = [
+        ("xform", &xform),
+        ("visibility", &visibility),
+        ("purpose", &purpose),
+        ("all three", &all),
+    ];
+    println!(
+        "flattening cache, live bytes per prim, {} prims read:",
+        paths.len()
+    );
+    for (name, read) in reads {
+        let before = live();
+        let flattening = FlatteningSceneIndex::new(handle.clone());
+        for path in &paths {
+            if let Some(data) = flattening.prim(path).data {
+                read(&data);
+            }
+        }
+        let bytes = live() - before;
+        println!("  {name:<11} {:5} B", bytes / paths.len() as isize);
+        drop(flattening);
+    }
+}
+
 /// Nanoseconds per `SceneDelegate` call of the backend adapter over the emulated scene, per
 /// method: where the emulated first sync spends its time.
 fn calls_report() {
@@ -267,6 +317,7 @@ fn main() {
     let edits_only = std::env::args().any(|a| a == "--edits-only");
     if std::env::args().any(|a| a == "--memory") {
         memory_report();
+        flattening_memory_report();
         return;
     }
     if std::env::args().any(|a| a == "--calls") {

@@ -161,12 +161,15 @@ impl From<Vec<(Token, DataSource)>> for InheritedPrimvars {
     }
 }
 
+/// One prim's cached values: the three one-value names inline (24 bytes), the rest boxed (a
+/// reader of visibility or purpose alone pays no box; few prims keep primvars, bindings or
+/// motion samples).
 #[derive(Default)]
 struct Entry {
     /// Where the world matrix at offset 0 is, once computed.
     xform: World,
-    /// The other names, boxed: the cache is one entry per read prim (and its ancestors), and a
-    /// small entry keeps the table compact for the common transform-only reader.
+    visibility: Option<bool>,
+    purpose: Option<Token>,
     others: Option<Box<Others>>,
 }
 
@@ -175,8 +178,6 @@ struct Others {
     /// World matrices at the shutter offsets other than 0 read so far (at most
     /// [`KEPT_OFFSETS`]); cleared with `xform`.
     offsets: Vec<(f32, DMat4)>,
-    visibility: Option<bool>,
-    purpose: Option<Token>,
     /// Constant primvars this prim passes to its children (found when a child first asks),
     /// and the handed-out container.
     primvars: Option<(PassedPrimvars, FlatPrimvars)>,
@@ -191,10 +192,10 @@ impl Entry {
         let others = self.others();
         match name {
             Name::Xform => {
-                self.xform != World::Uncached || others.is_some_and(|o| !o.offsets.is_empty())
+                self.xform != World::UNCACHED || others.is_some_and(|o| !o.offsets.is_empty())
             }
-            Name::Visibility => others.is_some_and(|o| o.visibility.is_some()),
-            Name::Purpose => others.is_some_and(|o| o.purpose.is_some()),
+            Name::Visibility => self.visibility.is_some(),
+            Name::Purpose => self.purpose.is_some(),
             Name::Primvars => others.is_some_and(|o| o.primvars.is_some()),
             Name::MaterialBindings => others.is_some_and(|o| o.bindings.is_some()),
         }
@@ -203,14 +204,16 @@ impl Entry {
     /// Clears `name`, giving a world matrix's slot back to `worlds`; true if it was cached.
     fn clear(&mut self, name: Name, worlds: &mut Worlds) -> bool {
         let had = self.has(name);
-        if name == Name::Xform {
-            worlds.release(std::mem::take(&mut self.xform));
+        match name {
+            Name::Xform => worlds.release(std::mem::take(&mut self.xform)),
+            Name::Visibility => self.visibility = None,
+            Name::Purpose => self.purpose = None,
+            Name::Primvars | Name::MaterialBindings => {}
         }
         if let Some(others) = self.others.as_deref_mut() {
             match name {
                 Name::Xform => others.offsets.clear(),
-                Name::Visibility => others.visibility = None,
-                Name::Purpose => others.purpose = None,
+                Name::Visibility | Name::Purpose => {}
                 Name::Primvars => others.primvars = None,
                 Name::MaterialBindings => others.bindings = None,
             }
@@ -235,16 +238,26 @@ impl Entry {
     }
 }
 
-/// Where a prim's world matrix at offset 0 is.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
-enum World {
-    /// Not computed.
-    #[default]
-    Uncached,
-    /// Computed: no matrix is authored anywhere up the chain.
-    Unauthored,
-    /// Computed: at this index of [`Worlds`].
-    At(u32),
+/// Where a prim's world matrix at offset 0 is: not computed, computed with no matrix authored
+/// anywhere up the chain, or computed at an index of [`Worlds`]. Four bytes (an enum with a
+/// `u32` index would be eight), so that an entry holds visibility beside it.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+struct World(u32);
+
+impl World {
+    const UNCACHED: World = World(u32::MAX);
+    const UNAUTHORED: World = World(u32::MAX - 1);
+
+    /// The index into [`Worlds`], when computed and authored.
+    fn index(self) -> Option<u32> {
+        (self.0 < World::UNAUTHORED.0).then_some(self.0)
+    }
+}
+
+impl Default for World {
+    fn default() -> World {
+        World::UNCACHED
+    }
 }
 
 /// The cached world matrices, in fixed-size chunks with a free list: a cache entry holds an
@@ -253,7 +266,7 @@ enum World {
 /// matrices cached at once.
 #[derive(Default)]
 struct Worlds {
-    chunks: Vec<Vec<DMat4>>,
+    matrices: Chunked<DMat4, CHUNK>,
     free: Vec<u32>,
 }
 
@@ -263,60 +276,39 @@ const CHUNK: usize = 256;
 impl Worlds {
     /// The cached value of `world`: `None` when not cached, `Some(None)` when unauthored.
     fn get(&self, world: World) -> Option<Option<DMat4>> {
-        match world {
-            World::Uncached => None,
-            World::Unauthored => Some(None),
-            World::At(index) => self.slot(index).copied().map(Some),
+        match world.index() {
+            Some(index) => self.matrices.get(index).copied().map(Some),
+            None if world == World::UNAUTHORED => Some(None),
+            None => None,
         }
-    }
-
-    fn slot(&self, index: u32) -> Option<&DMat4> {
-        let index = index as usize;
-        self.chunks.get(index / CHUNK)?.get(index % CHUNK)
-    }
-
-    fn slot_mut(&mut self, index: u32) -> Option<&mut DMat4> {
-        let index = index as usize;
-        self.chunks.get_mut(index / CHUNK)?.get_mut(index % CHUNK)
     }
 
     /// Stores `value` in place of `current` (reusing its slot).
     fn set(&mut self, current: World, value: Option<DMat4>) -> World {
         let Some(matrix) = value else {
             self.release(current);
-            return World::Unauthored;
+            return World::UNAUTHORED;
         };
-        if let World::At(index) = current
-            && let Some(slot) = self.slot_mut(index)
+        if let Some(index) = current.index()
+            && let Some(slot) = self.matrices.get_mut(index)
         {
             *slot = matrix;
             return current;
         }
         if let Some(index) = self.free.pop()
-            && let Some(slot) = self.slot_mut(index)
+            && let Some(slot) = self.matrices.get_mut(index)
         {
             *slot = matrix;
-            return World::At(index);
+            return World(index);
         }
-        let full = self.chunks.len().saturating_sub(1) * CHUNK;
-        let len = full + self.chunks.last().map_or(0, Vec::len);
         // Past four billion cached matrices, further ones are computed on each read.
-        let Ok(index) = u32::try_from(len) else {
-            return World::Uncached;
-        };
-        match self.chunks.last_mut() {
-            Some(chunk) if chunk.len() < CHUNK => chunk.push(matrix),
-            _ => {
-                let mut chunk = Vec::with_capacity(CHUNK);
-                chunk.push(matrix);
-                self.chunks.push(chunk);
-            }
-        }
-        World::At(index)
+        self.matrices
+            .push(matrix, World::UNAUTHORED.0)
+            .map_or(World::UNCACHED, World)
     }
 
     fn release(&mut self, world: World) {
-        if let World::At(index) = world {
+        if let Some(index) = world.index() {
             self.free.push(index);
         }
     }
@@ -855,11 +847,13 @@ impl Extend<DirtiedEntry> for Forwarded<'_> {
 }
 
 mod cache;
+mod chunked;
 mod inherited;
 #[cfg(test)]
 mod tests;
 
 use cache::Cache;
+use chunked::Chunked;
 
 use inherited::{
     Contained, FlatPrimvars, MaterialBindings, PassedPrimvars, Primvars, Purpose, Visibility, Xform,

@@ -10,7 +10,7 @@
 use rustc_hash::FxHashMap;
 use smallvec::SmallVec;
 
-use super::{Entry, Name, Worlds};
+use super::{Chunked, Entry, Name, Worlds};
 use crate::locator::Locator;
 use crate::locator_set::LocatorSet;
 use crate::path::Path;
@@ -18,6 +18,9 @@ use crate::scene_index::notice::DirtiedEntry;
 
 /// No node: the end of a sibling list, or a leaf's first child.
 const NONE: u32 = u32::MAX;
+
+/// Nodes per chunk (40 KiB).
+const NODE_CHUNK: usize = 1024;
 
 struct Node {
     path: Path,
@@ -31,7 +34,7 @@ struct Node {
 pub(super) struct Cache {
     index: FxHashMap<Path, u32>,
     /// `None` is a vacant node, listed in `vacant` for reuse.
-    nodes: Vec<Option<Node>>,
+    nodes: Chunked<Option<Node>, NODE_CHUNK>,
     vacant: Vec<u32>,
     pub(super) worlds: Worlds,
 }
@@ -53,11 +56,11 @@ impl Cache {
     }
 
     fn node(&self, at: u32) -> Option<&Node> {
-        self.nodes.get(at as usize)?.as_ref()
+        self.nodes.get(at)?.as_ref()
     }
 
     fn node_mut(&mut self, at: u32) -> Option<&mut Node> {
-        self.nodes.get_mut(at as usize)?.as_mut()
+        self.nodes.get_mut(at)?.as_mut()
     }
 
     /// The entry for `path`, created (and registered with its ancestors) if missing, with the
@@ -68,7 +71,7 @@ impl Cache {
             Some(&at) => at,
             None => self.register(path)?,
         };
-        let node = self.nodes.get_mut(at as usize)?.as_mut()?;
+        let node = self.nodes.get_mut(at)?.as_mut()?;
         Some((&mut self.worlds, &mut node.entry))
     }
 
@@ -117,16 +120,10 @@ impl Cache {
         };
         let at = match self.vacant.pop() {
             Some(at) => {
-                *self.nodes.get_mut(at as usize)? = Some(node);
+                *self.nodes.get_mut(at)? = Some(node);
                 at
             }
-            None => {
-                let at = u32::try_from(self.nodes.len())
-                    .ok()
-                    .filter(|&at| at != NONE)?;
-                self.nodes.push(Some(node));
-                at
-            }
+            None => self.nodes.push(Some(node), NONE)?,
         };
         if let Some(parent) = self.node_mut(parent) {
             parent.first_child = at;
@@ -140,7 +137,7 @@ impl Cache {
         let Some(&at) = self.index.get(path) else {
             return;
         };
-        if let Some(Some(node)) = self.nodes.get_mut(at as usize) {
+        if let Some(Some(node)) = self.nodes.get_mut(at) {
             for &name in names {
                 node.entry.clear(name, &mut self.worlds);
             }
@@ -161,7 +158,7 @@ impl Cache {
         let mut stack = vec![top];
         let mut below = false;
         while let Some(at) = stack.pop() {
-            let Some(node) = self.nodes.get_mut(at as usize).and_then(Option::take) else {
+            let Some(node) = self.nodes.get_mut(at).and_then(Option::take) else {
                 continue;
             };
             self.vacant.push(at);
@@ -220,7 +217,7 @@ impl Cache {
         };
         let mut stack: Vec<u32> = vec![first];
         while let Some(at) = stack.pop() {
-            let Some(Some(node)) = self.nodes.get_mut(at as usize) else {
+            let Some(Some(node)) = self.nodes.get_mut(at) else {
                 continue;
             };
             if node.next_sibling != NONE {
@@ -278,7 +275,7 @@ mod tests {
 
     fn cache_xform(cache: &mut Cache, path: &Path) {
         if let Some((_, entry)) = cache.slot(path) {
-            entry.xform = World::Unauthored;
+            entry.xform = World::UNAUTHORED;
         }
     }
 
@@ -394,6 +391,12 @@ mod tests {
                 prop_assert_eq!(cached, model.cached.clone());
             }
         }
+    }
+
+    #[test]
+    fn a_node_holds_the_one_value_names_in_forty_bytes() {
+        assert_eq!(std::mem::size_of::<Entry>(), 24);
+        assert_eq!(std::mem::size_of::<Option<Node>>(), 40);
     }
 
     #[test]

@@ -216,13 +216,13 @@ impl Inherited for Visibility {
         (visible, visible)
     }
     fn cached_passed(_: &Worlds, entry: &Entry) -> Option<bool> {
-        entry.others()?.visibility
+        entry.visibility
     }
     fn cached_output(_: &Worlds, entry: &Entry) -> Option<bool> {
-        entry.others()?.visibility
+        entry.visibility
     }
     fn store(_: &mut Worlds, entry: &mut Entry, visible: bool, _: bool) {
-        entry.others_mut().visibility = Some(visible);
+        entry.visibility = Some(visible);
     }
 }
 
@@ -249,13 +249,13 @@ impl Inherited for Purpose {
         (purpose, purpose)
     }
     fn cached_passed(_: &Worlds, entry: &Entry) -> Option<Token> {
-        entry.others()?.purpose
+        entry.purpose
     }
     fn cached_output(_: &Worlds, entry: &Entry) -> Option<Token> {
-        entry.others()?.purpose
+        entry.purpose
     }
     fn store(_: &mut Worlds, entry: &mut Entry, purpose: Token, _: Token) {
-        entry.others_mut().purpose = Some(purpose);
+        entry.purpose = Some(purpose);
     }
 }
 

@@ -774,30 +774,30 @@ fn other_shutter_offsets_are_cached_like_offset_zero() {
 fn world_slots_are_reused_across_chunks() {
     let mut worlds = Worlds::default();
     let slots: Vec<World> = (0..600)
-        .map(|i| worlds.set(World::Uncached, Some(translate(i as f64))))
+        .map(|i| worlds.set(World::UNCACHED, Some(translate(i as f64))))
         .collect();
-    assert_eq!(slots[599], World::At(599), "three chunks, filled in order");
+    assert_eq!(slots[599], World(599), "three chunks, filled in order");
     for (i, slot) in slots.iter().enumerate() {
         assert_eq!(worlds.get(*slot), Some(Some(translate(i as f64))));
     }
     // Overwriting keeps the slot; an unauthored world gives it back; a new one takes it.
     assert_eq!(worlds.set(slots[3], Some(translate(-3.0))), slots[3]);
     assert_eq!(worlds.get(slots[3]), Some(Some(translate(-3.0))));
-    assert_eq!(worlds.set(slots[300], None), World::Unauthored);
+    assert_eq!(worlds.set(slots[300], None), World::UNAUTHORED);
     worlds.release(slots[10]);
     let reused = [
-        worlds.set(World::Uncached, Some(translate(0.5))),
-        worlds.set(World::Uncached, Some(translate(0.25))),
+        worlds.set(World::UNCACHED, Some(translate(0.5))),
+        worlds.set(World::UNCACHED, Some(translate(0.25))),
     ];
-    assert_eq!(reused, [World::At(10), World::At(300)]);
-    assert_eq!(worlds.get(World::At(300)), Some(Some(translate(0.25))));
+    assert_eq!(reused, [World(10), World(300)]);
+    assert_eq!(worlds.get(World(300)), Some(Some(translate(0.25))));
     assert_eq!(
-        worlds.set(World::Uncached, Some(translate(7.0))),
-        World::At(600),
+        worlds.set(World::UNCACHED, Some(translate(7.0))),
+        World(600),
         "the free list is empty: a new slot"
     );
-    assert_eq!(worlds.get(World::Unauthored), Some(None));
-    assert_eq!(worlds.get(World::Uncached), None);
+    assert_eq!(worlds.get(World::UNAUTHORED), Some(None));
+    assert_eq!(worlds.get(World::UNCACHED), None);
 }
 
 /// An interpolation that counts its reads.
