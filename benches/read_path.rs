@@ -3,7 +3,8 @@
 //! level) and through the locator-addressed read (`ContainerDataSource::sample_at`), beside the
 //! prim lookup alone, for the three kinds of prim the pipeline serves: retained (native),
 //! legacy (a delegate call behind the field) and flattened (cold: a new flattening per run,
-//! so each read computes and caches). Also the sizes of the types a read moves.
+//! so each read computes and caches); retained prims as cubes (a mesh, primvars and a
+//! transform each) and as prims holding only a transform (the filters bench's wide scene). Also the sizes of the types a read moves.
 //! Run: `cargo bench --bench read_path` (`-- --quick` for one repeat).
 
 use std::hint::black_box;
@@ -88,6 +89,7 @@ fn main() {
     }
     front.end_batch();
     let legacy = front.scene_index();
+    let (wide, wide_ids) = hydra::bench::filters::wide_scene(1000, 100);
     println!("one matrix of each of {N} prims, best of {repeats}, ns per prim:");
     println!(
         "{:>28} {:>8} {:>8} {:>10} {:>14}",
@@ -105,6 +107,14 @@ fn main() {
         best(repeats, || lookup(native, &ids)),
         best(repeats, || walked(native, &ids)),
         best(repeats, || addressed(native, &ids)),
+    );
+    let wide_ids = &wide_ids[..N];
+    let wide: &dyn SceneIndex = wide.as_ref();
+    row(
+        "retained, transforms only",
+        best(repeats, || lookup(wide, wide_ids)),
+        best(repeats, || walked(wide, wide_ids)),
+        best(repeats, || addressed(wide, wide_ids)),
     );
     row(
         "legacy (a delegate call)",
