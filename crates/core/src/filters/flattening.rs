@@ -204,18 +204,25 @@ impl Entry {
     /// Clears `name`, giving a world matrix's slot back to `worlds`; true if it was cached.
     fn clear(&mut self, name: Name, worlds: &mut Worlds) -> bool {
         let had = self.has(name);
+        let others = self.others.as_deref_mut();
         match name {
-            Name::Xform => worlds.release(std::mem::take(&mut self.xform)),
+            Name::Xform => {
+                worlds.release(std::mem::take(&mut self.xform));
+                if let Some(others) = others {
+                    others.offsets.clear();
+                }
+            }
             Name::Visibility => self.visibility = None,
             Name::Purpose => self.purpose = None,
-            Name::Primvars | Name::MaterialBindings => {}
-        }
-        if let Some(others) = self.others.as_deref_mut() {
-            match name {
-                Name::Xform => others.offsets.clear(),
-                Name::Visibility | Name::Purpose => {}
-                Name::Primvars => others.primvars = None,
-                Name::MaterialBindings => others.bindings = None,
+            Name::Primvars => {
+                if let Some(others) = others {
+                    others.primvars = None;
+                }
+            }
+            Name::MaterialBindings => {
+                if let Some(others) = others {
+                    others.bindings = None;
+                }
             }
         }
         had
@@ -261,9 +268,8 @@ impl Default for World {
 }
 
 /// The cached world matrices, in fixed-size chunks with a free list: a cache entry holds an
-/// index, so the table stays small (growing it moves 32-byte nodes, not matrices), a cold
-/// read allocates nothing per prim, and growing never copies a matrix. Its length is the most
-/// matrices cached at once.
+/// index, so it stays small, a cold read allocates nothing per prim, and growing never copies
+/// a matrix. Its length is the most matrices cached at once.
 #[derive(Default)]
 struct Worlds {
     matrices: Chunked<DMat4, CHUNK>,

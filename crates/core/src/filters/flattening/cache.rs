@@ -1,11 +1,11 @@
 //! The flattening's cache: one entry per read prim and its ancestors, in a tree that a dirtied
 //! prim's cached subtree is walked through without a hash lookup per descendant.
 //!
-//! A map from path to a node's index answers reads; the nodes live in one vector, each holding
-//! its path, its entry and its first child and next sibling (indices, a parent's children
-//! linked newest first). An invalidation that walks a subtree of 400k prims visits nodes made
-//! together next to each other, where a walk through the map took a cache miss a prim (the
-//! bucket's key compare was two thirds of the walk); see ARCHITECTURE.md.
+//! A map from path to a node's index answers reads; the nodes live in one chunked vector,
+//! each holding its path, its entry and its first child and next sibling (indices, a parent's
+//! children linked newest first). An invalidation that walks a subtree of 400k prims visits
+//! nodes made together next to each other, where a walk through the map took a cache miss a
+//! prim (the bucket's key compare was two thirds of the walk); see ARCHITECTURE.md.
 
 use rustc_hash::FxHashMap;
 use smallvec::SmallVec;
