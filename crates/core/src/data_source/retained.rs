@@ -4,6 +4,7 @@
 //! immutable after construction, so they are trivially thread-safe and cache nothing.
 
 use rustc_hash::FxHashMap;
+use smallvec::SmallVec;
 
 use super::{
     ContainerDataSource, ContainerHandle, DataSource, DataSourceError, Names, SampleTimes,
@@ -18,11 +19,16 @@ const LINEAR_LOOKUP_LIMIT: usize = 16;
 
 /// A container of fixed children, in insertion order.
 ///
-/// A name given twice keeps its first position and its last value.
+/// A name given twice keeps its first position and its last value. Up to [`INLINE`] children
+/// live in the container's own allocation (a transform, a primvar, a visibility: most
+/// containers of a scene), so reading through one is one memory access less per level.
 pub struct RetainedContainer {
-    entries: Vec<(Token, DataSource)>,
-    index: Option<FxHashMap<Token, usize>>,
+    entries: SmallVec<[(Token, DataSource); INLINE]>,
+    index: Option<Box<FxHashMap<Token, usize>>>,
 }
+
+/// Children kept inline: a primvar's value, interpolation and role.
+const INLINE: usize = 3;
 
 static EMPTY_CONTAINER: LazyLock<ContainerHandle> =
     LazyLock::new(|| Arc::new(RetainedContainer::from_entries([])));
@@ -32,7 +38,7 @@ impl RetainedContainer {
     pub fn from_entries(
         entries: impl IntoIterator<Item = (Token, DataSource)>,
     ) -> RetainedContainer {
-        let mut list: Vec<(Token, DataSource)> = Vec::new();
+        let mut list: SmallVec<[(Token, DataSource); INLINE]> = SmallVec::new();
         let mut index: FxHashMap<Token, usize> = FxHashMap::default();
         for (name, data_source) in entries {
             let existing = if index.is_empty() {
@@ -51,7 +57,7 @@ impl RetainedContainer {
                 index = list.iter().enumerate().map(|(i, (n, _))| (*n, i)).collect();
             }
         }
-        let index = (!index.is_empty()).then_some(index);
+        let index = (!index.is_empty()).then(|| Box::new(index));
         RetainedContainer {
             entries: list,
             index,
