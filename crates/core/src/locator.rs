@@ -35,9 +35,19 @@ pub enum LocatorError {
 }
 
 /// An address below a prim; see the module docs.
-#[derive(Clone, PartialEq, Eq, Hash, Default)]
+#[derive(PartialEq, Eq, Hash, Default)]
 pub struct Locator {
     elements: SmallVec<[Token; LOCATOR_INLINE_TOKENS]>,
+}
+
+impl Clone for Locator {
+    /// A copy of the tokens' slice: `SmallVec`'s own clone extends element by element, which
+    /// was the largest cost of translating dirty bits (a locator cloned from a table per bit).
+    fn clone(&self) -> Locator {
+        Locator {
+            elements: SmallVec::from_slice(&self.elements),
+        }
+    }
 }
 
 impl Locator {

@@ -245,7 +245,9 @@ impl Compiled {
             on |= bit_entries[rest.trailing_zeros() as usize];
             rest &= rest - 1;
         }
-        let mut generators = smallvec::SmallVec::new();
+        // Sized once: a set of several locators spills, and growing it one push at a time
+        // would reallocate on the way.
+        let mut generators = smallvec::SmallVec::with_capacity(on.count_ones() as usize);
         let mut entries = on;
         while entries != 0 {
             let i = entries.trailing_zeros() as usize;
