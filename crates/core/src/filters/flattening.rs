@@ -326,10 +326,39 @@ struct Inner {
     epoch: AtomicU64,
     precision: Precision,
     cache: RwLock<Cache>,
-    /// One flattened `materialBindings` container per distinct set of resolved bindings,
-    /// shared by every prim that resolves to it (bounded by the distinct sets seen; never
-    /// invalidated, since a container holds nothing but its bindings).
-    bindings: RwLock<FxHashMap<Arc<[Binding]>, DataSource>>,
+    bindings: RwLock<SharedBindings>,
+}
+
+/// One flattened `materialBindings` container per distinct set of resolved bindings, shared by
+/// every prim that resolves to it (never invalidated: a container holds nothing but its
+/// bindings). Sets that no cache entry or handed-out handle holds any more are pruned when
+/// the map has doubled since the last prune, so it stays within twice the sets in use (a
+/// session that rebinds many prims many times does not keep every set it ever saw).
+#[derive(Default)]
+struct SharedBindings {
+    sets: FxHashMap<Arc<[Binding]>, DataSource>,
+    prune_at: usize,
+}
+
+/// Below this many sets the shared bindings are never pruned.
+const MIN_PRUNE: usize = 64;
+
+impl SharedBindings {
+    /// The shared container of `resolved`, `built` if there is none yet.
+    fn share(&mut self, resolved: &Arc<[Binding]>, built: DataSource) -> DataSource {
+        if let Some(known) = self.sets.get(resolved) {
+            return known.clone();
+        }
+        if self.sets.len() >= self.prune_at.max(MIN_PRUNE) {
+            self.sets.retain(|_, shared| match shared {
+                DataSource::Container(container) => Arc::strong_count(container) > 1,
+                _ => true,
+            });
+            self.prune_at = self.sets.len() * 2;
+        }
+        self.sets.insert(resolved.clone(), built.clone());
+        built
+    }
 }
 
 /// The local transform opinion of one prim.
@@ -705,7 +734,7 @@ impl FlatteningSceneIndex {
             epoch: AtomicU64::new(0),
             precision,
             cache: RwLock::default(),
-            bindings: RwLock::new(FxHashMap::default()),
+            bindings: RwLock::default(),
         });
         Arc::new_cyclic(|me| FlatteningSceneIndex {
             shards: std::array::from_fn(|_| Arc::new(Shard(inner.clone()))),

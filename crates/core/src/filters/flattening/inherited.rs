@@ -473,12 +473,11 @@ impl Inner {
         if resolved.is_empty() {
             return None;
         }
-        if let Some(shared) = read(&self.bindings).get(resolved) {
+        if let Some(shared) = read(&self.bindings).sets.get(resolved) {
             return Some(shared.clone());
         }
         let built = bindings_data_source(resolved);
-        let mut shared = write(&self.bindings);
-        Some(shared.entry(resolved.clone()).or_insert(built).clone())
+        Some(write(&self.bindings).share(resolved, built))
     }
 }
 

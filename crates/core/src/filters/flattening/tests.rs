@@ -1036,3 +1036,49 @@ fn fields_read_together_agree_with_reading_each() {
         "the input's mesh, the flattened transform"
     );
 }
+
+#[test]
+fn binding_sets_no_prim_holds_are_pruned() {
+    let input = RetainedSceneIndex::new();
+    let scene = flattened(&input);
+    let read_bindings = |path: &str| {
+        let data = scene.prim(&p(path)).data.expect("a prim");
+        assert_eq!(
+            MaterialBindingsSchema::from_prim(&data)
+                .expect("bindings")
+                .names()
+                .len(),
+            1
+        );
+    };
+    add(
+        &input,
+        "/Kept",
+        vec![bindings(&[("", "/Looks/Kept", false)])],
+    );
+    read_bindings("/Kept");
+    for round in 0..8 {
+        let paths: Vec<String> = (0..MIN_PRUNE).map(|i| format!("/R{round}x{i}")).collect();
+        for (i, path) in paths.iter().enumerate() {
+            let look = format!("/Looks/L{round}x{i}");
+            add(&input, path, vec![bindings(&[("", &look, false)])]);
+            read_bindings(path);
+        }
+        // Removed prims leave the cache: their sets are held by nothing but the map.
+        input
+            .remove_prims(paths.iter().map(|path| p(path)).collect())
+            .expect("known prims");
+    }
+    let shared = read(&scene.inner.bindings);
+    assert!(
+        shared.sets.len() <= 2 * MIN_PRUNE,
+        "{} sets kept after {} were seen",
+        shared.sets.len(),
+        8 * MIN_PRUNE + 1
+    );
+    let kept: Arc<[Binding]> = Arc::from([(tokens().empty, p("/Looks/Kept"), false)]);
+    assert!(
+        shared.sets.contains_key(&kept),
+        "a set a cached prim holds stays"
+    );
+}
