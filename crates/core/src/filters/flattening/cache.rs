@@ -212,7 +212,9 @@ impl Cache {
             .get(path)
             .and_then(|&at| self.node(at))
             .map(|node| node.first_child)
+            .filter(|&first| first != NONE)
         else {
+            // Nothing registered below: a leaf's edit allocates no stack.
             return;
         };
         let mut stack: Vec<u32> = vec![first];
