@@ -20,8 +20,8 @@ const LINEAR_LOOKUP_LIMIT: usize = 16;
 /// A container of fixed children, in insertion order.
 ///
 /// A name given twice keeps its first position and its last value. Up to three children
-/// live in the container's own allocation (a transform, a primvar, a visibility: most
-/// containers of a scene), so reading through one is one memory access less per level.
+/// live in the container's own allocation (those of a transform, a primvar or a visibility
+/// container), so reading through one is one memory access less per level.
 pub struct RetainedContainer {
     entries: SmallVec<[(Token, DataSource); INLINE]>,
     index: Option<Box<FxHashMap<Token, usize>>>,

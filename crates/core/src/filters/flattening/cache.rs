@@ -150,7 +150,7 @@ impl Cache {
             *self = Cache::default();
             return;
         }
-        let Some(top) = self.index.remove(path) else {
+        let Some(&top) = self.index.get(path) else {
             return;
         };
         let next = self.node(top).map_or(NONE, |node| node.next_sibling);
