@@ -15,6 +15,8 @@
 //! notice instead of one per prim; the notice batching scene index after this one would have
 //! consolidated them anyway.
 
+use std::collections::hash_map::Entry;
+
 use hydra_core::data_source::overlay::OverlayContainer;
 use hydra_core::data_source::{ContainerHandle, Names};
 use hydra_core::legacy::{PrimClass, SceneDelegate};
@@ -126,10 +128,13 @@ impl LegacyPrimSceneIndex {
     pub fn add_new_legacy_prim(&self, prim: LegacyPrim) -> Result<(), LegacyPrim> {
         let entry = {
             let mut legacy = write(&self.legacy);
-            if legacy.contains_key(&prim.id) {
+            // One lookup for the check and the insert.
+            let Entry::Vacant(slot) = legacy.entry(prim.id.clone()) else {
                 return Err(prim);
-            }
-            Self::entry(&mut legacy, prim)
+            };
+            let (data, entry) = Self::build(prim);
+            slot.insert(data);
+            entry
         };
         self.add_entry(entry);
         Ok(())
@@ -151,14 +156,22 @@ impl LegacyPrimSceneIndex {
         legacy: &mut FxHashMap<Path, Arc<LegacyPrimDataSource>>,
         prim: LegacyPrim,
     ) -> PrimEntry {
+        let id = prim.id.clone();
+        let (data, entry) = Self::build(prim);
+        legacy.insert(id, data);
+        entry
+    }
+
+    /// `prim`'s data source and its entry in the scene (the data source under its native
+    /// container, if it has one).
+    fn build(prim: LegacyPrim) -> (Arc<LegacyPrimDataSource>, PrimEntry) {
         let data = LegacyPrimDataSource::new(prim.id.clone(), prim.ty, prim.class, prim.delegate);
         let as_container: ContainerHandle = data.clone();
         let container = match prim.native {
             Some(native) => OverlayContainer::handle([native, as_container]),
             None => as_container,
         };
-        legacy.insert(prim.id.clone(), data);
-        PrimEntry::new(prim.id, prim.ty, Some(container))
+        (data, PrimEntry::new(prim.id, prim.ty, Some(container)))
     }
 
     /// Removes legacy prims sparsely (see the module docs).

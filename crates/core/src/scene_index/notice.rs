@@ -91,14 +91,40 @@ fn has_repeats(entries: &[AddedEntry]) -> bool {
 }
 
 /// The ordering half of rule 1, for entries known to hold no repeated path: a stable sort by
-/// depth puts every parent before its children and keeps siblings in order.
-pub(crate) fn parents_first(entries: &mut [AddedEntry]) {
-    if entries
-        .windows(2)
-        .any(|w| w[0].path.element_count() > w[1].path.element_count())
-    {
-        entries.sort_by_key(|entry| entry.path.element_count());
+/// depth puts every parent before its children and keeps siblings in order. It is a counting
+/// sort (linear): a batch of inserts alternates between a few depths (a group, its thousand
+/// children, the next group), which a comparison sort merges run by run, some 130
+/// instructions an entry at 100k cubes. A depth range wider than the batch (a deep chain and
+/// little else) takes the comparison sort instead of a count per depth.
+pub(crate) fn parents_first(entries: &mut Vec<AddedEntry>) {
+    let depth = |entry: &AddedEntry| entry.path.element_count();
+    if entries.windows(2).all(|w| depth(&w[0]) <= depth(&w[1])) {
+        return;
     }
+    let (min, max) = entries.iter().fold((usize::MAX, 0), |(min, max), entry| {
+        (min.min(depth(entry)), max.max(depth(entry)))
+    });
+    if max - min >= entries.len() {
+        entries.sort_by_key(depth);
+        return;
+    }
+    // `next[d]`: the slot the next entry of depth `min + d` goes to.
+    let mut next = vec![0usize; max - min + 1];
+    for entry in entries.iter() {
+        next[depth(entry) - min] += 1;
+    }
+    let mut start = 0;
+    for slot in &mut next {
+        (*slot, start) = (start, start + *slot);
+    }
+    let mut sorted: Vec<Option<AddedEntry>> = Vec::with_capacity(entries.len());
+    sorted.resize_with(entries.len(), || None);
+    for entry in entries.drain(..) {
+        let slot = &mut next[depth(&entry) - min];
+        sorted[*slot] = Some(entry);
+        *slot += 1;
+    }
+    entries.extend(sorted.into_iter().flatten());
 }
 
 /// Rule 2: drops entries lying under (or repeating) another entry of the batch, keeping the
@@ -196,6 +222,28 @@ mod tests {
             .map(|e| format!("{} {}", e.path, e.ty))
             .collect();
         assert_eq!(printed, ["/A xform", "/Z x", "/A/B ", "/A/B/C mesh"]);
+    }
+
+    proptest::proptest! {
+        /// The counting sort (and its fallback for a wide depth range) is the stable sort by
+        /// depth it stands for.
+        #[test]
+        fn parents_first_is_the_stable_sort_by_depth(
+            depths in proptest::collection::vec(1usize..12, 0..60),
+        ) {
+            let mut entries: Vec<AddedEntry> = depths
+                .iter()
+                .enumerate()
+                .map(|(i, &depth)| {
+                    let path = (0..depth).map(|level| format!("/P{i}L{level}")).collect::<String>();
+                    added(&path, "")
+                })
+                .collect();
+            let mut expected = entries.clone();
+            expected.sort_by_key(|entry| entry.path.element_count());
+            parents_first(&mut entries);
+            proptest::prop_assert_eq!(entries, expected);
+        }
     }
 
     #[test]

@@ -202,11 +202,7 @@ impl Table {
         data: Option<ContainerHandle>,
         children: Children,
     ) {
-        let seq = self.next_seq;
-        self.next_seq += 1;
-        if let Some(parent) = path.parent().and_then(|parent| self.nodes.get_mut(parent)) {
-            parent.children.insert(seq, path.name());
-        }
+        let seq = self.link(&path).unwrap_or_else(|| self.next_position());
         self.nodes.insert(
             path,
             Node {
@@ -218,6 +214,23 @@ impl Table {
         );
     }
 
+    /// The next position among siblings (positions only grow, so a new child is last).
+    fn next_position(&mut self) -> u64 {
+        let seq = self.next_seq;
+        self.next_seq += 1;
+        seq
+    }
+
+    /// Records `path` last among its parent's children and gives its position; `None`,
+    /// changing nothing, if the parent is not held.
+    fn link(&mut self, path: &Path) -> Option<u64> {
+        let parent = self.nodes.get_mut(path.parent()?)?;
+        let seq = self.next_seq;
+        self.next_seq += 1;
+        parent.children.insert(seq, path.name());
+        Some(seq)
+    }
+
     /// Adds `entry` (with its missing ancestors) or replaces its type and data, recording the
     /// Added entries; true if the prim was held already (a resync).
     fn put(&mut self, entry: PrimEntry, added: &mut impl Extend<AddedEntry>) -> bool {
@@ -226,12 +239,23 @@ impl Table {
             node.data = entry.data;
             true
         } else {
-            self.ensure_ancestors(&entry.path, added);
-            self.insert_new(
+            // A prim under a held parent (most of a batch) looks the parent up once.
+            let seq = match self.link(&entry.path) {
+                Some(seq) => seq,
+                None => {
+                    self.ensure_ancestors(&entry.path, added);
+                    self.link(&entry.path)
+                        .unwrap_or_else(|| self.next_position())
+                }
+            };
+            self.nodes.insert(
                 entry.path.clone(),
-                entry.ty,
-                entry.data,
-                Children::default(),
+                Node {
+                    ty: entry.ty,
+                    data: entry.data,
+                    seq,
+                    children: Children::default(),
+                },
             );
             false
         };
