@@ -47,12 +47,14 @@ pub struct Options {
 }
 
 impl Options {
-    /// The full report: 100k cubes, scaling to 1M, best of 3.
+    /// The full report: 100k cubes, scaling to 1M, best of 5 (on a shared machine a best of 3
+    /// still caught a slow spell on one side of a ratio now and then: the same build's
+    /// populate figure read 0.94 and 1.49 in two runs).
     pub fn full(threads: usize) -> Options {
         Options {
             prims: 100_000,
             large: 1_000_000,
-            repeats: 3,
+            repeats: 5,
             threads,
             rounds: 200_000,
         }
