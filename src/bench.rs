@@ -386,6 +386,21 @@ pub fn run(options: &Options, progress: &mut dyn FnMut(&str)) -> Result<Report, 
         ),
         Some("at most 1.3"),
     ));
+    // The issue's scaling bar covers insert and flush too: populate is both (the inserts, then
+    // the batch's notices delivered to the back render index).
+    figures.push(figure(
+        "populate_1m_over_100k_per_prim",
+        ns_per(emulated_large.populate, large) / ns_per(emulated.populate, n),
+        format!(
+            "emulated populate (insert and flush) per prim, {large} cubes over {n}, best of {repeats} each: {:.0} over {:.0} ns/prim (direct: {:.0} over {:.0}, ratio {:.2})",
+            ns_per(emulated_large.populate, large),
+            ns_per(emulated.populate, n),
+            ns_per(direct_large.populate, large),
+            ns_per(direct.populate, n),
+            ns_per(direct_large.populate, large) / ns_per(direct.populate, n)
+        ),
+        Some("at most 1.3"),
+    ));
     drop((emulated_large, direct_large));
     progress("flattening");
     let (wide, wide_paths) = filters::wide_scene(100, 100);
@@ -520,13 +535,14 @@ pub fn run(options: &Options, progress: &mut dyn FnMut(&str)) -> Result<Report, 
         "bits_to_locators_per_s",
         to_locators,
         "mesh bit sets of 1 to 6 bits translated to locator sets, per second".to_owned(),
-        Some("at least 2e7"),
+        // The translator's issue set aims for the throughputs, not bars.
+        Some("none, aim at least 2e7"),
     ));
     figures.push(figure(
         "locators_to_bits_per_s",
         to_bits,
         "mesh locator sets of 1 to 6 locators translated to bits, per second".to_owned(),
-        Some("at least 1e7"),
+        Some("none, aim at least 1e7"),
     ));
     Ok(Report { figures })
 }
@@ -623,6 +639,7 @@ mod tests {
             "one_edit_emulated_over_direct",
             "standard_chain_over_minimal_sync",
             "sync_1m_over_100k_per_prim",
+            "populate_1m_over_100k_per_prim",
             "bits_to_locators_per_s",
             "locators_to_bits_per_s",
             "usd_load_legacy_over_native",
