@@ -48,8 +48,7 @@ pub struct Options {
 
 impl Options {
     /// The full report: 100k cubes, scaling to 1M, best of 5 (on a shared machine a best of 3
-    /// still caught a slow spell on one side of a ratio now and then: the same build's
-    /// populate figure read 0.94 and 1.49 in two runs).
+    /// still caught a slow spell on one side of a ratio now and then).
     pub fn full(threads: usize) -> Options {
         Options {
             prims: 100_000,
@@ -386,8 +385,8 @@ pub fn run(options: &Options, progress: &mut dyn FnMut(&str)) -> Result<Report, 
         ),
         Some("at most 1.3"),
     ));
-    // The issue's scaling bar covers insert and flush too: populate is both (the inserts, then
-    // the batch's notices delivered to the back render index).
+    // Scaling is judged on insert and flush too, not only the first sync: populate is both
+    // (the inserts, then the batch's notices delivered to the back render index).
     figures.push(figure(
         "populate_1m_over_100k_per_prim",
         ns_per(emulated_large.populate, large) / ns_per(emulated.populate, n),
@@ -535,7 +534,7 @@ pub fn run(options: &Options, progress: &mut dyn FnMut(&str)) -> Result<Report, 
         "bits_to_locators_per_s",
         to_locators,
         "mesh bit sets of 1 to 6 bits translated to locator sets, per second".to_owned(),
-        // The translator's issue set aims for the throughputs, not bars.
+        // Aims, not bars: the translator was asked to aim for these throughputs.
         Some("none, aim at least 2e7"),
     ));
     figures.push(figure(
