@@ -372,33 +372,35 @@ pub fn run(options: &Options, progress: &mut dyn FnMut(&str)) -> Result<Report, 
         best_of_each(&[Way::Direct, Way::Emulated], large, repeats, &many).into_iter();
     let mut next = || at_large.next().expect("a run of each way");
     let (direct_large, emulated_large) = (next(), next());
-    figures.push(figure(
-        "sync_1m_over_100k_per_prim",
-        ns_per(emulated_large.first_sync, large) / ns_per(emulated.first_sync, n),
-        format!(
-            "emulated first sync per prim, {large} cubes over {n}, best of {repeats} each: {:.0} over {:.0} ns/prim (direct: {:.0} over {:.0}, ratio {:.2})",
-            ns_per(emulated_large.first_sync, large),
-            ns_per(emulated.first_sync, n),
-            ns_per(direct_large.first_sync, large),
-            ns_per(direct.first_sync, n),
-            ns_per(direct_large.first_sync, large) / ns_per(direct.first_sync, n)
-        ),
-        Some("at most 1.3"),
-    ));
+    let per_prim = |run: &Run, phase: fn(&Run) -> Duration, n: usize| ns_per(phase(run), n);
+    let scaling = |key, what: &str, phase: fn(&Run) -> Duration| {
+        let (emulated_large, emulated) = (
+            per_prim(&emulated_large, phase, large),
+            per_prim(&emulated, phase, n),
+        );
+        let (direct_large, direct) = (
+            per_prim(&direct_large, phase, large),
+            per_prim(&direct, phase, n),
+        );
+        figure(
+            key,
+            emulated_large / emulated,
+            format!(
+                "emulated {what} per prim, {large} cubes over {n}, best of {repeats} each: {emulated_large:.0} over {emulated:.0} ns/prim (direct: {direct_large:.0} over {direct:.0}, ratio {:.2})",
+                direct_large / direct
+            ),
+            Some("at most 1.3"),
+        )
+    };
+    figures.push(scaling("sync_1m_over_100k_per_prim", "first sync", |run| {
+        run.first_sync
+    }));
     // Scaling is judged on insert and flush too, not only the first sync: populate is both
     // (the inserts, then the batch's notices delivered to the back render index).
-    figures.push(figure(
+    figures.push(scaling(
         "populate_1m_over_100k_per_prim",
-        ns_per(emulated_large.populate, large) / ns_per(emulated.populate, n),
-        format!(
-            "emulated populate (insert and flush) per prim, {large} cubes over {n}, best of {repeats} each: {:.0} over {:.0} ns/prim (direct: {:.0} over {:.0}, ratio {:.2})",
-            ns_per(emulated_large.populate, large),
-            ns_per(emulated.populate, n),
-            ns_per(direct_large.populate, large),
-            ns_per(direct.populate, n),
-            ns_per(direct_large.populate, large) / ns_per(direct.populate, n)
-        ),
-        Some("at most 1.3"),
+        "populate (insert and flush)",
+        |run| run.populate,
     ));
     drop((emulated_large, direct_large));
     progress("flattening");
