@@ -94,7 +94,7 @@ fn has_repeats(entries: &[AddedEntry]) -> bool {
 /// depth puts every parent before its children and keeps siblings in order. It is a counting
 /// sort (linear): a batch of inserts alternates between a few depths (a group, its thousand
 /// children, the next group), which a comparison sort merges run by run, some 130
-/// instructions an entry at 100k cubes. A depth range wider than the batch (a deep chain and
+/// instructions an entry (20k cubes). A depth range wider than the batch (a deep chain and
 /// little else) takes the comparison sort instead of a count per depth.
 pub(crate) fn parents_first(entries: &mut Vec<AddedEntry>) {
     let depth = |entry: &AddedEntry| entry.path.element_count();
