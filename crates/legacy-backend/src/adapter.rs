@@ -264,12 +264,22 @@ impl SceneDelegate for SceneIndexAdapterSceneDelegate<'_> {
         let Some(data) = self.data(id) else {
             return Value::Empty;
         };
-        // A primvar without indices is its `primvarValue`, two locator-addressed reads (a
-        // container can answer each without handing out the levels); one with indices is
-        // de-indexed through the schema.
+        // A primvar without indices is its `primvarValue`, both fields read in one go (a
+        // legacy prim looks the primvar's descriptor up once for the two); one with indices
+        // is de-indexed through the schema.
         let t = tokens();
-        if let Some(value) = data.sample_at(&[t.primvars, key, t.primvar_value], 0.0)
-            && data.sample_at(&[t.primvars, key, t.indices], 0.0).is_none()
+        let (mut value, mut indexed) = (None, false);
+        data.sample_fields(
+            &[t.primvars, key],
+            &[&[t.primvar_value], &[t.indices]],
+            0.0,
+            &mut |field, found| match field {
+                0 => value = Some(found),
+                _ => indexed = true,
+            },
+        );
+        if let Some(value) = value
+            && !indexed
         {
             return value;
         }

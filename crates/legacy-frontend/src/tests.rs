@@ -731,6 +731,34 @@ fn primvar_and_mesh_field_reads_agree_with_the_walk() {
     for path in ["/M", "/Counted"] {
         let data = scene.prim(&p(path)).data.unwrap();
         for name in [t.display_opacity, t.points, st, missing] {
+            // A primvar's fields read together (one descriptor lookup) are each one's read,
+            // and the walk's.
+            let fields: [&[Token]; 5] = [
+                &[t.primvar_value],
+                &[t.indices],
+                &[t.interpolation],
+                &[t.role],
+                &[t.primvar_value, missing],
+            ];
+            for offset in [0.0, 0.5] {
+                let base = [t.primvars, name];
+                let (together, alone) = hydra_core::testing::fields_together_and_alone(
+                    data.as_ref(),
+                    &base,
+                    &fields,
+                    offset,
+                );
+                assert_eq!(together, alone, "{path} {base:?} at {offset}");
+                let mut walked = vec![None; fields.len()];
+                hydra_core::data_source::walk_fields(
+                    data.as_ref(),
+                    &base,
+                    &fields,
+                    offset,
+                    &mut |i, v| walked[i] = Some(v),
+                );
+                assert_eq!(together, walked, "{path} {base:?} at {offset}");
+            }
             for field in [t.primvar_value, t.indices, t.interpolation] {
                 for offset in [0.0, 0.5] {
                     let locator = [t.primvars, name, field];

@@ -8,7 +8,7 @@ use smallvec::SmallVec;
 
 use super::{
     ContainerDataSource, ContainerHandle, DataSource, DataSourceError, Names, SampleTimes,
-    SampledDataSource, SampledHandle, VectorDataSource, VectorHandle,
+    SampledDataSource, SampledHandle, VectorDataSource, VectorHandle, walk_fields,
 };
 use crate::sync::{Arc, LazyLock};
 use crate::token::Token;
@@ -98,6 +98,27 @@ impl ContainerDataSource for RetainedContainer {
             Some(found.as_sampled()?.value(shutter_offset))
         } else {
             found.as_container()?.sample_at(rest, shutter_offset)
+        }
+    }
+
+    /// The walk to `base`, each level borrowed (as [`sample_at`](Self::sample_at)); the
+    /// container found answers the fields its own way.
+    fn sample_fields(
+        &self,
+        base: &[Token],
+        fields: &[&[Token]],
+        shutter_offset: f32,
+        each: &mut dyn FnMut(usize, Value),
+    ) {
+        match base.split_first() {
+            Some((&first, rest)) => match self.find(first) {
+                Some(DataSource::Container(found)) => {
+                    found.sample_fields(rest, fields, shutter_offset, each)
+                }
+                // A value at `base` (only an empty field reads it) or nothing: the walk.
+                _ => walk_fields(self, base, fields, shutter_offset, each),
+            },
+            None => walk_fields(self, base, fields, shutter_offset, each),
         }
     }
 }
@@ -292,6 +313,30 @@ mod tests {
                 outer.sample_at(&[t("inner"), t("deeper"), t("leaf")], 0.0),
                 Some(Value::Int(7))
             );
+            // Fields read together under a base: each one's read, and the default's.
+            let fields: [&[Token]; 5] = [
+                &[t("value")],
+                &[t("deeper"), t("leaf")],
+                &[t("deeper")],
+                &[t("missing")],
+                &[],
+            ];
+            let bases: [&[&str]; 5] = [&["inner"], &[], &["inner", "value"], &["missing"], &["n3"]];
+            for base in bases {
+                let base: Vec<Token> = base.iter().map(|n| t(n)).collect();
+                let (together, alone) =
+                    crate::testing::fields_together_and_alone(outer.as_ref(), &base, &fields, 0.0);
+                let mut walked = vec![None; fields.len()];
+                crate::data_source::walk_fields(
+                    outer.as_ref(),
+                    &base,
+                    &fields,
+                    0.0,
+                    &mut |i, v| walked[i] = Some(v),
+                );
+                assert_eq!(together, walked, "{base:?}");
+                assert_eq!(together, alone, "{base:?}");
+            }
         }
     }
 

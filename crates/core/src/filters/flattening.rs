@@ -601,7 +601,9 @@ impl ContainerDataSource for FlattenedPrim {
     }
 
     /// Fields below a name this filter does not flatten are the input's: it answers them all
-    /// at once (a legacy prim reads a whole mesh topology with one delegate call).
+    /// at once (a legacy prim reads a whole mesh topology with one delegate call). Fields below
+    /// one primvar are answered as [`sample_at`](Self::sample_at) answers each: by the input
+    /// when the prim inherits no constant primvars, else from the composed primvars.
     fn sample_fields(
         &self,
         base: &[Token],
@@ -609,10 +611,24 @@ impl ContainerDataSource for FlattenedPrim {
         shutter_offset: f32,
         each: &mut dyn FnMut(usize, Value),
     ) {
-        match (base.first(), &self.input) {
-            (Some(&first), Some(input)) if Name::from_token(first).is_none() => {
+        let primvars = tokens().primvars;
+        match (base, &self.input) {
+            ([first, ..], Some(input)) if Name::from_token(*first).is_none() => {
                 input.sample_fields(base, fields, shutter_offset, each)
             }
+            ([first, _, ..], _) if *first == primvars => match self.flat_primvars() {
+                FlatPrimvars::Own(_) => {
+                    if let Some(input) = &self.input {
+                        input.sample_fields(base, fields, shutter_offset, each)
+                    }
+                }
+                FlatPrimvars::Nothing => {}
+                FlatPrimvars::Composed(data) => {
+                    if let Some(composed) = data.as_container() {
+                        composed.sample_fields(&base[1..], fields, shutter_offset, each)
+                    }
+                }
+            },
             _ => walk_fields(self, base, fields, shutter_offset, each),
         }
     }

@@ -47,6 +47,7 @@ use hydra_core::sync::{Arc, OnceLock};
 use hydra_core::token::Token;
 use hydra_core::tokens::tokens;
 use hydra_core::value::{Value, ValueKind};
+use smallvec::SmallVec;
 
 use super::listing::Name;
 use super::mesh::Mesh;
@@ -169,7 +170,8 @@ impl ContainerDataSource for LegacyPrimDataSource {
 
     /// Fields of `mesh` are answered with one `mesh_topology` call for all of them, without
     /// the `mesh` container (which would fetch the topology once per container handed out);
-    /// anything else is the default.
+    /// fields of `primvars/NAME` look the descriptor up once for all of them (the adapter
+    /// reads a primvar's value and indices together); anything else is the default.
     fn sample_fields(
         &self,
         base: &[Token],
@@ -177,11 +179,56 @@ impl ContainerDataSource for LegacyPrimDataSource {
         shutter_offset: f32,
         each: &mut dyn FnMut(usize, Value),
     ) {
+        let t = tokens();
         match base {
-            [mesh] if *mesh == tokens().mesh && self.listing.has(Name::Mesh) => {
+            [mesh] if *mesh == t.mesh && self.listing.has(Name::Mesh) => {
                 super::mesh::sample_fields(self, fields, each)
             }
+            [primvars, name] if *primvars == t.primvars && self.listing.has(Name::Primvars) => {
+                self.primvar_fields(*name, fields, shutter_offset, each)
+            }
             _ => hydra_core::data_source::walk_fields(self, base, fields, shutter_offset, each),
+        }
+    }
+}
+
+impl LegacyPrimDataSource {
+    /// [`ContainerDataSource::sample_fields`] below `primvars/NAME`: the value and the indices
+    /// as `sample_at` answers them, from one descriptor lookup; other fields by `sample_at`.
+    fn primvar_fields(
+        &self,
+        name: Token,
+        fields: &[&[Token]],
+        shutter_offset: f32,
+        each: &mut dyn FnMut(usize, Value),
+    ) {
+        let t = tokens();
+        let Some(indexed) = self.with_primvar_descriptors(|descriptors| {
+            descriptors
+                .iter()
+                .find(|d| d.name == name)
+                .map(|d| d.indexed)
+        }) else {
+            return;
+        };
+        for (i, field) in fields.iter().enumerate() {
+            match (*field, indexed) {
+                ([value], false) if *value == t.primvar_value => {
+                    each(i, primvar_value(self, name, shutter_offset))
+                }
+                ([indices], true) if *indices == t.indices => each(i, primvar_indices(self, name)),
+                ([value], true) if *value == t.primvar_value => {}
+                ([indices], false) if *indices == t.indices => {}
+                _ => {
+                    let locator: SmallVec<[Token; 8]> = [t.primvars, name]
+                        .into_iter()
+                        .chain(field.iter().copied())
+                        .collect();
+                    if let Some(value) = self.sample_at(&locator, shutter_offset) {
+                        each(i, value);
+                    }
+                }
+            }
         }
     }
 }
