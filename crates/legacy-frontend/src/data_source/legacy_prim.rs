@@ -4,7 +4,9 @@
 //! # What each prim type lists, and what each name calls
 //!
 //! `names()` depends only on the prim type (it never calls the delegate), and `get()` serves
-//! exactly the listed names (Hydra's legacy prim does not: hydra-facts section 4).
+//! exactly the listed names. Hydra's `HdDataSourceLegacyPrim` does not: its `Get` ignores the
+//! prim type for most names (a mesh asked for `camera` answers a camera data source) and
+//! answers names its `GetNames` leaves out.
 //!
 //! | prim types | names |
 //! |---|---|
