@@ -2,13 +2,13 @@
 //!
 //! Every method reads the prim's data sources through the schemas (a single field through the
 //! prim's locator-addressed read, `ContainerDataSource::sample_at`; fields of one group, a
-//! topology's or a primvar's, together through `ContainerDataSource::sample_fields`), with
-//! the defaults of Hydra's `HdSceneIndexAdapterSceneDelegate`: identity transform, `none`
-//! scheme and `rightHanded` orientation, visible, `geometry` render tag, no material,
-//! single-sided meshes (basis curves are always double-sided). Transforms are read as given: the input
-//! must be flattened (the backend pipelines put a flattening scene index in front). Nothing
-//! is cached beyond one prim: the adapter a prim's sync uses holds that prim (looked up once,
-//! not once per call); the scene index's data sources decide what else is cheap.
+//! topology's or a primvar's, together through `ContainerDataSource::sample_fields`), with the
+//! defaults of Hydra's `HdSceneIndexAdapterSceneDelegate`: identity transform, `none` scheme and
+//! `rightHanded` orientation, visible, `geometry` render tag, no material, single-sided meshes
+//! (basis curves are always double-sided). Transforms are read as given: the input must be
+//! flattened (the backend pipelines put a flattening scene index in front). Nothing is cached
+//! beyond one prim: the adapter a prim's sync uses holds that prim (looked up once, not once per
+//! call); the scene index's data sources decide what else is cheap.
 
 use std::borrow::Cow;
 
