@@ -372,15 +372,14 @@ pub fn run(options: &Options, progress: &mut dyn FnMut(&str)) -> Result<Report, 
         best_of_each(&[Way::Direct, Way::Emulated], large, repeats, &many).into_iter();
     let mut next = || at_large.next().expect("a run of each way");
     let (direct_large, emulated_large) = (next(), next());
-    let per_prim = |run: &Run, phase: fn(&Run) -> Duration, n: usize| ns_per(phase(run), n);
     let scaling = |key, what: &str, phase: fn(&Run) -> Duration| {
         let (emulated_large, emulated) = (
-            per_prim(&emulated_large, phase, large),
-            per_prim(&emulated, phase, n),
+            ns_per(phase(&emulated_large), large),
+            ns_per(phase(&emulated), n),
         );
         let (direct_large, direct) = (
-            per_prim(&direct_large, phase, large),
-            per_prim(&direct, phase, n),
+            ns_per(phase(&direct_large), large),
+            ns_per(phase(&direct), n),
         );
         figure(
             key,

@@ -110,16 +110,13 @@ impl ContainerDataSource for RetainedContainer {
         shutter_offset: f32,
         each: &mut dyn FnMut(usize, Value),
     ) {
-        match base.split_first() {
-            Some((&first, rest)) => match self.find(first) {
-                Some(DataSource::Container(found)) => {
-                    found.sample_fields(rest, fields, shutter_offset, each)
-                }
-                // A value at `base` (only an empty field reads it) or nothing: the walk.
-                _ => walk_fields(self, base, fields, shutter_offset, each),
-            },
-            None => walk_fields(self, base, fields, shutter_offset, each),
+        if let Some((&first, rest)) = base.split_first()
+            && let Some(DataSource::Container(found)) = self.find(first)
+        {
+            return found.sample_fields(rest, fields, shutter_offset, each);
         }
+        // No base, a value at it (only an empty field reads it) or nothing: the walk.
+        walk_fields(self, base, fields, shutter_offset, each)
     }
 }
 

@@ -154,17 +154,8 @@ impl ContainerDataSource for LegacyPrimDataSource {
                     && (*field == t.primvar_value || *field == t.indices)
                     && has(Name::Primvars) =>
             {
-                let indexed = self.with_primvar_descriptors(|descriptors| {
-                    descriptors
-                        .iter()
-                        .find(|d| d.name == *name)
-                        .map(|d| d.indexed)
-                })?;
-                match (indexed, *field == t.indices) {
-                    (false, false) => Some(primvar_value(self, *name, shutter_offset)),
-                    (true, true) => Some(primvar_indices(self, *name)),
-                    _ => None,
-                }
+                let indexed = self.primvar_indexed(*name)?;
+                self.value_or_indices(*name, indexed, *field == t.indices, shutter_offset)
             }
             _ => hydra_core::data_source::walk(self, locator, shutter_offset),
         }
@@ -195,6 +186,33 @@ impl ContainerDataSource for LegacyPrimDataSource {
 }
 
 impl LegacyPrimDataSource {
+    /// Whether the primvar `name` is indexed; `None` if the prim has no such primvar (the
+    /// descriptors, fetched and cached on the first read, say).
+    fn primvar_indexed(&self, name: Token) -> Option<bool> {
+        self.with_primvar_descriptors(|descriptors| {
+            descriptors
+                .iter()
+                .find(|d| d.name == name)
+                .map(|d| d.indexed)
+        })
+    }
+
+    /// `primvars/NAME/primvarValue`, or `primvars/NAME/indices` if `is_indices`: a plain
+    /// primvar has a value and no indices, an indexed one indices and no flat value.
+    fn value_or_indices(
+        &self,
+        name: Token,
+        indexed: bool,
+        is_indices: bool,
+        shutter_offset: f32,
+    ) -> Option<Value> {
+        match (indexed, is_indices) {
+            (false, false) => Some(primvar_value(self, name, shutter_offset)),
+            (true, true) => Some(primvar_indices(self, name)),
+            _ => None,
+        }
+    }
+
     /// [`ContainerDataSource::sample_fields`] below `primvars/NAME`: the value and the indices
     /// as `sample_at` answers them, from one descriptor lookup; other fields by `sample_at`.
     fn primvar_fields(
@@ -205,31 +223,24 @@ impl LegacyPrimDataSource {
         each: &mut dyn FnMut(usize, Value),
     ) {
         let t = tokens();
-        let Some(indexed) = self.with_primvar_descriptors(|descriptors| {
-            descriptors
-                .iter()
-                .find(|d| d.name == name)
-                .map(|d| d.indexed)
-        }) else {
+        let Some(indexed) = self.primvar_indexed(name) else {
             return;
         };
         for (i, field) in fields.iter().enumerate() {
-            match (*field, indexed) {
-                ([value], false) if *value == t.primvar_value => {
-                    each(i, primvar_value(self, name, shutter_offset))
+            let value = match field {
+                [one] if *one == t.primvar_value || *one == t.indices => {
+                    self.value_or_indices(name, indexed, *one == t.indices, shutter_offset)
                 }
-                ([indices], true) if *indices == t.indices => each(i, primvar_indices(self, name)),
-                ([value], true) if *value == t.primvar_value => {}
-                ([indices], false) if *indices == t.indices => {}
                 _ => {
                     let locator: SmallVec<[Token; 8]> = [t.primvars, name]
                         .into_iter()
                         .chain(field.iter().copied())
                         .collect();
-                    if let Some(value) = self.sample_at(&locator, shutter_offset) {
-                        each(i, value);
-                    }
+                    self.sample_at(&locator, shutter_offset)
                 }
+            };
+            if let Some(value) = value {
+                each(i, value);
             }
         }
     }

@@ -85,13 +85,18 @@ impl LegacyPrimDataSource {
         if let Some(cached) = read(&self.primvars).as_deref() {
             return f(cached);
         }
-        // The set kept is shared with every prim that has the same descriptors (see
-        // `descriptors`), so nothing of this prim's own is allocated.
-        let answers = scene_delegate::interpolations()
-            .map(|interpolation| self.delegate.primvar_descriptors(&self.id, interpolation));
-        let set = descriptors::intern(&answers);
+        let set = self.fetch_primvar_descriptors();
         let mut cache = write(&self.primvars);
         f(cache.get_or_insert(set))
+    }
+
+    /// The delegate's descriptors of every interpolation, as the set shared with every prim
+    /// that has the same ones (see `descriptors`: nothing of this prim's own is allocated).
+    /// Apart from the generic reader above, so that each reader inlines only the cache check.
+    fn fetch_primvar_descriptors(&self) -> DescriptorSet {
+        let answers = scene_delegate::interpolations()
+            .map(|interpolation| self.delegate.primvar_descriptors(&self.id, interpolation));
+        descriptors::intern(&answers)
     }
 
     /// This prim's handle; `None` only while the prim is being dropped.
