@@ -548,6 +548,28 @@ impl FlattenedPrim {
         })
     }
 
+    /// Where a read below `primvars` is answered: by the input when nothing is inherited
+    /// (found without resolving when the parent is cached), else by the resolved primvars.
+    fn primvars_read(&self) -> PrimvarsRead<'_> {
+        if self.primvars.get().is_none() && self.inner().inherits_no_primvars(&self.path) {
+            return self
+                .input
+                .as_ref()
+                .map_or(PrimvarsRead::Nothing, PrimvarsRead::From);
+        }
+        match self.flat_primvars() {
+            FlatPrimvars::Own(_) => self
+                .input
+                .as_ref()
+                .map_or(PrimvarsRead::Nothing, PrimvarsRead::From),
+            FlatPrimvars::Nothing => PrimvarsRead::Nothing,
+            FlatPrimvars::Composed(data) => match data.as_container() {
+                Some(composed) => PrimvarsRead::Composed(composed),
+                None => PrimvarsRead::Nothing,
+            },
+        }
+    }
+
     /// The flattened container `A` (primvars, bindings): cached, or deferred until asked.
     fn contained<A: Contained>(&self) -> DataSource {
         if let Some(cached) = self.inner().cached(&self.path, A::cached_output) {
@@ -589,11 +611,11 @@ impl ContainerDataSource for FlattenedPrim {
             }
             // A prim inheriting no constant primvars has its own as they are: the input
             // answers, by locator (a legacy prim without building its primvars containers).
-            [primvars, _, ..] if *primvars == t.primvars => match self.flat_primvars() {
-                FlatPrimvars::Own(_) => self.input.as_ref()?.sample_at(locator, shutter_offset),
-                FlatPrimvars::Nothing => None,
-                FlatPrimvars::Composed(data) => {
-                    walk(data.as_container()?.as_ref(), &locator[1..], shutter_offset)
+            [primvars, _, ..] if *primvars == t.primvars => match self.primvars_read() {
+                PrimvarsRead::From(input) => input.sample_at(locator, shutter_offset),
+                PrimvarsRead::Nothing => None,
+                PrimvarsRead::Composed(composed) => {
+                    walk(composed.as_ref(), &locator[1..], shutter_offset)
                 }
             },
             _ => walk(self, locator, shutter_offset),
@@ -616,17 +638,13 @@ impl ContainerDataSource for FlattenedPrim {
             ([first, ..], Some(input)) if Name::from_token(*first).is_none() => {
                 input.sample_fields(base, fields, shutter_offset, each)
             }
-            ([first, _, ..], _) if *first == primvars => match self.flat_primvars() {
-                FlatPrimvars::Own(_) => {
-                    if let Some(input) = &self.input {
-                        input.sample_fields(base, fields, shutter_offset, each)
-                    }
+            ([first, _, ..], _) if *first == primvars => match self.primvars_read() {
+                PrimvarsRead::From(input) => {
+                    input.sample_fields(base, fields, shutter_offset, each)
                 }
-                FlatPrimvars::Nothing => {}
-                FlatPrimvars::Composed(data) => {
-                    if let Some(composed) = data.as_container() {
-                        composed.sample_fields(&base[1..], fields, shutter_offset, each)
-                    }
+                PrimvarsRead::Nothing => {}
+                PrimvarsRead::Composed(composed) => {
+                    composed.sample_fields(&base[1..], fields, shutter_offset, each)
                 }
             },
             _ => walk_fields(self, base, fields, shutter_offset, each),
@@ -648,6 +666,17 @@ impl ContainerDataSource for FlattenedPrim {
             Name::MaterialBindings => Some(self.contained::<MaterialBindings>()),
         }
     }
+}
+
+/// Who answers a read below a flattened prim's `primvars`.
+enum PrimvarsRead<'a> {
+    /// The input, by the same locator: nothing is inherited, so the flattened primvars are
+    /// the input's own, whatever they are.
+    From(&'a ContainerHandle),
+    /// No one: the prim has no primvars.
+    Nothing,
+    /// The composed container, below `primvars`.
+    Composed(&'a ContainerHandle),
 }
 
 /// A flattened container with one value field, which it serves itself: a view of the prim (see

@@ -372,6 +372,24 @@ impl Inherited for Primvars {
     }
 }
 
+impl Inner {
+    /// True when `path` is the root, or its parent is cached passing no constant primvars
+    /// down: `path`'s flattened primvars are then its own as the input has them, and a read
+    /// below them can go to the input without reading them here (a legacy prim would build
+    /// its `primvars` container for that). False when that is not known yet: the caller
+    /// resolves, which caches the parent for the next sibling.
+    pub(super) fn inherits_no_primvars(&self, path: &Path) -> bool {
+        let Some(parent) = path.parent() else {
+            return true;
+        };
+        let cache = read(&self.cache);
+        cache
+            .get(parent)
+            .and_then(|entry| entry.others()?.primvars.as_ref())
+            .is_some_and(|(passed, _)| passed.get().is_empty())
+    }
+}
+
 impl Contained for Primvars {
     fn data_source(output: FlatPrimvars) -> DataSource {
         match output {

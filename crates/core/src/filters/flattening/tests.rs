@@ -945,6 +945,68 @@ fn a_primvar_read_by_locator_agrees_with_the_walk_whatever_is_inherited() {
 }
 
 #[test]
+fn a_primvar_read_with_the_parent_cached_agrees_with_the_walk() {
+    // With each parent cached, a fresh handle may answer from the input without resolving its
+    // primvars: under a parent passing nothing (/G/L, /G/Bare, and the root's children) but not
+    // under one passing a constant primvar (/A/B, /A/C).
+    let input = inheriting_primvars();
+    add(&input, "/G", vec![]);
+    add(&input, "/G/L", vec![primvars(&[("width", "vertex", 2.0)])]);
+    add(&input, "/G/Bare", vec![]);
+    let handle: SceneIndexHandle = input.clone();
+    let tk = tokens();
+    let paths = ["/A", "/A/B", "/A/C", "/G", "/G/L", "/G/Bare"];
+    let names = ["displayOpacity", "vertexOnly", "width", "missing"];
+    let warm = FlatteningSceneIndex::new(handle.clone());
+    for path in paths {
+        walk(
+            warm.prim(&p(path)).data.unwrap().as_ref(),
+            &[tk.primvars, t("displayOpacity"), tk.primvar_value],
+            0.0,
+        );
+    }
+    for path in paths {
+        for name in names {
+            let base = [tk.primvars, t(name)];
+            let fields: [&[Token]; 3] = [&[tk.primvar_value], &[tk.interpolation], &[tk.indices]];
+            let walked: Vec<Option<Value>> = fields
+                .iter()
+                .map(|field| {
+                    let cold = FlatteningSceneIndex::new(handle.clone());
+                    let locator = [base[0], base[1], field[0]];
+                    walk(cold.prim(&p(path)).data.unwrap().as_ref(), &locator, 0.0)
+                })
+                .collect();
+            let addressed: Vec<Option<Value>> = fields
+                .iter()
+                .map(|field| {
+                    let locator = [base[0], base[1], field[0]];
+                    warm.prim(&p(path)).data.unwrap().sample_at(&locator, 0.0)
+                })
+                .collect();
+            let mut together = vec![None; fields.len()];
+            warm.prim(&p(path)).data.unwrap().sample_fields(
+                &base,
+                &fields,
+                0.0,
+                &mut |i, value| together[i] = Some(value),
+            );
+            assert_eq!(addressed, walked, "{path} {name} by locator");
+            assert_eq!(together, walked, "{path} {name} together");
+        }
+    }
+    let value = |path: &str, name: &str| {
+        warm.prim(&p(path))
+            .data
+            .unwrap()
+            .sample_at(&[tk.primvars, t(name), tk.primvar_value], 0.0)
+    };
+    assert_eq!(value("/A/C", "displayOpacity"), Some(Value::Float(0.5)));
+    assert_eq!(value("/G/L", "width"), Some(Value::Float(2.0)));
+    assert_eq!(value("/G/L", "displayOpacity"), None);
+}
+
+#[test]
 fn fields_read_together_agree_with_reading_each() {
     // Flattened groups (xform, visibility, primvars) and one passed through from the input
     // (mesh), on a prim that inherits constant primvars (/A/C), on ones that do not, and on
