@@ -38,27 +38,35 @@ thread_local! {
 }
 
 /// The shared set holding the descriptors of `answers` (one per interpolation), in order.
-pub(crate) fn intern(answers: &[Vec<PrimvarDescriptor>]) -> DescriptorSet {
-    let holds_answers = |set: &[PrimvarDescriptor]| {
-        let mut rest = set;
-        for answer in answers {
-            match rest.split_at_checked(answer.len()) {
-                Some((head, tail)) if head == answer.as_slice() => rest = tail,
-                _ => return false,
+///
+/// Each answer is compared with the set this thread interned last as it comes, and dropped:
+/// when a prim has the descriptors of the one before it (the common case), nothing is
+/// collected. The delegate is called with no borrow of this thread's state held, so a
+/// delegate that reads other legacy prims' primvars while answering is served as usual.
+pub(crate) fn intern(answers: impl IntoIterator<Item = Vec<PrimvarDescriptor>>) -> DescriptorSet {
+    let mut answers = answers.into_iter();
+    let mut descriptors: Vec<PrimvarDescriptor> = Vec::new();
+    if let Some(last) = LAST.with(|last| last.borrow().clone()) {
+        let mut matched = 0;
+        loop {
+            let Some(answer) = answers.next() else {
+                if matched == last.len() {
+                    return last;
+                }
+                descriptors.extend_from_slice(&last[..matched]);
+                break;
+            };
+            match last[matched..].get(..answer.len()) {
+                Some(head) if head == answer.as_slice() => matched += answer.len(),
+                _ => {
+                    descriptors.extend_from_slice(&last[..matched]);
+                    descriptors.extend(answer);
+                    break;
+                }
             }
         }
-        rest.is_empty()
-    };
-    let last = LAST.with(|last| {
-        last.borrow()
-            .as_ref()
-            .filter(|set| holds_answers(set))
-            .cloned()
-    });
-    if let Some(set) = last {
-        return set;
     }
-    let descriptors: Vec<PrimvarDescriptor> = answers.iter().flatten().copied().collect();
+    descriptors.extend(answers.flatten());
     let set = {
         let mut table = lock(&TABLE);
         match table.sets.get(descriptors.as_slice()) {
@@ -92,28 +100,51 @@ mod tests {
 
     #[test]
     fn equal_descriptors_share_one_set() {
-        let a = intern(&[vec![descriptor("sharedA")], vec![descriptor("sharedB")]]);
-        let b = intern(&[vec![descriptor("sharedA"), descriptor("sharedB")], vec![]]);
+        let a = intern([vec![descriptor("sharedA")], vec![descriptor("sharedB")]]);
+        let b = intern([vec![descriptor("sharedA"), descriptor("sharedB")], vec![]]);
         assert!(
             Arc::ptr_eq(&a, &b),
             "the same descriptors, however the answers split them"
         );
         assert_eq!(*a, [descriptor("sharedA"), descriptor("sharedB")]);
-        let other = intern(&[vec![descriptor("sharedB"), descriptor("sharedA")]]);
+        let other = intern([vec![descriptor("sharedB"), descriptor("sharedA")]]);
         assert!(!Arc::ptr_eq(&a, &other), "order is part of the set");
         // Another thread finds the same set through the table, not its own last one.
-        let c =
-            std::thread::spawn(|| intern(&[vec![descriptor("sharedA"), descriptor("sharedB")]]))
-                .join()
-                .expect("the thread");
+        let c = std::thread::spawn(|| intern([vec![descriptor("sharedA"), descriptor("sharedB")]]))
+            .join()
+            .expect("the thread");
         assert!(Arc::ptr_eq(&a, &c));
     }
 
     #[test]
+    fn answers_that_part_from_the_last_set_give_their_own() {
+        // On a thread of its own: the last set interned is this test's.
+        std::thread::spawn(|| {
+            let (a, b, c) = (
+                descriptor("partA"),
+                descriptor("partB"),
+                descriptor("partC"),
+            );
+            let ab = intern([vec![a], vec![b]]);
+            let ac = intern([vec![a], vec![c]]);
+            assert_eq!(*ac, [a, c], "the same first answer, then another");
+            let only_a = intern([vec![a]]);
+            assert_eq!(*only_a, [a], "fewer descriptors than the last set");
+            let again = intern([vec![a], vec![], vec![b]]);
+            assert!(Arc::ptr_eq(&ab, &again), "more than the last set");
+            let abc = intern([vec![a, b], vec![c]]);
+            assert_eq!(*abc, [a, b, c], "the last set whole, then more");
+            assert!(intern([vec![], vec![]]).is_empty());
+        })
+        .join()
+        .expect("the thread");
+    }
+
+    #[test]
     fn sets_no_prim_holds_are_pruned() {
-        let kept = intern(&[vec![descriptor("keptSet")]]);
+        let kept = intern([vec![descriptor("keptSet")]]);
         for i in 0..4 * MIN_PRUNE {
-            drop(intern(&[vec![descriptor(&format!("dropped{i}"))]]));
+            drop(intern([vec![descriptor(&format!("dropped{i}"))]]));
         }
         let table = lock(&TABLE);
         assert!(table.sets.contains(&*kept));

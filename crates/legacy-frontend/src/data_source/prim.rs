@@ -94,9 +94,11 @@ impl LegacyPrimDataSource {
     /// that has the same ones (see `descriptors`: nothing of this prim's own is allocated).
     /// Apart from the generic reader above, so that each reader inlines only the cache check.
     fn fetch_primvar_descriptors(&self) -> DescriptorSet {
-        let answers = scene_delegate::interpolations()
-            .map(|interpolation| self.delegate.primvar_descriptors(&self.id, interpolation));
-        descriptors::intern(&answers)
+        descriptors::intern(
+            scene_delegate::interpolations()
+                .into_iter()
+                .map(|interpolation| self.delegate.primvar_descriptors(&self.id, interpolation)),
+        )
     }
 
     /// This prim's handle; `None` only while the prim is being dropped.
