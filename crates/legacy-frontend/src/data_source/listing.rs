@@ -110,7 +110,7 @@ impl Listing {
     }
 
     /// The names, in listing order.
-    pub(crate) fn names(self) -> &'static [Name] {
+    pub(crate) const fn names(self) -> &'static [Name] {
         match self {
             Listing::Mesh => &MESH,
             Listing::BasisCurves => &BASIS_CURVES,
@@ -123,8 +123,74 @@ impl Listing {
         }
     }
 
-    /// True if `name` is listed.
+    /// True if `name` is listed: one bit test (every read by locator asks, several times a
+    /// sync, and a search of the list was some 30 instructions each).
     pub(crate) fn has(self, name: Name) -> bool {
-        self.names().contains(&name)
+        const MASKS: [u16; 8] = [
+            Listing::Mesh.mask(),
+            Listing::BasisCurves.mask(),
+            Listing::Gprim.mask(),
+            Listing::Camera.mask(),
+            Listing::Light.mask(),
+            Listing::Material.mask(),
+            Listing::Instancer.mask(),
+            Listing::Nothing.mask(),
+        ];
+        MASKS[self as usize] & (1 << name as u16) != 0
+    }
+
+    /// The names as bits, bit `n` for the name whose discriminant is `n`.
+    const fn mask(self) -> u16 {
+        let names = self.names();
+        let mut mask = 0;
+        let mut i = 0;
+        while i < names.len() {
+            mask |= 1 << names[i] as u16;
+            i += 1;
+        }
+        mask
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn has_is_membership_in_the_names() {
+        let listings = [
+            Listing::Mesh,
+            Listing::BasisCurves,
+            Listing::Gprim,
+            Listing::Camera,
+            Listing::Light,
+            Listing::Material,
+            Listing::Instancer,
+            Listing::Nothing,
+        ];
+        let names = [
+            Name::Xform,
+            Name::Visibility,
+            Name::Purpose,
+            Name::Extent,
+            Name::MaterialBindings,
+            Name::InstancedBy,
+            Name::Primvars,
+            Name::Mesh,
+            Name::BasisCurves,
+            Name::Camera,
+            Name::Light,
+            Name::Material,
+            Name::InstancerTopology,
+        ];
+        for listing in listings {
+            for name in names {
+                assert_eq!(
+                    listing.has(name),
+                    listing.names().contains(&name),
+                    "{listing:?} {name:?}"
+                );
+            }
+        }
     }
 }
