@@ -75,20 +75,22 @@ impl Inner {
         own: Option<&ContainerHandle>,
         epoch: u64,
     ) -> A::Output {
-        // One look at the cache for the prim, then its own opinion, then its parent, under one
-        // read of the lock (reading input data edits nothing, so it may run under it): a
-        // reader going down the hierarchy (a sync, a traversal) finds the parent cached, and
-        // then nothing is walked; a prim whose opinion decides is not looked up above.
-        let cache = read(&self.cache);
-        if let Some(output) = cache
-            .get(path)
-            .and_then(|entry| A::cached_output(&cache.worlds, entry))
-        {
-            return output;
-        }
+        // One look at the cache for the prim and its parent: a reader going down the hierarchy
+        // (a sync, a traversal) finds the parent cached, and then nothing is walked.
+        let parent_passed = {
+            let cache = read(&self.cache);
+            if let Some(output) = cache
+                .get(path)
+                .and_then(|entry| A::cached_output(&cache.worlds, entry))
+            {
+                return output;
+            }
+            path.parent()
+                .and_then(|parent| cache.get(parent))
+                .and_then(|entry| A::cached_passed(&cache.worlds, entry))
+        };
         let opinion = A::read(own);
         if A::decides(&opinion) {
-            drop(cache);
             // Nothing above matters: the value is the prim's own opinion, which this read has
             // in hand, so storing it would cost more than reading it again (every legacy
             // prim's transform resets the stack). A child's walk caches it when it needs what
@@ -98,11 +100,8 @@ impl Inner {
         let near = if path.is_root() {
             Some(A::unset())
         } else {
-            path.parent()
-                .and_then(|parent| cache.get(parent))
-                .and_then(|entry| A::cached_passed(&cache.worlds, entry))
+            parent_passed
         };
-        drop(cache);
         if let Some(passed) = near {
             let (own_passed, result) = A::inherit(self, path, &passed, opinion);
             if A::worth_caching(&result) {
