@@ -551,17 +551,16 @@ impl FlattenedPrim {
     /// Where a read below `primvars` is answered: by the input when nothing is inherited
     /// (found without resolving when the parent is cached), else by the resolved primvars.
     fn primvars_read(&self) -> PrimvarsRead<'_> {
-        if self.primvars.get().is_none() && self.inner().inherits_no_primvars(&self.path) {
-            return self
-                .input
+        let input = || {
+            self.input
                 .as_ref()
-                .map_or(PrimvarsRead::Nothing, PrimvarsRead::From);
+                .map_or(PrimvarsRead::Nothing, PrimvarsRead::From)
+        };
+        if self.primvars.get().is_none() && self.inner().inherits_no_primvars(&self.path) {
+            return input();
         }
         match self.flat_primvars() {
-            FlatPrimvars::Own(_) => self
-                .input
-                .as_ref()
-                .map_or(PrimvarsRead::Nothing, PrimvarsRead::From),
+            FlatPrimvars::Own(_) => input(),
             FlatPrimvars::Nothing => PrimvarsRead::Nothing,
             FlatPrimvars::Composed(data) => match data.as_container() {
                 Some(composed) => PrimvarsRead::Composed(composed),
