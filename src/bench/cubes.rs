@@ -7,6 +7,7 @@ use hydra_core::data_source::DataSource;
 use hydra_core::data_source::retained::{RetainedContainer, RetainedSampled};
 use hydra_core::legacy::{MeshTopology, PrimvarDescriptor, SceneDelegate};
 use hydra_core::path::Path;
+use hydra_core::path_table::PathMap;
 use hydra_core::scene_index::PrimEntry;
 use hydra_core::schema::{
     MeshSchema, MeshTopologySchema, PrimvarSchema, PrimvarsSchema, XformSchema,
@@ -15,7 +16,6 @@ use hydra_core::sync::{Arc, RwLock, read};
 use hydra_core::token::Token;
 use hydra_core::tokens::tokens;
 use hydra_core::value::Value;
-use rustc_hash::FxHashMap;
 
 /// The ids of `n` cubes: `/World/G{i / 1000}/Cube{i}`.
 pub fn paths(n: usize) -> Vec<Path> {
@@ -37,7 +37,7 @@ fn transform(i: usize) -> DMat4 {
 
 /// The legacy delegate of the scenario: shared topology and points, a transform per prim.
 pub struct Cubes {
-    transforms: RwLock<FxHashMap<Path, DMat4>>,
+    transforms: RwLock<PathMap<DMat4>>,
     topology: MeshTopology,
     points: Value,
     color: Value,

@@ -68,6 +68,7 @@ pub mod locator_set;
 #[cfg(all(test, feature = "shuttle"))]
 mod model_check;
 pub mod path;
+pub mod path_table;
 pub mod scene_index;
 pub mod schema;
 pub mod sync;

@@ -72,6 +72,9 @@ struct PathNode {
     jump: Option<Path>,
     name: Token,
     element_count: u32,
+    /// What [`Hash`] writes; see [`table_key`].
+    key: u64,
+    /// A hash of the whole path (names from the root), the high half of the key.
     hash: u64,
     /// The live children, for interning. Entries of dropped children are removed by the
     /// child's drop; an entry may briefly be dead while that drop runs.
@@ -128,6 +131,7 @@ static ROOT: LazyLock<Path> = LazyLock::new(|| {
         jump: None,
         name: Token::empty(),
         element_count: 0,
+        key: table_key(ROOT_HASH, crate::sync::next_path_serial()),
         hash: ROOT_HASH,
         children: Mutex::new(FxHashMap::default()),
     }))
@@ -205,12 +209,14 @@ impl Path {
         if let Some(existing) = children.get(&name).and_then(Weak::upgrade) {
             return Path(existing);
         }
+        let hash = combine_hash(self.0.hash, name);
         let child = Arc::new(PathNode {
             parent: Some(self.clone()),
             jump: Some(self.jump_for_child()),
             name,
             element_count: self.0.element_count + 1,
-            hash: combine_hash(self.0.hash, name),
+            key: table_key(hash, crate::sync::next_path_serial()),
+            hash,
             children: Mutex::new(FxHashMap::default()),
         });
         children.insert(name, Arc::downgrade(&child));
@@ -361,9 +367,28 @@ impl PartialEq for Path {
 impl Eq for Path {}
 
 impl Hash for Path {
+    /// One `u64` per path, laid out for [`PathMap`](crate::path_table::PathMap) (see
+    /// [`table_key`]); any other hasher mixes it like any other integer.
     fn hash<H: Hasher>(&self, state: &mut H) {
-        state.write_u64(self.0.hash);
+        state.write_u64(self.0.key);
     }
+}
+
+/// The key a node hashes as, from the path's hash and the node's creation serial.
+///
+/// A hash table keyed by paths is read in the order its paths were made far more often than
+/// in any other (a scene is populated, synced and flattened in the order it was read), and at
+/// scale every read of a randomly hashed table is a cache and TLB miss. So the low half, which
+/// picks the bucket, follows the serial: paths made one after another land in neighbouring
+/// buckets. Within each run of 65,536 serials the low sixteen bits are XORed with a mix of the
+/// run's number. That keeps a run within its own 65,536 buckets, but a table holding every
+/// 2^k-th path made (the roots of a scene of identical assets) does not pile onto a few
+/// buckets, as the serial alone would put it on one bucket in 2^k. The high half is the
+/// path's hash of its names, which hashbrown's seven-bit tags are taken from.
+pub(crate) fn table_key(hash: u64, serial: u32) -> u64 {
+    let run = u64::from(serial >> 16);
+    let scatter = (run.wrapping_mul(0x9e37_79b9_7f4a_7c15) >> 48) as u32;
+    (hash & !0xffff_ffff) | u64::from(serial ^ scatter)
 }
 
 impl Ord for Path {

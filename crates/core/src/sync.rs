@@ -52,6 +52,13 @@ pub fn thread_slot() -> usize {
     SLOT.with(|slot| *slot)
 }
 
+/// The next path node's serial number: creation order, wrapping at 2^32. Std's atomic in
+/// every build, like [`thread_slot`]: a serial only places a path in hash tables.
+pub fn next_path_serial() -> u32 {
+    static NEXT: std::sync::atomic::AtomicU32 = std::sync::atomic::AtomicU32::new(0);
+    NEXT.fetch_add(1, std::sync::atomic::Ordering::Relaxed)
+}
+
 /// Locks a mutex, recovering the data if another thread panicked while holding it.
 pub fn lock<T: ?Sized>(mutex: &Mutex<T>) -> MutexGuard<'_, T> {
     mutex

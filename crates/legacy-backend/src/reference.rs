@@ -6,9 +6,8 @@
 //! to the sync log, so a test can compare what a
 //! renderer holds with a fresh full sync and see which prims were re-synced with which bits.
 
+use hydra_core::path_table::PathMap;
 use std::collections::BTreeMap;
-
-use rustc_hash::FxHashMap;
 
 use glam::DMat4;
 use hydra_core::filters::implicit_surface::ImplicitSurfaceSceneIndex;
@@ -147,7 +146,7 @@ impl ReferenceRenderDelegate {
 }
 
 /// The registered prims of one state type.
-type Table<S> = FxHashMap<Path, Arc<Mutex<S>>>;
+type Table<S> = PathMap<Arc<Mutex<S>>>;
 
 /// How a prim's state type finds its table in the registry.
 trait Kept: Sized + Send + 'static {

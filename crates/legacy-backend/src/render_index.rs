@@ -30,6 +30,7 @@
 //! when the sync ends, so they dirty the prims for the next sync; one that arrives while its
 //! prim is being synced is not wiped by that sync's cleaning.
 
+use hydra_core::path_table::PathMap;
 use std::panic::{AssertUnwindSafe, catch_unwind};
 
 use hydra_core::legacy::{
@@ -96,7 +97,7 @@ struct Links {
 
 #[derive(Default)]
 struct Table {
-    entries: FxHashMap<Path, Entry>,
+    entries: PathMap<Entry>,
     /// Per sync pass, the paths whose bits went from clean to dirty since the last sync (a path
     /// may repeat after a type change; a removed or already synced one is skipped): a sync
     /// costs what is dirty, not the scene's size.

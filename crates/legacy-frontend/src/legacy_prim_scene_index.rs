@@ -15,6 +15,7 @@
 //! notice instead of one per prim; the notice batching scene index after this one would have
 //! consolidated them anyway.
 
+use hydra_core::path_table::PathMap;
 use std::collections::hash_map::Entry;
 
 use hydra_core::data_source::overlay::OverlayContainer;
@@ -28,7 +29,6 @@ use hydra_core::scene_index::{
 };
 use hydra_core::sync::{Arc, Mutex, RwLock, lock, read, write};
 use hydra_core::token::Token;
-use rustc_hash::FxHashMap;
 
 use crate::data_source::LegacyPrimDataSource;
 
@@ -50,7 +50,7 @@ pub struct LegacyPrim {
 /// The legacy prims as a scene index; see the module docs.
 pub struct LegacyPrimSceneIndex {
     retained: Arc<RetainedSceneIndex>,
-    legacy: RwLock<FxHashMap<Path, Arc<LegacyPrimDataSource>>>,
+    legacy: RwLock<PathMap<Arc<LegacyPrimDataSource>>>,
     held: Mutex<Held>,
 }
 
@@ -152,10 +152,7 @@ impl LegacyPrimSceneIndex {
     }
 
     /// Records `prim`'s data source in `legacy` and returns its entry.
-    fn entry(
-        legacy: &mut FxHashMap<Path, Arc<LegacyPrimDataSource>>,
-        prim: LegacyPrim,
-    ) -> PrimEntry {
+    fn entry(legacy: &mut PathMap<Arc<LegacyPrimDataSource>>, prim: LegacyPrim) -> PrimEntry {
         let id = prim.id.clone();
         let (data, entry) = Self::build(prim);
         legacy.insert(id, data);

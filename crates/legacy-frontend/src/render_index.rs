@@ -21,10 +21,10 @@ use hydra_core::legacy::{
 };
 use hydra_core::locator_set::LocatorSet;
 use hydra_core::path::Path;
+use hydra_core::path_table::PathMap;
 use hydra_core::scene_index::{DirtiedEntry, RetainedSceneIndexError, SceneIndexHandle};
 use hydra_core::sync::{Arc, RwLock, read, write};
 use hydra_core::token::Token;
-use rustc_hash::FxHashMap;
 
 use crate::legacy_prim_scene_index::{LegacyPrim, LegacyPrimSceneIndex};
 
@@ -80,7 +80,7 @@ pub struct FrontRenderIndex {
 /// (with emulation on, the legacy scene index's prims are the table).
 struct Direct {
     sink: Arc<dyn DirectSink>,
-    prims: RwLock<FxHashMap<Path, (PrimClass, Token)>>,
+    prims: RwLock<PathMap<(PrimClass, Token)>>,
 }
 
 impl FrontRenderIndex {

@@ -5,10 +5,10 @@
 use glam::{DMat4, DVec3, Vec3};
 use hydra_core::legacy::MaterialNetwork;
 use hydra_core::path::Path;
+use hydra_core::path_table::PathMap;
 use hydra_core::sync::Arc;
 use hydra_core::token::Token;
 use hydra_core::value::Value;
-use rustc_hash::FxHashMap;
 
 use crate::xform_ops::{Op, OpKind, OpValue, Precision, local_matrix, sample, to_glam};
 
@@ -267,7 +267,7 @@ pub struct Warning {
 #[derive(Clone, Debug, Default)]
 pub struct Scene {
     prims: Vec<ScenePrim>,
-    by_path: FxHashMap<Path, usize>,
+    by_path: PathMap<usize>,
     /// The warnings, in prim order.
     pub warnings: Vec<Warning>,
 }

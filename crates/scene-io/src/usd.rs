@@ -147,7 +147,7 @@ fn extract(source: &dyn Source) -> Result<Scene, String> {
     // prim's path is its parent's plus one name (parsing each full path would cost its depth
     // in name lookups).
     let mut way_down: Vec<(usize, usize)> = Vec::new();
-    let mut seen: rustc_hash::FxHashSet<Path> = rustc_hash::FxHashSet::default();
+    let mut seen: hydra_core::path_table::PathSet = hydra_core::path_table::PathSet::default();
     let mut previous = String::new();
     for usd_path in paths {
         let text = usd_path.to_string();

@@ -22,9 +22,9 @@
 //! and everything they reach. A batch that reaches no dependency and does not touch
 //! `__dependencies` is forwarded as it came, without copying.
 
+use crate::path_table::PathMap;
 use std::collections::{BTreeMap, BTreeSet, VecDeque};
 
-use rustc_hash::FxHashMap;
 use smallvec::SmallVec;
 
 use crate::data_source::Names;
@@ -66,7 +66,7 @@ impl Node {
 
 #[derive(Default)]
 struct Table {
-    nodes: FxHashMap<Path, Node>,
+    nodes: PathMap<Node>,
     dependency_count: usize,
 }
 
@@ -264,7 +264,7 @@ impl DependencyForwardingSceneIndex {
     /// Runs the worklist from `seeds` and returns one entry per reached prim, seeds first.
     fn propagate(&self, table: &mut Table, seeds: Vec<(Path, LocatorSet)>) -> Vec<DirtiedEntry> {
         let mut out: Vec<DirtiedEntry> = Vec::new();
-        let mut at: FxHashMap<Path, usize> = FxHashMap::default();
+        let mut at: PathMap<usize> = PathMap::default();
         let mut work: VecDeque<(Path, LocatorSet)> = seeds.into();
         while let Some((path, locators)) = work.pop_front() {
             let index = *at.entry(path.clone()).or_insert_with(|| {
@@ -356,7 +356,7 @@ impl SceneIndexObserver for DependencyForwardingSceneIndex {
                 table.dependents_of_subtree(&entry.path, &mut seeds);
             }
             // Dependents inside the removed subtrees are gone with them.
-            let removed: rustc_hash::FxHashSet<Path> =
+            let removed: crate::path_table::PathSet =
                 entries.iter().map(|e| e.path.clone()).collect();
             seeds.retain(|(dependent, _)| !dependent.ancestors().any(|a| removed.contains(&a)));
             for entry in entries {

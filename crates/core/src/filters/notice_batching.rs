@@ -21,9 +21,8 @@
 //! queued removals (none in the common batch of inserts and dirties): each queued entry checks
 //! its ancestor at each such depth once, at flush, never its whole ancestor chain.
 
+use crate::path_table::PathMap;
 use std::collections::BTreeSet;
-
-use rustc_hash::FxHashMap;
 
 use crate::data_source::Names;
 use crate::locator_set::LocatorSet;
@@ -42,7 +41,7 @@ struct Queue {
     depth: usize,
     sequence: u64,
     /// Latest removal of each path.
-    removed: FxHashMap<Path, u64>,
+    removed: PathMap<u64>,
     /// The element counts of the removed paths: the only ancestors worth checking.
     removed_depths: BTreeSet<usize>,
     /// Latest type and sequence of each added path, in first-seen order.
@@ -50,11 +49,11 @@ struct Queue {
     /// Where each path of `added[..indexed]` is. A batch that arrives when nothing is queued
     /// is kept unindexed (a batch holds each path once, by the order rules): the common flush
     /// of one batch of inserts then builds no map; any later notice indexes it first.
-    added_at: FxHashMap<Path, usize>,
+    added_at: PathMap<usize>,
     indexed: usize,
     /// Locators and latest sequence of each dirtied path, in first-seen order.
     dirtied: Vec<(Path, LocatorSet, u64)>,
-    dirtied_at: FxHashMap<Path, usize>,
+    dirtied_at: PathMap<usize>,
 }
 
 impl Queue {

@@ -21,7 +21,8 @@
 //!
 //! [`SceneIndexObserver::prims_renamed`]: super::SceneIndexObserver::prims_renamed
 
-use rustc_hash::{FxHashMap, FxHashSet};
+use crate::path_table::{PathMap, PathSet};
+use rustc_hash::FxHashSet;
 
 use super::{PrimView, SceneIndex};
 use crate::locator_set::LocatorSet;
@@ -66,7 +67,7 @@ pub struct RenamedEntry {
 /// parents before children, otherwise keeping the given order.
 pub fn order_added(entries: &mut Vec<AddedEntry>) {
     if entries.len() > 1 && has_repeats(entries) {
-        let mut first_at: FxHashMap<Path, usize> = FxHashMap::default();
+        let mut first_at: PathMap<usize> = PathMap::default();
         let mut kept: Vec<AddedEntry> = Vec::with_capacity(entries.len());
         for entry in entries.drain(..) {
             match first_at.get(&entry.path) {
@@ -136,7 +137,7 @@ pub fn prune_removed(entries: &mut Vec<RemovedEntry>) {
     }
     let mut sorted: Vec<&Path> = entries.iter().map(|e| &e.path).collect();
     sorted.sort_unstable();
-    let mut covered: FxHashSet<Path> = FxHashSet::default();
+    let mut covered: PathSet = PathSet::default();
     let mut root: Option<&Path> = None;
     for path in sorted {
         match root {
@@ -148,7 +149,7 @@ pub fn prune_removed(entries: &mut Vec<RemovedEntry>) {
             _ => root = Some(path),
         }
     }
-    let mut emitted: FxHashSet<Path> = FxHashSet::default();
+    let mut emitted: PathSet = PathSet::default();
     entries.retain(|entry| !covered.contains(&entry.path) && emitted.insert(entry.path.clone()));
 }
 
@@ -157,7 +158,7 @@ pub fn merge_dirtied(entries: &mut Vec<DirtiedEntry>) {
     if entries.len() < 2 {
         return;
     }
-    let mut first_at: FxHashMap<Path, usize> = FxHashMap::default();
+    let mut first_at: PathMap<usize> = PathMap::default();
     let mut kept: Vec<DirtiedEntry> = Vec::with_capacity(entries.len());
     for entry in entries.drain(..) {
         match first_at.get(&entry.path) {

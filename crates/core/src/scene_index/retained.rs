@@ -25,7 +25,7 @@
 //! Mutations may come from any thread, but notices of concurrent mutations can interleave in
 //! any order: like Hydra, expect one thread to drive the changes of a scene.
 
-use rustc_hash::FxHashMap;
+use crate::path_table::PathMap;
 use smallvec::SmallVec;
 
 use super::notice::{self, AddedEntry, DirtiedEntry, RemovedEntry, RenamedEntry};
@@ -175,13 +175,13 @@ impl Children {
 }
 
 struct Table {
-    nodes: FxHashMap<Path, Node>,
+    nodes: PathMap<Node>,
     next_seq: u64,
 }
 
 impl Table {
     fn new() -> Table {
-        let mut nodes = FxHashMap::default();
+        let mut nodes = PathMap::default();
         nodes.insert(
             Path::root(),
             Node {
@@ -496,7 +496,7 @@ impl RetainedSceneIndex {
             let detached = table.detach_subtree(old);
             table.ensure_ancestors(new, &mut added);
             // Pre-order: each node's parent has already been given its new path.
-            let mut new_paths: FxHashMap<Path, Path> = FxHashMap::default();
+            let mut new_paths: PathMap<Path> = PathMap::default();
             for (index, (old_path, node)) in detached.into_iter().enumerate() {
                 let new_path = if index == 0 {
                     new.clone()

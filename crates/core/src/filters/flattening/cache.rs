@@ -7,7 +7,7 @@
 //! nodes made together next to each other, where a walk through the map took a cache miss a
 //! prim (the bucket's key compare was two thirds of the walk); see ARCHITECTURE.md.
 
-use rustc_hash::FxHashMap;
+use crate::path_table::PathMap;
 use smallvec::SmallVec;
 
 use super::{Chunked, Entry, Name, Worlds};
@@ -32,7 +32,7 @@ struct Node {
 /// The cached entries and the world matrices they point into; see the module docs.
 #[derive(Default)]
 pub(super) struct Cache {
-    index: FxHashMap<Path, u32>,
+    index: PathMap<u32>,
     /// `None` is a vacant node, listed in `vacant` for reuse.
     nodes: Chunked<Option<Node>, NODE_CHUNK>,
     vacant: Vec<u32>,
