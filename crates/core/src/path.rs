@@ -1,9 +1,10 @@
 //! Absolute prim paths.
 //!
 //! A [`Path`] is an interned, immutable chain of nodes (`/`, `/World`, `/World/Chair`), each
-//! holding its parent, its name and a hash of the whole path computed once. Interning makes
-//! equal paths the same node however they were built, so clone, equality and hashing are O(1)
-//! at any depth, like `SdfPath`. Each node keeps a table of its live children, so building a
+//! holding its parent, its name and a hash of the whole path computed once (laid out for the
+//! tables of [`crate::path_table`], whose buckets follow the order paths were made in).
+//! Interning makes equal paths the same node however they were built, so clone, equality and
+//! hashing are O(1) at any depth, like `SdfPath`. Each node keeps a table of its live children, so building a
 //! child locks only its parent's table (no global lock). Ordering is element-wise by token
 //! bytes, a prefix first, so sorting paths gives a pre-order (parents before children).
 //!
