@@ -44,6 +44,12 @@ pub struct Options {
     pub threads: usize,
     /// Rounds of the translation throughput.
     pub rounds: usize,
+    /// Called before each run of the sync comparisons to hand what earlier runs freed back to
+    /// the system (the CLI passes glibc's `malloc_trim`), so that every run, at every size,
+    /// pays for its pages as a process's first populate does. Without it an allocator keeps a
+    /// 100k run's freed memory for the next run but unmaps a 1M run's (its blocks are past the
+    /// mapping threshold), and the scaling ratios would be measuring page faults.
+    pub release_memory: Option<fn()>,
 }
 
 impl Options {
@@ -56,6 +62,7 @@ impl Options {
             repeats: 5,
             threads,
             rounds: 200_000,
+            release_memory: None,
         }
     }
 
@@ -67,6 +74,7 @@ impl Options {
             repeats: 3,
             threads,
             rounds: 50_000,
+            release_memory: None,
         }
     }
 
@@ -78,6 +86,7 @@ impl Options {
             repeats: 1,
             threads: 2,
             rounds: 10,
+            release_memory: None,
         }
     }
 }
@@ -175,21 +184,31 @@ fn pool(threads: usize) -> Result<rayon::ThreadPool, BenchError> {
         })
 }
 
-/// The best of `repeats` runs of `way` over `n` cubes on `pool`, by each phase separately.
-fn best(way: Way, n: usize, repeats: usize, pool: &rayon::ThreadPool) -> Run {
-    best_of_each(&[way], n, repeats, pool)
+/// How many runs a best is taken of, and what runs before each ([`Options::release_memory`]).
+#[derive(Clone, Copy)]
+struct Runs {
+    repeats: usize,
+    release_memory: Option<fn()>,
+}
+
+/// The best of `runs.repeats` runs of `way` over `n` cubes on `pool`, by each phase separately.
+fn best(way: Way, n: usize, runs: Runs, pool: &rayon::ThreadPool) -> Run {
+    best_of_each(&[way], n, runs, pool)
         .pop()
         .expect("one way, one best")
 }
 
-/// The best of `repeats` runs of each of `ways` over `n` cubes on `pool`, by each phase
+/// The best of `runs.repeats` runs of each of `ways` over `n` cubes on `pool`, by each phase
 /// separately, the ways taking turns (one run of each per round): a ratio of two ways then
 /// compares runs made seconds apart, not minutes.
-fn best_of_each(ways: &[Way], n: usize, repeats: usize, pool: &rayon::ThreadPool) -> Vec<Run> {
+fn best_of_each(ways: &[Way], n: usize, runs: Runs, pool: &rayon::ThreadPool) -> Vec<Run> {
     let paths = cubes::paths(n);
     let mut best: Vec<Option<Run>> = ways.iter().map(|_| None).collect();
-    for _ in 0..repeats.max(1) {
+    for _ in 0..runs.repeats.max(1) {
         for (way, best) in ways.iter().zip(&mut best) {
+            if let Some(release) = runs.release_memory {
+                release();
+            }
             let run = pool.install(|| sync::run(*way, &paths));
             *best = Some(match best.take() {
                 None => run,
@@ -256,7 +275,13 @@ pub fn check(n: usize) -> Result<(), BenchError> {
     let pool = pool(2)?;
     let runs: Vec<(Way, Run)> = [Way::Direct, Way::Emulated, Way::Native, Way::Standard]
         .into_iter()
-        .map(|way| (way, best(way, n, 1, &pool)))
+        .map(|way| {
+            let once = Runs {
+                repeats: 1,
+                release_memory: None,
+            };
+            (way, best(way, n, once, &pool))
+        })
         .collect();
     let (first, reference) = &runs[0];
     for (way, run) in &runs[1..] {
@@ -270,18 +295,22 @@ pub fn check(n: usize) -> Result<(), BenchError> {
 /// Measures the report; `progress` hears the name of each step before it runs.
 pub fn run(options: &Options, progress: &mut dyn FnMut(&str)) -> Result<Report, BenchError> {
     let (n, repeats, threads) = (options.prims, options.repeats, options.threads.max(1));
+    let runs = Runs {
+        repeats,
+        release_memory: options.release_memory,
+    };
     let many = pool(threads)?;
     let one = pool(1)?;
     let mut figures = Vec::new();
     progress("direct, emulated, native and standard sync");
-    let mut runs = best_of_each(
+    let mut best_runs = best_of_each(
         &[Way::Direct, Way::Emulated, Way::Native, Way::Standard],
         n,
-        repeats,
+        runs,
         &many,
     )
     .into_iter();
-    let mut next = || runs.next().expect("a run of each way");
+    let mut next = || best_runs.next().expect("a run of each way");
     let (direct, emulated, native, standard) = (next(), next(), next(), next());
     for (way, run) in [(Way::Emulated, &emulated), (Way::Native, &native)] {
         if state(run) != state(&direct) {
@@ -299,8 +328,8 @@ pub fn run(options: &Options, progress: &mut dyn FnMut(&str)) -> Result<Report, 
         Some("at most 2, aim 1.2"),
     ));
     progress("one-thread sync");
-    let mut runs = best_of_each(&[Way::Direct, Way::Emulated], n, repeats, &one).into_iter();
-    let mut next = || runs.next().expect("a run of each way");
+    let mut best_runs = best_of_each(&[Way::Direct, Way::Emulated], n, runs, &one).into_iter();
+    let mut next = || best_runs.next().expect("a run of each way");
     let (direct_1, emulated_1) = (next(), next());
     figures.push(emulated_over_direct(
         "emulated_over_direct_sync_1thread",
@@ -368,10 +397,14 @@ pub fn run(options: &Options, progress: &mut dyn FnMut(&str)) -> Result<Report, 
     // three reads the machine's noise as a scaling cost.
     // The direct path beside it says how much of the step is the machine's (a table and a
     // delegate ten times larger) and how much the emulation's.
-    let mut at_large =
-        best_of_each(&[Way::Direct, Way::Emulated], large, repeats, &many).into_iter();
+    let mut at_large = best_of_each(&[Way::Direct, Way::Emulated], large, runs, &many).into_iter();
     let mut next = || at_large.next().expect("a run of each way");
     let (direct_large, emulated_large) = (next(), next());
+    let fresh = if options.release_memory.is_some() {
+        ", every run into pages handed back to the system"
+    } else {
+        ""
+    };
     let scaling = |key, what: &str, phase: fn(&Run) -> Duration| {
         let (emulated_large, emulated) = (
             ns_per(phase(&emulated_large), large),
@@ -385,7 +418,7 @@ pub fn run(options: &Options, progress: &mut dyn FnMut(&str)) -> Result<Report, 
             key,
             emulated_large / emulated,
             format!(
-                "emulated {what} per prim, {large} cubes over {n}, best of {repeats} each: {emulated_large:.0} over {emulated:.0} ns/prim (direct: {direct_large:.0} over {direct:.0}, ratio {:.2})",
+                "emulated {what} per prim, {large} cubes over {n}, best of {repeats} each{fresh}: {emulated_large:.0} over {emulated:.0} ns/prim (direct: {direct_large:.0} over {direct:.0}, ratio {:.2})",
                 direct_large / direct
             ),
             Some("at most 1.3"),
@@ -570,8 +603,11 @@ pub fn plots(
         let mut points = Vec::new();
         for &n in &sizes {
             progress(&format!("{name}, {n} cubes"));
-            let repeats = if n >= 1_000_000 { 1 } else { options.repeats };
-            let run = best(way, n, repeats, &many);
+            let runs = Runs {
+                repeats: if n >= 1_000_000 { 1 } else { options.repeats },
+                release_memory: options.release_memory,
+            };
+            let run = best(way, n, runs, &many);
             points.push((n as f64, ns_per(run.first_sync, n)));
         }
         curves.push(plot::Series {

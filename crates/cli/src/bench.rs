@@ -36,11 +36,12 @@ pub fn run(args: &Args, out: &mut impl Write) -> Result<(), CliError> {
             threads: args.threads,
         });
     }
-    let options = if args.quick {
+    let mut options = if args.quick {
         hydra::bench::Options::quick(args.threads)
     } else {
         hydra::bench::Options::full(args.threads)
     };
+    options.release_memory = memory::release_freed();
     let bar = progress("measuring".to_owned());
     let mut report = hydra::bench::run(&options, &mut |step| bar.set_message(step.to_owned()))?;
     bar.set_message("over-invalidation".to_owned());

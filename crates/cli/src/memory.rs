@@ -72,6 +72,26 @@ struct MallInfo2 {
 #[allow(unsafe_code)]
 unsafe extern "C" {
     fn mallinfo2() -> MallInfo2;
+    fn malloc_trim(pad: usize) -> i32;
+}
+
+/// Hands the heap's free pages back to the system (glibc's `malloc_trim`), for
+/// [`hydra::bench::Options::release_memory`]; `None` where there is no such call.
+#[cfg(all(target_os = "linux", target_env = "gnu"))]
+pub fn release_freed() -> Option<fn()> {
+    #[allow(unsafe_code)]
+    fn trim() {
+        // SAFETY: malloc_trim takes a byte count, returns whether it released anything, and
+        // only gives free pages of the allocator's own heap back to the system.
+        unsafe { malloc_trim(0) };
+    }
+    Some(trim)
+}
+
+/// Hands the heap's free pages back to the system: nothing to call off glibc.
+#[cfg(not(all(target_os = "linux", target_env = "gnu")))]
+pub fn release_freed() -> Option<fn()> {
+    None
 }
 
 /// Heap bytes in use (allocated small blocks plus mapped large ones).
