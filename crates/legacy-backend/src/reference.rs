@@ -6,7 +6,6 @@
 //! to the sync log, so a test can compare what a
 //! renderer holds with a fresh full sync and see which prims were re-synced with which bits.
 
-use hydra_core::path_table::PathMap;
 use std::collections::BTreeMap;
 
 use glam::DMat4;
@@ -19,6 +18,7 @@ use hydra_core::legacy::{
     RprimDirtyBits, SceneDelegate, SprimDirtyBits,
 };
 use hydra_core::path::Path;
+use hydra_core::path_table::PathMap;
 use hydra_core::sync::{Arc, Mutex, lock};
 use hydra_core::token::Token;
 use hydra_core::tokens::tokens;

@@ -30,7 +30,6 @@
 //! when the sync ends, so they dirty the prims for the next sync; one that arrives while its
 //! prim is being synced is not wiped by that sync's cleaning.
 
-use hydra_core::path_table::PathMap;
 use std::panic::{AssertUnwindSafe, catch_unwind};
 
 use hydra_core::legacy::{
@@ -39,6 +38,7 @@ use hydra_core::legacy::{
 };
 use hydra_core::locator_set::LocatorSet;
 use hydra_core::path::Path;
+use hydra_core::path_table::PathMap;
 use hydra_core::scene_index::{
     AddedEntry, DirtiedEntry, RemovedEntry, SceneIndex, SceneIndexHandle, SceneIndexObserver,
 };

@@ -15,7 +15,6 @@
 //! notice instead of one per prim; the notice batching scene index after this one would have
 //! consolidated them anyway.
 
-use hydra_core::path_table::PathMap;
 use std::collections::hash_map::Entry;
 
 use hydra_core::data_source::overlay::OverlayContainer;
@@ -23,6 +22,7 @@ use hydra_core::data_source::{ContainerHandle, Names};
 use hydra_core::legacy::{PrimClass, SceneDelegate};
 use hydra_core::locator_set::LocatorSet;
 use hydra_core::path::Path;
+use hydra_core::path_table::PathMap;
 use hydra_core::scene_index::{
     DirtiedEntry, HeldAdded, NoticeSender, Prim, PrimEntry, RetainedSceneIndex,
     RetainedSceneIndexError, SceneIndex,

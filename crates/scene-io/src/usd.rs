@@ -12,6 +12,7 @@
 use std::path::Path as FilePath;
 
 use hydra_core::path::Path;
+use hydra_core::path_table::PathSet;
 use hydra_core::token::Token;
 use hydra_core::tokens::tokens;
 use openusd::sdf::{Path as UsdPath, Value as UsdValue};
@@ -147,7 +148,7 @@ fn extract(source: &dyn Source) -> Result<Scene, String> {
     // prim's path is its parent's plus one name (parsing each full path would cost its depth
     // in name lookups).
     let mut way_down: Vec<(usize, usize)> = Vec::new();
-    let mut seen: hydra_core::path_table::PathSet = hydra_core::path_table::PathSet::default();
+    let mut seen = PathSet::default();
     let mut previous = String::new();
     for usd_path in paths {
         let text = usd_path.to_string();

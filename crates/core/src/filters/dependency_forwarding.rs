@@ -22,7 +22,6 @@
 //! and everything they reach. A batch that reaches no dependency and does not touch
 //! `__dependencies` is forwarded as it came, without copying.
 
-use crate::path_table::PathMap;
 use std::collections::{BTreeMap, BTreeSet, VecDeque};
 
 use smallvec::SmallVec;
@@ -31,6 +30,7 @@ use crate::data_source::Names;
 use crate::locator::Locator;
 use crate::locator_set::LocatorSet;
 use crate::path::Path;
+use crate::path_table::{PathMap, PathSet};
 use crate::scene_index::filter_input::FilterInput;
 use crate::scene_index::notice::{AddedEntry, DirtiedEntry, RemovedEntry};
 use crate::scene_index::{NoticeSender, Prim, SceneIndex, SceneIndexHandle, SceneIndexObserver};
@@ -356,8 +356,7 @@ impl SceneIndexObserver for DependencyForwardingSceneIndex {
                 table.dependents_of_subtree(&entry.path, &mut seeds);
             }
             // Dependents inside the removed subtrees are gone with them.
-            let removed: crate::path_table::PathSet =
-                entries.iter().map(|e| e.path.clone()).collect();
+            let removed: PathSet = entries.iter().map(|e| e.path.clone()).collect();
             seeds.retain(|(dependent, _)| !dependent.ancestors().any(|a| removed.contains(&a)));
             for entry in entries {
                 table.remove_subtree(&entry.path);

@@ -21,12 +21,12 @@
 //! queued removals (none in the common batch of inserts and dirties): each queued entry checks
 //! its ancestor at each such depth once, at flush, never its whole ancestor chain.
 
-use crate::path_table::PathMap;
 use std::collections::BTreeSet;
 
 use crate::data_source::Names;
 use crate::locator_set::LocatorSet;
 use crate::path::Path;
+use crate::path_table::PathMap;
 use crate::scene_index::filter_input::FilterInput;
 use crate::scene_index::notice::{
     self, AddedEntry, DirtiedEntry, RemovedEntry, renamed_to_removed_and_added,

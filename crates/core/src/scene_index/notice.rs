@@ -21,12 +21,12 @@
 //!
 //! [`SceneIndexObserver::prims_renamed`]: super::SceneIndexObserver::prims_renamed
 
-use crate::path_table::{PathMap, PathSet};
 use rustc_hash::FxHashSet;
 
 use super::{PrimView, SceneIndex};
 use crate::locator_set::LocatorSet;
 use crate::path::Path;
+use crate::path_table::{PathMap, PathSet};
 use crate::token::Token;
 
 /// A prim was added (or resynced).

@@ -25,7 +25,6 @@
 //! Mutations may come from any thread, but notices of concurrent mutations can interleave in
 //! any order: like Hydra, expect one thread to drive the changes of a scene.
 
-use crate::path_table::PathMap;
 use smallvec::SmallVec;
 
 use super::notice::{self, AddedEntry, DirtiedEntry, RemovedEntry, RenamedEntry};
@@ -34,6 +33,7 @@ use super::{NoticeSender, Prim, SceneIndex};
 use crate::data_source::{ContainerHandle, Names};
 use crate::locator_set::LocatorSet;
 use crate::path::Path;
+use crate::path_table::PathMap;
 use crate::sync::{Arc, RwLock, read, write};
 use crate::token::Token;
 

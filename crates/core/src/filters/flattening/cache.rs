@@ -7,13 +7,13 @@
 //! nodes made together next to each other, where a walk through the map took a cache miss a
 //! prim (the bucket's key compare was two thirds of the walk); see ARCHITECTURE.md.
 
-use crate::path_table::PathMap;
 use smallvec::SmallVec;
 
 use super::{Chunked, Entry, Name, Worlds};
 use crate::locator::Locator;
 use crate::locator_set::LocatorSet;
 use crate::path::Path;
+use crate::path_table::PathMap;
 use crate::scene_index::notice::DirtiedEntry;
 
 /// No node: the end of a sibling list, or a leaf's first child.
