@@ -368,8 +368,9 @@ impl PartialEq for Path {
 impl Eq for Path {}
 
 impl Hash for Path {
-    /// One `u64` per path, laid out for [`PathMap`](crate::path_table::PathMap) (see
-    /// [`table_key`]); any other hasher mixes it like any other integer.
+    /// One `u64` per path, laid out for [`PathMap`](crate::path_table::PathMap): its low half
+    /// follows the order paths were made in, its high half is a hash of the names. Any other
+    /// hasher mixes it like any other integer.
     fn hash<H: Hasher>(&self, state: &mut H) {
         state.write_u64(self.0.key);
     }
