@@ -700,6 +700,21 @@ mod tests {
     }
 
     #[test]
+    fn memory_is_released_before_every_run() {
+        static RELEASED: hydra_core::sync::AtomicU64 = hydra_core::sync::AtomicU64::new(0);
+        fn count() {
+            RELEASED.fetch_add(1, hydra_core::sync::Ordering::Relaxed);
+        }
+        let runs = Runs {
+            repeats: 3,
+            release_memory: Some(count),
+        };
+        let pool = pool(1).expect("a pool");
+        best_of_each(&[Way::Direct, Way::Emulated], 20, runs, &pool);
+        assert_eq!(RELEASED.load(hydra_core::sync::Ordering::Relaxed), 6);
+    }
+
+    #[test]
     fn the_plots_draw_every_curve() {
         let charts = plots(&Options::tiny(), &mut |_| {}).expect("plots");
         assert_eq!(charts.len(), 2);

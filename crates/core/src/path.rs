@@ -4,9 +4,10 @@
 //! holding its parent, its name and a hash of the whole path computed once (laid out for the
 //! tables of [`crate::path_table`], whose buckets follow the order paths were made in).
 //! Interning makes equal paths the same node however they were built, so clone, equality and
-//! hashing are O(1) at any depth, like `SdfPath`. Each node keeps a table of its live children, so building a
-//! child locks only its parent's table (no global lock). Ordering is element-wise by token
-//! bytes, a prefix first, so sorting paths gives a pre-order (parents before children).
+//! hashing are O(1) at any depth, like `SdfPath`. Each node keeps a table of its live
+//! children, so building a child locks only its parent's table (no global lock). Ordering is
+//! element-wise by token bytes, a prefix first, so sorting paths gives a pre-order (parents
+//! before children).
 //!
 //! Only prim paths are modelled: property paths (`/A.attr`), variant selections and relative
 //! paths are rejected by [`Path::parse`]. A prim name starts with a letter or `_` and continues
