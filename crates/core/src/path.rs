@@ -567,6 +567,41 @@ mod tests {
     }
 
     #[test]
+    fn paths_made_in_a_row_hash_to_neighbouring_buckets() {
+        use crate::path_table::PathHasher;
+        use std::hash::{BuildHasher, BuildHasherDefault};
+        let parent = p("/HashedInARow");
+        let children: Vec<Path> = (0..64)
+            .map(|i| parent.child_unchecked(Token::new(&format!("C{i}"))))
+            .collect();
+        let hasher = BuildHasherDefault::<PathHasher>::default();
+        for child in &children {
+            let key = hasher.hash_one(child);
+            assert_eq!(
+                key, child.0.key,
+                "a path table sees the node's key as it is"
+            );
+            assert_eq!(
+                key >> 32,
+                child.0.hash >> 32,
+                "the high half is the names' hash"
+            );
+        }
+        // Other tests' threads may make paths between two of ours, rarely between most.
+        let mut steps: Vec<u32> = children
+            .windows(2)
+            .map(|pair| {
+                (hasher.hash_one(&pair[0]) as u32).abs_diff(hasher.hash_one(&pair[1]) as u32)
+            })
+            .collect();
+        steps.sort_unstable();
+        assert!(
+            steps[steps.len() / 2] < 16,
+            "bucket steps between neighbours: {steps:?}"
+        );
+    }
+
+    #[test]
     fn prefix_operations() {
         assert!(p("/A/B/C").has_prefix(&p("/A/B")));
         assert!(p("/A/B").has_prefix(&p("/A/B")));
