@@ -433,12 +433,24 @@ impl Inner {
         }
     }
 
-    /// Caches one prim computed from data got at `epoch` (as [`Inner::store`]).
-    fn store_one(&self, epoch: u64, path: &Path, put: impl FnOnce(&mut Worlds, &mut Entry)) {
+    /// Caches one prim computed from data got at `epoch` (as [`Inner::store`]); `parent` is
+    /// the node of its parent if a look at the cache at `epoch` found one.
+    fn store_one(
+        &self,
+        epoch: u64,
+        path: &Path,
+        parent: Option<u32>,
+        put: impl FnOnce(&mut Worlds, &mut Entry),
+    ) {
         let mut cache = write(&self.cache);
-        if self.epoch.load(Ordering::Acquire) == epoch
-            && let Some((worlds, entry)) = cache.slot(path)
-        {
+        if self.epoch.load(Ordering::Acquire) != epoch {
+            return;
+        }
+        let slot = match parent {
+            Some(parent) => cache.child_slot(path, parent),
+            None => cache.slot(path),
+        };
+        if let Some((worlds, entry)) = slot {
             put(worlds, entry);
         }
     }
@@ -463,7 +475,7 @@ impl Inner {
                 compose(self.precision, world, matrix, local.reset)
             })
             .unwrap_or(DMat4::IDENTITY);
-        self.store_one(epoch, path, |_, entry| {
+        self.store_one(epoch, path, None, |_, entry| {
             if entry.kept_offset(shutter_offset).is_none() {
                 let offsets = &mut entry.others_mut().offsets;
                 if offsets.len() < KEPT_OFFSETS {

@@ -7,6 +7,8 @@
 //! nodes made together next to each other, where a walk through the map took a cache miss a
 //! prim (the bucket's key compare was two thirds of the walk); see ARCHITECTURE.md.
 
+use std::collections::hash_map::Entry as Slot;
+
 use smallvec::SmallVec;
 
 use super::{Chunked, Entry, Name, Worlds};
@@ -42,7 +44,16 @@ pub(super) struct Cache {
 impl Cache {
     /// The entry of `path`, if cached or registered as a cached path's ancestor.
     pub(super) fn get(&self, path: &Path) -> Option<&Entry> {
-        let &at = self.index.get(path)?;
+        self.entry_at(self.find(path)?)
+    }
+
+    /// The node of `path`, if registered.
+    pub(super) fn find(&self, path: &Path) -> Option<u32> {
+        self.index.get(path).copied()
+    }
+
+    /// The entry of node `at`.
+    pub(super) fn entry_at(&self, at: u32) -> Option<&Entry> {
         self.node(at).map(|node| &node.entry)
     }
 
@@ -70,6 +81,27 @@ impl Cache {
         let at = match self.index.get(path) {
             Some(&at) => at,
             None => self.register(path)?,
+        };
+        let node = self.nodes.get_mut(at)?.as_mut()?;
+        Some((&mut self.worlds, &mut node.entry))
+    }
+
+    /// [`Cache::slot`] for `path` whose parent is node `parent`, found in a look at the cache
+    /// since which nothing was invalidated (only an invalidation frees a node): one probe of
+    /// the index finds the path or where it goes.
+    pub(super) fn child_slot(
+        &mut self,
+        path: &Path,
+        parent: u32,
+    ) -> Option<(&mut Worlds, &mut Entry)> {
+        let at = match self.index.entry(path.clone()) {
+            Slot::Occupied(known) => *known.get(),
+            Slot::Vacant(vacant) => *vacant.insert(place(
+                &mut self.nodes,
+                &mut self.vacant,
+                path.clone(),
+                parent,
+            )?),
         };
         let node = self.nodes.get_mut(at)?.as_mut()?;
         Some((&mut self.worlds, &mut node.entry))
@@ -111,23 +143,7 @@ impl Cache {
 
     /// A new node for `path`, first among the children of `parent` (`NONE` for the root).
     fn add_node(&mut self, path: Path, parent: u32) -> Option<u32> {
-        let first_sibling = self.node(parent).map_or(NONE, |node| node.first_child);
-        let node = Node {
-            path: path.clone(),
-            entry: Entry::default(),
-            first_child: NONE,
-            next_sibling: first_sibling,
-        };
-        let at = match self.vacant.pop() {
-            Some(at) => {
-                *self.nodes.get_mut(at)? = Some(node);
-                at
-            }
-            None => self.nodes.push(Some(node), NONE)?,
-        };
-        if let Some(parent) = self.node_mut(parent) {
-            parent.first_child = at;
-        }
+        let at = place(&mut self.nodes, &mut self.vacant, path.clone(), parent)?;
         self.index.insert(path, at);
         Some(at)
     }
@@ -245,6 +261,37 @@ impl Cache {
     }
 }
 
+/// Puts a node for `path` in `nodes` (in a vacant place if there is one), first among the
+/// children of `parent` (`NONE` for the root); the caller indexes it.
+fn place(
+    nodes: &mut Chunked<Option<Node>, NODE_CHUNK>,
+    vacant: &mut Vec<u32>,
+    path: Path,
+    parent: u32,
+) -> Option<u32> {
+    let first_sibling = nodes
+        .get(parent)
+        .and_then(Option::as_ref)
+        .map_or(NONE, |node| node.first_child);
+    let node = Node {
+        path,
+        entry: Entry::default(),
+        first_child: NONE,
+        next_sibling: first_sibling,
+    };
+    let at = match vacant.pop() {
+        Some(at) => {
+            *nodes.get_mut(at)? = Some(node);
+            at
+        }
+        None => nodes.push(Some(node), NONE)?,
+    };
+    if let Some(Some(parent)) = nodes.get_mut(parent) {
+        parent.first_child = at;
+    }
+    Some(at)
+}
+
 #[cfg(test)]
 mod tests {
     use std::collections::BTreeSet;
@@ -275,8 +322,14 @@ mod tests {
         p(&text)
     }
 
+    /// Caches `path`'s transform as a read does: through its parent's node when the parent is
+    /// registered, else registering the chain.
     fn cache_xform(cache: &mut Cache, path: &Path) {
-        if let Some((_, entry)) = cache.slot(path) {
+        let slot = match path.parent().and_then(|parent| cache.find(parent)) {
+            Some(parent) => cache.child_slot(path, parent),
+            None => cache.slot(path),
+        };
+        if let Some((_, entry)) = slot {
             entry.xform = World::UNAUTHORED;
         }
     }

@@ -77,7 +77,7 @@ impl Inner {
     ) -> A::Output {
         // One look at the cache for the prim and its parent: a reader going down the hierarchy
         // (a sync, a traversal) finds the parent cached, and then nothing is walked.
-        let parent_passed = {
+        let (parent_passed, parent_at) = {
             let cache = read(&self.cache);
             if let Some(output) = cache
                 .get(path)
@@ -85,9 +85,11 @@ impl Inner {
             {
                 return output;
             }
-            path.parent()
-                .and_then(|parent| cache.get(parent))
-                .and_then(|entry| A::cached_passed(&cache.worlds, entry))
+            let parent_at = path.parent().and_then(|parent| cache.find(parent));
+            let passed = parent_at
+                .and_then(|at| cache.entry_at(at))
+                .and_then(|entry| A::cached_passed(&cache.worlds, entry));
+            (passed, parent_at)
         };
         let opinion = A::read(own);
         if A::decides(&opinion) {
@@ -106,7 +108,7 @@ impl Inner {
             let (own_passed, result) = A::inherit(self, path, &passed, opinion);
             if A::worth_caching(&result) {
                 let output = result.clone();
-                self.store_one(epoch, path, |worlds, entry| {
+                self.store_one(epoch, path, parent_at, |worlds, entry| {
                     A::store(worlds, entry, own_passed, output)
                 });
             }
