@@ -257,6 +257,13 @@ fn emulated_over_direct(
     )
 }
 
+fn threads_text(threads: usize) -> String {
+    match threads {
+        1 => "1 thread".to_owned(),
+        _ => format!("{threads} sync threads"),
+    }
+}
+
 fn ns_per(time: Duration, n: usize) -> f64 {
     time.as_secs_f64() * 1e9 / n.max(1) as f64
 }
@@ -320,10 +327,15 @@ pub fn run(options: &Options, progress: &mut dyn FnMut(&str)) -> Result<Report, 
             });
         }
     }
+    let fresh = if options.release_memory.is_some() {
+        ", every run into pages handed back to the system"
+    } else {
+        ""
+    };
     let setting = format!("{n} cubes, best of {repeats}, {threads} sync threads");
     figures.push(emulated_over_direct(
         "emulated_over_direct_sync",
-        format!("first sync, {setting}"),
+        format!("first sync, {setting}{fresh}"),
         (emulated.first_sync, direct.first_sync, n),
         Some("at most 2, aim 1.2"),
     ));
@@ -333,10 +345,35 @@ pub fn run(options: &Options, progress: &mut dyn FnMut(&str)) -> Result<Report, 
     let (direct_1, emulated_1) = (next(), next());
     figures.push(emulated_over_direct(
         "emulated_over_direct_sync_1thread",
-        format!("first sync, {n} cubes, best of {repeats}, 1 thread"),
+        format!("first sync, {n} cubes, best of {repeats}, 1 thread{fresh}"),
         (emulated_1.first_sync, direct_1.first_sync, n),
         Some("at most 2, aim 1.2"),
     ));
+    // The honest figure beside the two above: with freed memory handed back before each run,
+    // both ways fault their pages in, a cost per prim that is a larger share of the direct
+    // way's smaller time; a process that syncs again reuses what it freed instead.
+    progress("sync into kept memory");
+    let kept = Runs {
+        release_memory: None,
+        ..runs
+    };
+    for (key, pool, threads) in [
+        ("emulated_over_direct_sync_warm", &many, threads),
+        ("emulated_over_direct_sync_1thread_warm", &one, 1),
+    ] {
+        let mut best_runs = best_of_each(&[Way::Direct, Way::Emulated], n, kept, pool).into_iter();
+        let mut next = || best_runs.next().expect("a run of each way");
+        let (direct, emulated) = (next(), next());
+        figures.push(emulated_over_direct(
+            key,
+            format!(
+                "first sync, {n} cubes, best of {repeats}, {}, each run into the memory the run before freed (nothing handed back)",
+                threads_text(threads)
+            ),
+            (emulated.first_sync, direct.first_sync, n),
+            None,
+        ));
+    }
     figures.push(figure(
         "native_over_direct_sync",
         ratio(native.first_sync, direct.first_sync),
@@ -400,11 +437,6 @@ pub fn run(options: &Options, progress: &mut dyn FnMut(&str)) -> Result<Report, 
     let mut at_large = best_of_each(&[Way::Direct, Way::Emulated], large, runs, &many).into_iter();
     let mut next = || at_large.next().expect("a run of each way");
     let (direct_large, emulated_large) = (next(), next());
-    let fresh = if options.release_memory.is_some() {
-        ", every run into pages handed back to the system"
-    } else {
-        ""
-    };
     let scaling = |key, what: &str, phase: fn(&Run) -> Duration| {
         let (emulated_large, emulated) = (
             ns_per(phase(&emulated_large), large),
@@ -668,6 +700,8 @@ mod tests {
         for key in [
             "emulated_over_direct_sync",
             "emulated_over_direct_sync_1thread",
+            "emulated_over_direct_sync_warm",
+            "emulated_over_direct_sync_1thread_warm",
             "native_over_direct_sync",
             "populate_emulated_over_direct",
             "mark_all_emulated_over_direct",
