@@ -105,6 +105,18 @@ fn binary_garbage_named_usdc_is_refused() {
     refused("garbage.usdc", Refused::Usd, "bootstrap section corrupt");
 }
 
+/// A crate file whose compressed paths index past its path table (found by `cargo fuzz`):
+/// openusd 0.6 panics reading it. The panic ends the reader's thread, the load says what
+/// openusd said, and `hydra-emu` prints that one line, not the panic's message and backtrace.
+#[test]
+fn a_crate_file_openusd_panics_on_is_refused_in_one_line() {
+    refused(
+        "bad_path_index.usdc",
+        Refused::Usd,
+        "openusd panicked: index out of bounds",
+    );
+}
+
 #[test]
 fn binary_garbage_named_usdz_is_refused() {
     refused("garbage.usdz", Refused::Usd, "invalid Zip archive");

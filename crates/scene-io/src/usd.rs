@@ -84,7 +84,7 @@ pub fn read(file: &FilePath) -> Result<Scene, LoadError> {
     let owned = file.to_owned();
     let extension = extension.to_owned();
     let reader = std::thread::Builder::new()
-        .name("usd-reader".into())
+        .name(READER_THREAD.into())
         .stack_size(READER_STACK)
         .spawn(move || {
             read_on_this_thread(&owned, root.and_then(|b| arc_free_layer(&extension, b)))
@@ -93,12 +93,31 @@ pub fn read(file: &FilePath) -> Result<Scene, LoadError> {
             file: file.to_owned(),
             source,
         })?;
-    reader.join().unwrap_or_else(|_| {
+    reader.join().unwrap_or_else(|payload| {
         Err(LoadError::Usd {
             file: file.to_owned(),
-            message: "the USD reader failed (openusd panicked)".into(),
+            message: format!(
+                "the USD reader failed: openusd panicked: {}",
+                panic_text(&*payload)
+            ),
         })
     })
+}
+
+/// The name of the thread a USD file is read on. openusd runs on it alone, so a panic of
+/// openusd's own on a malformed file ends that thread and the load returns
+/// [`LoadError::Usd`] with the panic's message. The panic hook still prints it as it happens;
+/// a program that reports the error can keep that off stderr by skipping this thread's
+/// panics in its hook, as `hydra-emu` does.
+pub const READER_THREAD: &str = "usd-reader";
+
+/// A panic's message, when it is text (`panic!` with a literal or a format).
+fn panic_text(payload: &(dyn std::any::Any + Send)) -> &str {
+    payload
+        .downcast_ref::<&str>()
+        .copied()
+        .or_else(|| payload.downcast_ref::<String>().map(String::as_str))
+        .unwrap_or("no message")
 }
 
 /// Reads `file` from `layer` when its root layer composes nothing, else through a stage.
