@@ -351,26 +351,44 @@ pub fn run(options: &Options, progress: &mut dyn FnMut(&str)) -> Result<Report, 
     ));
     // The honest figure beside the two above: with freed memory handed back before each run,
     // both ways fault their pages in, a cost per prim that is a larger share of the direct
-    // way's smaller time; a process that syncs again reuses what it freed instead.
+    // way's smaller time; a process that syncs again reuses what it freed instead. Without a
+    // release hook the runs above are such runs already.
     progress("sync into kept memory");
     let kept = Runs {
         release_memory: None,
         ..runs
     };
-    for (key, pool, threads) in [
-        ("emulated_over_direct_sync_warm", &many, threads),
-        ("emulated_over_direct_sync_1thread_warm", &one, 1),
+    for (key, pool, threads, above) in [
+        (
+            "emulated_over_direct_sync_warm",
+            &many,
+            threads,
+            (&direct, &emulated),
+        ),
+        (
+            "emulated_over_direct_sync_1thread_warm",
+            &one,
+            1,
+            (&direct_1, &emulated_1),
+        ),
     ] {
-        let mut best_runs = best_of_each(&[Way::Direct, Way::Emulated], n, kept, pool).into_iter();
-        let mut next = || best_runs.next().expect("a run of each way");
-        let (direct, emulated) = (next(), next());
+        let (direct, emulated) = match options.release_memory {
+            Some(_) => {
+                let mut best_runs =
+                    best_of_each(&[Way::Direct, Way::Emulated], n, kept, pool).into_iter();
+                let mut next = || best_runs.next().expect("a run of each way");
+                let (direct, emulated) = (next(), next());
+                (direct.first_sync, emulated.first_sync)
+            }
+            None => (above.0.first_sync, above.1.first_sync),
+        };
         figures.push(emulated_over_direct(
             key,
             format!(
                 "first sync, {n} cubes, best of {repeats}, {}, each run into the memory the run before freed (nothing handed back)",
                 threads_text(threads)
             ),
-            (emulated.first_sync, direct.first_sync, n),
+            (emulated, direct, n),
             None,
         ));
     }
@@ -746,6 +764,29 @@ mod tests {
         let pool = pool(1).expect("a pool");
         best_of_each(&[Way::Direct, Way::Emulated], 20, runs, &pool);
         assert_eq!(RELEASED.load(hydra_core::sync::Ordering::Relaxed), 6);
+    }
+
+    #[test]
+    fn the_warm_figures_are_measured_without_handing_memory_back() {
+        static RELEASED: hydra_core::sync::AtomicU64 = hydra_core::sync::AtomicU64::new(0);
+        fn count() {
+            RELEASED.fetch_add(1, hydra_core::sync::Ordering::Relaxed);
+        }
+        let options = Options {
+            release_memory: Some(count),
+            ..Options::tiny()
+        };
+        let report = run(&options, &mut |_| {}).expect("a report");
+        for key in [
+            "emulated_over_direct_sync_warm",
+            "emulated_over_direct_sync_1thread_warm",
+        ] {
+            let figure = report.figure(key).unwrap_or_else(|| panic!("{key}"));
+            assert!(figure.detail.contains("nothing handed back"), "{key}");
+        }
+        // One repeat each of the trimmed comparisons: four ways on two threads, two on one,
+        // two at the large size; the warm runs call nothing.
+        assert_eq!(RELEASED.load(hydra_core::sync::Ordering::Relaxed), 8);
     }
 
     #[test]
