@@ -117,6 +117,19 @@ fn a_crate_file_openusd_panics_on_is_refused_in_one_line() {
     );
 }
 
+/// A crate file whose path table claims more paths than a buffer can hold (found by `cargo
+/// fuzz`): the depth check sized its buffer by the claim and panicked on the main thread
+/// (exit 101). It now sizes buffers by what the compressed block can expand to; the file goes
+/// on to openusd, which panics on its reader's thread, and the load refuses it in one line.
+#[test]
+fn a_crate_file_claiming_more_paths_than_memory_is_refused_in_one_line() {
+    refused(
+        "huge_path_count.usdc",
+        Refused::Usd,
+        "openusd panicked: capacity overflow",
+    );
+}
+
 #[test]
 fn binary_garbage_named_usdz_is_refused() {
     refused("garbage.usdz", Refused::Usd, "invalid Zip archive");

@@ -14,7 +14,7 @@
 //! reference and payload lists are checked for their first list only (their items have no
 //! fixed size); openusd bounds the rest by what it reads.
 
-use super::crate_layout::{sections, u64_at, version};
+use super::crate_layout::{lz4_buffer, sections, u64_at, version};
 
 /// Elements per byte that compression can reach, at most.
 const PACKING: usize = 1024;
@@ -111,7 +111,7 @@ fn value_reps(bytes: &[u8], start: usize, size: usize, count: usize) -> Option<V
     if chunks != 0 {
         return None;
     }
-    let mut decoded = vec![0u8; count.checked_mul(8)?];
+    let mut decoded = lz4_buffer(block, count.checked_mul(8)?);
     let len = lz4_flex::block::decompress_into(block, &mut decoded).ok()?;
     Some(
         decoded[..len]

@@ -35,6 +35,21 @@ pub(super) fn u64_at(bytes: &[u8], at: usize) -> Option<u64> {
     ))
 }
 
+/// The most bytes an LZ4 block of `block_len` bytes decompresses to: a match's length grows by
+/// at most 255 for each byte that encodes it, so no block expands more than 255 times (plus
+/// the literals that end it).
+fn lz4_output_bound(block_len: usize) -> usize {
+    block_len.saturating_mul(255).saturating_add(16)
+}
+
+/// A zeroed buffer to decompress `block` into, `wanted` bytes at most: a count read from the
+/// file sizes it only as far as the block could fill it, so a count that promises more than
+/// the block holds allocates no more than the block can expand to (the decompression then
+/// fails or comes up short, and the caller refuses the array).
+pub(super) fn lz4_buffer(block: &[u8], wanted: usize) -> Vec<u8> {
+    vec![0u8; wanted.min(lz4_output_bound(block.len()))]
+}
+
 /// Reads one compressed integer array of the crate format at `at`: its compressed size, an
 /// LZ4 block behind a chunk count of 0, and the integer coding (a common delta, two-bit codes,
 /// then 8-, 16- or 32-bit deltas). Returns the integers and the offset after the array.
@@ -47,7 +62,11 @@ pub(super) fn compressed_ints(bytes: &[u8], at: usize, count: usize) -> Option<(
         return None;
     }
     let code_bytes = count.checked_mul(2)?.div_ceil(8);
-    let mut decoded = vec![0u8; 4 + code_bytes + count.checked_mul(4)?];
+    let wanted = count
+        .checked_mul(4)?
+        .checked_add(code_bytes)?
+        .checked_add(4)?;
+    let mut decoded = lz4_buffer(block, wanted);
     let len = lz4_flex::block::decompress_into(block, &mut decoded).ok()?;
     let decoded = &decoded[..len];
     let common = i64::from(i32::from_le_bytes(decoded.get(..4)?.try_into().ok()?));
@@ -75,4 +94,33 @@ pub(super) fn compressed_ints(bytes: &[u8], at: usize, count: usize) -> Option<(
         out.push(previous);
     }
     Some((out, start + size))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// An array's compressed size and block: no chunks, then an LZ4 block of `literals` bytes.
+    fn array(literals: &[u8]) -> Vec<u8> {
+        let mut block = vec![0u8, (literals.len() as u8) << 4];
+        block.extend_from_slice(literals);
+        let mut bytes = (block.len() as u64).to_le_bytes().to_vec();
+        bytes.extend(block);
+        bytes
+    }
+
+    #[test]
+    fn a_count_past_what_the_block_holds_is_refused_without_a_buffer_its_size() {
+        // Common delta 1, then two-bit codes of 0: four integers, each one more.
+        let bytes = array(&[1, 0, 0, 0, 0]);
+        assert_eq!(
+            compressed_ints(&bytes, 0, 4),
+            Some((vec![1, 2, 3, 4], bytes.len()))
+        );
+        // Found by `cargo fuzz`: a count whose buffer would pass `isize::MAX` (a capacity
+        // overflow panic), and one an allocator cannot give (an abort).
+        for count in [usize::MAX / 5, 1 << 40] {
+            assert_eq!(compressed_ints(&bytes, 0, count), None, "{count}");
+        }
+    }
 }
