@@ -752,10 +752,11 @@ mod tests {
     }
 
     #[test]
-    fn memory_is_released_before_every_run() {
-        static RELEASED: hydra_core::sync::AtomicU64 = hydra_core::sync::AtomicU64::new(0);
+    fn memory_is_released_before_every_trimmed_run_and_no_warm_one() {
+        use hydra_core::sync::{AtomicU64, Ordering};
+        static RELEASED: AtomicU64 = AtomicU64::new(0);
         fn count() {
-            RELEASED.fetch_add(1, hydra_core::sync::Ordering::Relaxed);
+            RELEASED.fetch_add(1, Ordering::Relaxed);
         }
         let runs = Runs {
             repeats: 3,
@@ -763,15 +764,7 @@ mod tests {
         };
         let pool = pool(1).expect("a pool");
         best_of_each(&[Way::Direct, Way::Emulated], 20, runs, &pool);
-        assert_eq!(RELEASED.load(hydra_core::sync::Ordering::Relaxed), 6);
-    }
-
-    #[test]
-    fn the_warm_figures_are_measured_without_handing_memory_back() {
-        static RELEASED: hydra_core::sync::AtomicU64 = hydra_core::sync::AtomicU64::new(0);
-        fn count() {
-            RELEASED.fetch_add(1, hydra_core::sync::Ordering::Relaxed);
-        }
+        assert_eq!(RELEASED.swap(0, Ordering::Relaxed), 6);
         let options = Options {
             release_memory: Some(count),
             ..Options::tiny()
@@ -786,7 +779,7 @@ mod tests {
         }
         // One repeat each of the trimmed comparisons: four ways on two threads, two on one,
         // two at the large size; the warm runs call nothing.
-        assert_eq!(RELEASED.load(hydra_core::sync::Ordering::Relaxed), 8);
+        assert_eq!(RELEASED.load(Ordering::Relaxed), 8);
     }
 
     #[test]

@@ -2,23 +2,14 @@
 //! package), the rest is the file. Loading may fail with a typed error; it must not panic,
 //! abort or exhaust memory, and a scene that loads must sync through the pipeline. A panic of
 //! openusd's own, on the reader's thread, is a typed error too (`LoadError::Usd`, saying what
-//! openusd said): the hook lets it pass, where libFuzzer's would abort on it.
+//! openusd said): `quiet_reader_panics` keeps it from libFuzzer's hook, which would abort.
 #![no_main]
 
 use libfuzzer_sys::fuzz_target;
 
 mod sync_scene;
 
-fn pass_usd_reader_panics() {
-    let earlier = std::panic::take_hook();
-    std::panic::set_hook(Box::new(move |info| {
-        if std::thread::current().name() != Some(hydra::scene_io::usd::READER_THREAD) {
-            earlier(info);
-        }
-    }));
-}
-
-fuzz_target!(init: pass_usd_reader_panics(), |data: &[u8]| {
+fuzz_target!(init: hydra::scene_io::usd::quiet_reader_panics(), |data: &[u8]| {
     let Some((&format, bytes)) = data.split_first() else {
         return;
     };

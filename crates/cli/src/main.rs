@@ -62,7 +62,8 @@ enum Command {
 }
 
 fn main() -> ExitCode {
-    quiet_usd_reader_panics();
+    // A panic of openusd's is a load error, printed as this command's one line.
+    hydra::scene_io::usd::quiet_reader_panics();
     let cli = Cli::parse();
     if cli.verbose || std::env::var_os("RUST_LOG").is_some() {
         let filter = tracing_subscriber::EnvFilter::try_from_default_env()
@@ -97,16 +98,4 @@ fn main() -> ExitCode {
             ExitCode::from(2)
         }
     }
-}
-
-/// Keeps a panic of openusd's, on the USD reader's thread, off stderr: the load reports it as
-/// an error with the panic's message, the one line this command prints for it. Every other
-/// panic goes to the hook as before.
-fn quiet_usd_reader_panics() {
-    let earlier = std::panic::take_hook();
-    std::panic::set_hook(Box::new(move |info| {
-        if std::thread::current().name() != Some(hydra::scene_io::usd::READER_THREAD) {
-            earlier(info);
-        }
-    }));
 }

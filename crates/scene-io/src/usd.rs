@@ -106,10 +106,23 @@ pub fn read(file: &FilePath) -> Result<Scene, LoadError> {
 
 /// The name of the thread a USD file is read on. openusd runs on it alone, so a panic of
 /// openusd's own on a malformed file ends that thread and the load returns
-/// [`LoadError::Usd`] with the panic's message. The panic hook still prints it as it happens;
-/// a program that reports the error can keep that off stderr by skipping this thread's
-/// panics in its hook, as `hydra-emu` does.
-pub const READER_THREAD: &str = "usd-reader";
+/// [`LoadError::Usd`] with the panic's message.
+const READER_THREAD: &str = "usd-reader";
+
+/// Keeps panics on the USD reader's thread out of the panic hook, which would otherwise print
+/// each as it happens (the load reports it as [`LoadError::Usd`] with the panic's message);
+/// every other panic goes to the hook installed before. For a program that reports load
+/// errors itself (`hydra-emu` calls it first thing, and so does the fuzz target, in front of
+/// libFuzzer's hook that aborts on any panic). It replaces the process's panic hook: call it
+/// once, from `main`.
+pub fn quiet_reader_panics() {
+    let earlier = std::panic::take_hook();
+    std::panic::set_hook(Box::new(move |info| {
+        if std::thread::current().name() != Some(READER_THREAD) {
+            earlier(info);
+        }
+    }));
+}
 
 /// A panic's message, when it is text (`panic!` with a literal or a format).
 fn panic_text(payload: &(dyn std::any::Any + Send)) -> &str {

@@ -118,7 +118,7 @@ mod tests {
             Some((vec![1, 2, 3, 4], bytes.len()))
         );
         // Found by `cargo fuzz`: a count whose buffer would pass `isize::MAX` (a capacity
-        // overflow panic), and one an allocator cannot give (an abort).
+        // overflow panic); and one whose buffer, 4.4 TB, is past any machine's memory.
         for count in [usize::MAX / 5, 1 << 40] {
             assert_eq!(compressed_ints(&bytes, 0, count), None, "{count}");
         }
