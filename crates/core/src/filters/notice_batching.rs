@@ -51,6 +51,9 @@ struct Queue {
     /// of one batch of inserts then builds no map; any later notice indexes it first.
     added_at: PathMap<usize>,
     indexed: usize,
+    /// A second Added batch was merged into `added`: only then can a child precede its
+    /// parent there (one batch lists parents first already, by the order rules).
+    merged: bool,
     /// Locators and latest sequence of each dirtied path, in first-seen order.
     dirtied: Vec<(Path, LocatorSet, u64)>,
     dirtied_at: PathMap<usize>,
@@ -122,8 +125,11 @@ impl Queue {
                 added.push(AddedEntry { path, ty });
             }
         }
-        // `added` holds each path once already (`added_at`).
-        notice::parents_first(&mut added);
+        // `added` holds each path once already (`added_at`), and keeps the order of the one
+        // batch it came from unless batches were merged.
+        if queue.merged {
+            notice::parents_first(&mut added);
+        }
         (removed, added, dirtied)
     }
 }
@@ -207,6 +213,7 @@ impl SceneIndexObserver for NoticeBatchingSceneIndex {
             return;
         }
         queue.index_added();
+        queue.merged |= !queue.added.is_empty();
         for entry in entries {
             let sequence = queue.next();
             match queue.added_at.get(&entry.path).copied() {
@@ -269,7 +276,7 @@ impl SceneIndexObserver for NoticeBatchingSceneIndex {
 mod tests {
     use super::*;
     use crate::locator::Locator;
-    use crate::scene_index::recording::RecordingObserver;
+    use crate::scene_index::recording::{Notice, RecordingObserver};
     use crate::scene_index::{PrimEntry, RetainedSceneIndex};
     use crate::testing::{p, t};
 
@@ -292,6 +299,66 @@ mod tests {
         let observer: Arc<dyn SceneIndexObserver> = recorder.clone();
         scene.add_observer(&observer);
         (input, scene, recorder)
+    }
+
+    /// A path of a small tree (`/a`, `/a/b`, ... three names, one to three levels).
+    fn tree_path(code: u8) -> Path {
+        let depth = 1 + (code % 3) as usize;
+        let text = (0..depth)
+            .map(|level| ["a", "b", "c"][(code as usize / 3usize.pow(level as u32 + 1)) % 3])
+            .fold(String::new(), |path, name| path + "/" + name);
+        p(&text)
+    }
+
+    proptest::proptest! {
+        /// Over prims held before the batch, batches of adds (each listing its paths in any order that obeys the rules, as the
+        /// retained input sends them) and removals, held and flushed: the one Added batch
+        /// lists parents first, each path once, every path the input holds at the flush with
+        /// its type there. One batch passes in its own order; merged ones are reordered.
+        #[test]
+        fn a_flush_lists_parents_first_each_path_once(
+            before in proptest::collection::vec(0u8..81, 0..4),
+            edits in proptest::collection::vec(
+                (proptest::collection::vec((0u8..81, 0u8..3), 1..5), proptest::option::of(0u8..81)),
+                1..6,
+            ),
+        ) {
+            let (input, scene, recorder) = setup();
+            input.add_prims(before.iter().map(|code| PrimEntry::new(tree_path(*code), t("before"), None)).collect());
+            recorder.take();
+            scene.begin_batch();
+            for (adds, removal) in &edits {
+                input.add_prims(
+                    adds.iter()
+                        .map(|(code, ty)| {
+                            PrimEntry::new(tree_path(*code), t(["mesh", "xform", "camera"][*ty as usize]), None)
+                        })
+                        .collect(),
+                );
+                if let Some(code) = removal.map(tree_path).filter(|path| input.contains(path)) {
+                    input.remove_prims(vec![code]).unwrap();
+                }
+            }
+            scene.end_batch();
+            let added: Vec<AddedEntry> = recorder
+                .take()
+                .into_iter()
+                .filter_map(|notice| match notice {
+                    Notice::Added(entries) => Some(entries),
+                    _ => None,
+                })
+                .flatten()
+                .collect();
+            let mut seen: std::collections::BTreeSet<&Path> = Default::default();
+            for entry in &added {
+                proptest::prop_assert!(input.contains(&entry.path), "{} is not held", entry.path);
+                proptest::prop_assert_eq!(input.prim(&entry.path).ty, entry.ty);
+                if let Some(parent) = entry.path.parent().filter(|parent| added.iter().any(|e| &e.path == *parent)) {
+                    proptest::prop_assert!(seen.contains(parent), "{} before its parent", entry.path);
+                }
+                proptest::prop_assert!(seen.insert(&entry.path), "{} twice", entry.path);
+            }
+        }
     }
 
     #[test]

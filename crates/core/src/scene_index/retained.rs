@@ -382,10 +382,11 @@ impl RetainedSceneIndex {
             mut added,
             resynced,
         } = std::mem::take(held);
+        // Without a resync the entries are parents first as `put` made them: each new prim
+        // comes after its parent, held earlier in the batch or before it. A resync can hold a
+        // prim after children added under it earlier in the batch, and repeat its path.
         if resynced {
             notice::order_added(&mut added);
-        } else {
-            notice::parents_first(&mut added);
         }
         self.sender.send_added(self, &added);
     }
@@ -635,6 +636,66 @@ mod tests {
         );
         scene.send_held(&mut held);
         assert!(recorder.take().is_empty(), "nothing held, nothing sent");
+    }
+
+    /// A path of a small tree: `/N0/N1/...`, one element per digit of `code` (1 to 3
+    /// levels, names `a` to `c`), so that random adds hit parents, children and repeats.
+    fn tree_path(code: u8) -> String {
+        let depth = 1 + (code % 3) as usize;
+        (0..depth)
+            .map(|level| ["a", "b", "c"][(code as usize / 3usize.pow(level as u32 + 1)) % 3])
+            .fold(String::new(), |path, name| path + "/" + name)
+    }
+
+    proptest::proptest! {
+        /// However prims are added while held (new ones, new ones under prims made before
+        /// the batch, resyncs of either), the one batch sent obeys rule 1 and holds each
+        /// path once, with its last type: the batch a fresh add of the same prims would send,
+        /// up to the order of unrelated prims.
+        #[test]
+        fn a_held_batch_lists_parents_first_and_each_path_once(
+            before in proptest::collection::vec(0u8..81, 0..4),
+            adds in proptest::collection::vec((0u8..81, 0u8..3), 1..12),
+        ) {
+            let scene = RetainedSceneIndex::new();
+            for code in &before {
+                scene.add_prim(entry(&tree_path(*code), "before"));
+            }
+            let recorder = RecordingObserver::new();
+            let observer: Arc<dyn SceneIndexObserver> = recorder.clone();
+            scene.notice_sender().add(&observer);
+            let mut held = HeldAdded::default();
+            let mut expected: std::collections::BTreeMap<Path, Token> = Default::default();
+            for (code, ty) in &adds {
+                let path = p(&tree_path(*code));
+                let ty = Token::new(["mesh", "xform", "camera"][*ty as usize]);
+                let mut ancestor = path.parent().cloned();
+                while let Some(a) = ancestor.filter(|a| !a.is_root()) {
+                    if !scene.contains(&a) {
+                        expected.insert(a.clone(), Token::empty());
+                    }
+                    ancestor = a.parent().cloned();
+                }
+                expected.insert(path.clone(), ty);
+                scene.add_prim_held(PrimEntry::new(path, ty, None), &mut held);
+            }
+            scene.send_held(&mut held);
+            let notices = recorder.take();
+            proptest::prop_assert_eq!(notices.len(), 1);
+            let Notice::Added(sent) = &notices[0] else {
+                panic!("an Added batch, got {:?}", notices[0]);
+            };
+            let mut seen: std::collections::BTreeSet<&Path> = Default::default();
+            for entry in sent {
+                if let Some(parent) = entry.path.parent().filter(|parent| expected.contains_key(*parent)) {
+                    proptest::prop_assert!(seen.contains(parent), "{} before its parent", entry.path);
+                }
+                proptest::prop_assert!(seen.insert(&entry.path), "{} twice", entry.path);
+            }
+            let got: std::collections::BTreeMap<Path, Token> =
+                sent.iter().map(|e| (e.path.clone(), e.ty)).collect();
+            proptest::prop_assert_eq!(got, expected);
+        }
     }
 
     fn dirty(path: &str, locators: &[&str]) -> DirtiedEntry {

@@ -8,7 +8,7 @@
 //! table stays within twice the sets in use. Each thread first compares with the set it
 //! interned last: a sync of many alike prims takes no lock.
 
-use std::cell::RefCell;
+use std::cell::Cell;
 
 use hydra_core::legacy::PrimvarDescriptor;
 use hydra_core::sync::{Arc, LazyLock, Mutex, lock};
@@ -34,32 +34,34 @@ static TABLE: LazyLock<Mutex<Table>> = LazyLock::new(|| {
 });
 
 thread_local! {
-    static LAST: RefCell<Option<DescriptorSet>> = const { RefCell::new(None) };
+    static LAST: Cell<Option<DescriptorSet>> = const { Cell::new(None) };
 }
 
 /// The shared set holding the descriptors of `answers` (one per interpolation), in order.
 ///
 /// Each answer is compared with the set this thread interned last as it comes, and dropped:
 /// when a prim has the descriptors of the one before it (the common case), nothing is
-/// collected. The delegate is called with no borrow of this thread's state held, so a
-/// delegate that reads other legacy prims' primvars while answering is served as usual.
+/// collected. The last set is taken out of this thread's slot while the answers come (a
+/// move, where a clone would count a reference), so a delegate that reads other legacy
+/// prims' primvars while answering finds the slot empty and is served through the table.
 pub(crate) fn intern(answers: impl IntoIterator<Item = Vec<PrimvarDescriptor>>) -> DescriptorSet {
     let mut answers = answers.into_iter();
     let mut descriptors: Vec<PrimvarDescriptor> = Vec::new();
-    if let Some(last) = LAST.with(|last| last.borrow().clone()) {
-        let mut matched = 0;
+    if let Some(last) = LAST.take() {
+        let mut rest: &[PrimvarDescriptor] = &last;
         loop {
             let Some(answer) = answers.next() else {
-                if matched == last.len() {
+                if rest.is_empty() {
+                    LAST.set(Some(last.clone()));
                     return last;
                 }
-                descriptors.extend_from_slice(&last[..matched]);
+                descriptors.extend_from_slice(&last[..last.len() - rest.len()]);
                 break;
             };
-            match last[matched..].get(..answer.len()) {
-                Some(head) if head == answer.as_slice() => matched += answer.len(),
-                _ => {
-                    descriptors.extend_from_slice(&last[..matched]);
+            match rest.strip_prefix(answer.as_slice()) {
+                Some(after) => rest = after,
+                None => {
+                    descriptors.extend_from_slice(&last[..last.len() - rest.len()]);
                     descriptors.extend(answer);
                     break;
                 }
@@ -82,7 +84,7 @@ pub(crate) fn intern(answers: impl IntoIterator<Item = Vec<PrimvarDescriptor>>) 
             }
         }
     };
-    LAST.with(|last| *last.borrow_mut() = Some(set.clone()));
+    LAST.set(Some(set.clone()));
     set
 }
 
