@@ -143,10 +143,10 @@ impl FrontRenderIndex {
 
     /// Closes a batch; the outermost end sends the consolidated notices.
     pub fn end_batch(&self) {
-        // The legacy scene index's held Added notice reaches the batching scene index while
-        // it still batches, so it is consolidated with the rest.
-        self.legacy.release_added();
-        self.batching.end_batch();
+        // The legacy scene index's held Added notice reaches the batching scene index as the
+        // batch's last notice: consolidated with the rest, or, when nothing else is queued,
+        // passed through as it is.
+        self.batching.end_batch_with(|| self.legacy.release_added());
     }
 
     /// Number of inserted prims.

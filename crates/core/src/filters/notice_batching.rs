@@ -177,6 +177,26 @@ impl NoticeBatchingSceneIndex {
         });
     }
 
+    /// Closes a batch as [`end_batch`](Self::end_batch) does, with the last notices of the
+    /// batch sent by `send_last` into this index's input (a holder upstream releasing what it
+    /// held). When the outermost batch closes with nothing queued, the flush would be exactly
+    /// what `send_last` sends, so the batch is closed first and those notices pass through
+    /// as they come, never queued: a batch of inserts held upstream and released at its end
+    /// (the legacy render index's) is then not copied into the queue and out again.
+    /// Otherwise they are queued and consolidated with the rest.
+    pub fn end_batch_with(&self, send_last: impl FnOnce()) {
+        {
+            let mut queue = lock(&self.queue);
+            if queue.depth == 1 && queue.is_empty() {
+                queue.depth = 0;
+                drop(queue);
+                return send_last();
+            }
+        }
+        send_last();
+        self.end_batch();
+    }
+
     /// True while a batch is open.
     pub fn is_batching(&self) -> bool {
         lock(&self.queue).depth > 0
@@ -359,6 +379,56 @@ mod tests {
                 proptest::prop_assert!(seen.insert(&entry.path), "{} twice", entry.path);
             }
         }
+    }
+
+    #[test]
+    fn the_last_notices_of_a_batch_pass_through_when_nothing_is_queued() {
+        let (input, scene, recorder) = setup();
+        let adds = || {
+            input.add_prims(vec![
+                PrimEntry::new(p("/A"), t("xform"), None),
+                PrimEntry::new(p("/A/B"), t("mesh"), None),
+                PrimEntry::new(p("/C"), t("mesh"), None),
+            ])
+        };
+        scene.begin_batch();
+        scene.begin_batch();
+        scene.end_batch_with(|| {
+            input.add_prims(vec![PrimEntry::new(p("/Z"), t("mesh"), None)]);
+        });
+        assert!(
+            scene.is_batching(),
+            "an inner end only closes the inner batch"
+        );
+        assert!(recorder.take().is_empty(), "queued");
+        scene.end_batch_with(adds);
+        assert!(!scene.is_batching());
+        assert_eq!(
+            recorder.take_transcript(),
+            "added /Z (mesh)\nadded /A (xform)\nadded /C (mesh)\nadded /A/B (mesh)\n",
+            "the inner batch's notice is queued, so the last one is merged with it"
+        );
+        scene.begin_batch();
+        scene.end_batch_with(|| {
+            input.add_prims(vec![PrimEntry::new(p("/D"), t("mesh"), None)]);
+            input.dirty_prims(vec![dirty("/D", "xform")]).unwrap();
+            input.dirty_prims(vec![dirty("/C", "xform")]).unwrap();
+        });
+        assert_eq!(
+            recorder.take_transcript(),
+            "added /D (mesh)\n--\ndirtied /D { xform }\n--\ndirtied /C { xform }\n",
+            "with nothing queued the last notices are not consolidated: they are the flush"
+        );
+        scene.begin_batch();
+        input.dirty_prims(vec![dirty("/C", "xform")]).unwrap();
+        scene.end_batch_with(|| {
+            input.add_prims(vec![PrimEntry::new(p("/C"), t("mesh"), None)]);
+        });
+        assert_eq!(
+            recorder.take_transcript(),
+            "added /C (mesh)\n",
+            "something queued: the last notices are consolidated with it (dirt on a resynced prim dropped)"
+        );
     }
 
     #[test]
