@@ -30,13 +30,26 @@ use smallvec::SmallVec;
 use crate::locator::Locator;
 
 /// A set of locators closed under descendants; see the module docs.
-#[derive(Clone, PartialEq, Eq, Hash, Default)]
+#[derive(PartialEq, Eq, Hash, Default)]
 pub struct LocatorSet {
     /// One generator inline, more on the heap: a notice entry is then 56 bytes instead of 176
     /// with four inline, and a root edit over 400k cached prims, whose entries carry one
     /// locator each, costs half as much per entry (`cargo bench --bench filters`); a set of
     /// several locators (a legacy mark of several bits) pays one allocation (ARCHITECTURE.md).
     generators: SmallVec<[Locator; 1]>,
+}
+
+impl Clone for LocatorSet {
+    /// A one-locator set (most notice entries) is rebuilt around its locator's copy:
+    /// `SmallVec`'s own clone extends element by element, which cost a batch that clones one
+    /// set per prim (a mark of every rprim) more than the rest of each entry's handling.
+    fn clone(&self) -> LocatorSet {
+        let generators = match self.generators.as_slice() {
+            [one] => SmallVec::from_buf([one.clone()]),
+            many => many.iter().cloned().collect(),
+        };
+        LocatorSet { generators }
+    }
 }
 
 /// Pushes `candidate` unless the last kept generator already covers it. Fed in sorted order,
@@ -361,6 +374,27 @@ mod tests {
 
     fn set(items: &[&str]) -> LocatorSet {
         items.iter().map(|t| l(t)).collect()
+    }
+
+    #[test]
+    fn a_clone_is_the_same_set_inline_or_spilled() {
+        for items in [
+            &[][..],
+            &[""][..],
+            &["xform"][..],
+            &["primvars/points", "xform"][..],
+            &[
+                "a/b/c/d/e/f/g/h/i",
+                "mesh",
+                "primvars/normals",
+                "visibility",
+            ][..],
+        ] {
+            let original = set(items);
+            let clone = original.clone();
+            assert_eq!(clone, original, "{items:?}");
+            assert_eq!(clone.iter().count(), original.iter().count());
+        }
     }
 
     #[test]

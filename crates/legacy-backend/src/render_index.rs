@@ -371,6 +371,9 @@ impl Inner {
     }
 
     fn dirtied(&self, table: &mut Table, entries: &[DirtiedEntry]) {
+        // A batch commonly dirties many prims of one type alike (a mark of every rprim, an
+        // edit above a subtree): equal locators on the same class and type translate once.
+        let mut last: Option<(PrimClass, Token, &LocatorSet, u32)> = None;
         for entry in entries {
             let Some(Entry {
                 ty,
@@ -380,9 +383,19 @@ impl Inner {
             else {
                 continue;
             };
-            let bits = self
-                .translator
-                .locators_to_bits(*class, *ty, &entry.locators);
+            let (class, ty) = (*class, *ty);
+            let bits = match last {
+                Some((c, t, locators, bits))
+                    if c == class && t == ty && *locators == entry.locators =>
+                {
+                    bits
+                }
+                _ => {
+                    let bits = self.translator.locators_to_bits(class, ty, &entry.locators);
+                    last = Some((class, ty, &entry.locators, bits));
+                    bits
+                }
+            };
             table.mark(&entry.path, bits);
         }
     }

@@ -8,7 +8,7 @@ use hydra_core::filters::dependency_forwarding::DependencyForwardingSceneIndex;
 use hydra_core::filters::flattening::FlatteningSceneIndex;
 use hydra_core::legacy::translator::{rprim_round_trip, rprim_types};
 use hydra_core::legacy::{
-    DirtyBitsTranslator, MeshTopology, RprimDirtyBits, SceneDelegate, dirty_bits,
+    DirtyBitsTranslator, MeshTopology, PrimClass, RprimDirtyBits, SceneDelegate, dirty_bits,
 };
 use hydra_core::path::Path;
 use hydra_core::scene_index::{PrimEntry, RetainedSceneIndex, SceneIndexHandle};
@@ -187,6 +187,63 @@ fn type_changes_resyncs_and_removals() {
     scene.remove_prims(vec![p("/A")]).unwrap();
     assert_eq!(back.prim_count(), 0, "the subtree's prims are gone");
     assert_eq!(back.sync_all(), Default::default());
+}
+
+#[test]
+fn each_entry_of_a_dirtied_batch_gets_the_bits_of_its_own_type_and_locators() {
+    use hydra_core::locator::Locator;
+    use hydra_core::locator_set::LocatorSet;
+    use hydra_core::scene_index::DirtiedEntry;
+    let (scene, _delegate, back) = retained_backend();
+    let p = |t: &str| Path::parse(t).unwrap();
+    let types = [
+        ("/M1", tokens().mesh),
+        ("/M2", tokens().mesh),
+        ("/C1", tokens().basis_curves),
+        ("/M3", tokens().mesh),
+        ("/M4", tokens().mesh),
+        ("/M5", tokens().mesh),
+    ];
+    scene.add_prims(
+        types
+            .iter()
+            .map(|(path, ty)| PrimEntry::new(p(path), *ty, None))
+            .collect(),
+    );
+    back.sync_all();
+    let double_sided = LocatorSet::from(Locator::parse("mesh/doubleSided").unwrap());
+    let xform = LocatorSet::from(Locator::parse("xform").unwrap());
+    // Runs of equal locators on one type, broken by another type and by other locators.
+    let dirt = [
+        &double_sided,
+        &double_sided,
+        &double_sided,
+        &double_sided,
+        &xform,
+        &double_sided,
+    ];
+    scene
+        .dirty_prims(
+            types
+                .iter()
+                .zip(dirt)
+                .map(|((path, _), locators)| DirtiedEntry {
+                    path: p(path),
+                    locators: locators.clone(),
+                })
+                .collect(),
+        )
+        .unwrap();
+    let translator = DirtyBitsTranslator::new();
+    for ((path, ty), locators) in types.iter().zip(dirt) {
+        let expected = translator.locators_to_bits(PrimClass::Rprim, *ty, locators);
+        assert_eq!(back.dirty_bits(&p(path)), Some(expected), "{path}");
+    }
+    assert_ne!(
+        translator.locators_to_bits(PrimClass::Rprim, tokens().mesh, &double_sided),
+        translator.locators_to_bits(PrimClass::Rprim, tokens().basis_curves, &double_sided),
+        "the test needs locators whose bits differ by type"
+    );
 }
 
 #[test]

@@ -209,9 +209,18 @@ impl LegacyPrimSceneIndex {
         self.send_held();
         {
             let legacy = read(&self.legacy);
+            let mut last: Option<(&LocatorSet, bool)> = None;
             for entry in &entries {
-                if let Some(data) = legacy.get(&entry.path) {
-                    data.invalidate(&entry.locators);
+                let invalidates = match last {
+                    Some((locators, invalidates)) if *locators == entry.locators => invalidates,
+                    _ => {
+                        let invalidates = LegacyPrimDataSource::invalidates(&entry.locators);
+                        last = Some((&entry.locators, invalidates));
+                        invalidates
+                    }
+                };
+                if invalidates && let Some(data) = legacy.get(&entry.path) {
+                    data.drop_primvar_descriptors();
                 }
             }
         }
@@ -258,13 +267,14 @@ impl LegacyPrimSceneIndex {
 
     /// The ids and types of the legacy prims of `class`, in no particular order.
     pub fn legacy_prims_of(&self, class: PrimClass) -> Vec<(Path, Token)> {
-        read(&self.legacy)
-            .iter()
-            .filter_map(|(id, data)| {
-                let (found, ty) = data.class_and_type();
-                (found == class).then(|| (id.clone(), ty))
-            })
-            .collect()
+        let legacy = read(&self.legacy);
+        // Sized for all: most prims of a render index are rprims, the class most asked for.
+        let mut prims = Vec::with_capacity(legacy.len());
+        prims.extend(legacy.iter().filter_map(|(id, data)| {
+            let (found, ty) = data.class_and_type();
+            (found == class).then(|| (id.clone(), ty))
+        }));
+        prims
     }
 
     /// True if a legacy prim is at `id`.

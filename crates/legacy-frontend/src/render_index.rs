@@ -388,18 +388,28 @@ impl FrontRenderIndex {
             return Ok(());
         }
         let rprims = self.legacy.legacy_prims_of(PrimClass::Rprim);
+        // Prims of one type translate the same bits alike: one translation per run of a type.
+        let mut last: Option<(Token, LocatorSet)> = None;
         let entries: Vec<DirtiedEntry> = rprims
             .into_iter()
-            .map(|(path, ty)| DirtiedEntry {
-                locators: self.translator.rprim_bits_to_locators(ty, bits),
-                path,
+            .map(|(path, ty)| {
+                let locators = match &last {
+                    Some((last_ty, locators)) if *last_ty == ty => locators.clone(),
+                    _ => {
+                        let locators = self.translator.rprim_bits_to_locators(ty, bits);
+                        last = Some((ty, locators.clone()));
+                        locators
+                    }
+                };
+                DirtiedEntry { locators, path }
             })
             .filter(|entry| !entry.locators.is_empty())
             .collect();
-        self.begin_batch();
-        let result = self.legacy.dirty_legacy_prims(entries);
-        self.end_batch();
-        result.map_err(RenderIndexError::from)
+        // One Dirtied notice already (no batch needed): outside a batch nothing is held that
+        // the legacy index would send first; inside one, it is the caller's batch.
+        self.legacy
+            .dirty_legacy_prims(entries)
+            .map_err(RenderIndexError::from)
     }
 }
 

@@ -9,9 +9,10 @@ use hydra_core::legacy::{
     MaterialDirtyBits, MeshTopology, PrimClass, PrimvarDescriptor, RenderBufferDirtyBits,
     RprimDirtyBits, SceneDelegate, dirty_bits,
 };
+use hydra_core::locator_set::LocatorSet;
 use hydra_core::path::Path;
 use hydra_core::scene_index::SceneIndexObserver;
-use hydra_core::scene_index::recording::RecordingObserver;
+use hydra_core::scene_index::recording::{Notice, RecordingObserver};
 use hydra_core::schema::{MeshSchema, MeshTopologySchema, PrimvarsSchema, XformSchema};
 use hydra_core::sync::Arc;
 use hydra_core::token::Token;
@@ -514,6 +515,106 @@ fn bad_ids_are_typed_errors() {
         .mark_rprim_dirty(&p("/B"), RprimDirtyBits::empty())
         .unwrap();
     assert!(recorder.take().is_empty(), "no bits, no notice");
+}
+
+#[test]
+fn one_dirtied_batch_drops_the_descriptors_of_exactly_the_prims_its_primvar_locators_name() {
+    use hydra_core::locator::Locator;
+    use hydra_core::scene_index::DirtiedEntry;
+    let index = index();
+    let delegate = counting();
+    let as_delegate: Arc<dyn SceneDelegate> = delegate.clone();
+    let names = ["/A", "/B", "/C", "/D", "/E"];
+    for name in names {
+        index
+            .insert_rprim(tokens().mesh, as_delegate.clone(), p(name))
+            .unwrap();
+    }
+    let scene = index.scene_index();
+    let read_all = || {
+        for name in names {
+            let data = scene.prim(&p(name)).data.unwrap();
+            let _ = PrimvarsSchema::from_prim(&data).unwrap().names();
+        }
+    };
+    read_all();
+    assert_eq!(
+        calls_of(&delegate),
+        [("primvar_descriptors", 6 * names.len())]
+    );
+    let set = |text: &str| LocatorSet::from(Locator::parse(text).unwrap());
+    // Runs of equal locators, broken by others: only B, C and E hold primvar locators.
+    let dirt = [
+        "xform",
+        "primvars/points",
+        "primvars/points",
+        "xform",
+        "primvars",
+    ];
+    index
+        .legacy_scene_index()
+        .dirty_legacy_prims(
+            names
+                .iter()
+                .zip(dirt)
+                .map(|(name, locators)| DirtiedEntry {
+                    path: p(name),
+                    locators: set(locators),
+                })
+                .collect(),
+        )
+        .unwrap();
+    let mut refetched = Vec::new();
+    for name in names {
+        let data = scene.prim(&p(name)).data.unwrap();
+        let _ = PrimvarsSchema::from_prim(&data).unwrap().names();
+        if !calls_of(&delegate).is_empty() {
+            refetched.push(name);
+        }
+    }
+    assert_eq!(refetched, ["/B", "/C", "/E"]);
+}
+
+#[test]
+fn marking_every_rprim_translates_the_bits_for_each_prims_type_in_one_notice() {
+    let index = index();
+    let delegate: Arc<dyn SceneDelegate> = counting();
+    let prims = [
+        ("/M1", tokens().mesh),
+        ("/M2", tokens().mesh),
+        ("/C", tokens().basis_curves),
+        ("/M3", tokens().mesh),
+        ("/P", tokens().points),
+    ];
+    for (path, ty) in prims {
+        index.insert_rprim(ty, delegate.clone(), p(path)).unwrap();
+    }
+    let (recorder, _keep) = observe(&index);
+    let bits = RprimDirtyBits::DOUBLE_SIDED | RprimDirtyBits::TRANSFORM;
+    index.mark_all_rprims_dirty(bits).unwrap();
+    let notices = recorder.take();
+    assert_eq!(notices.len(), 1, "one notice: {notices:?}");
+    let Notice::Dirtied(entries) = &notices[0] else {
+        panic!("a Dirtied notice, got {:?}", notices[0]);
+    };
+    let translator = DirtyBitsTranslator::new();
+    let mut got: Vec<(String, LocatorSet)> = entries
+        .iter()
+        .map(|entry| (entry.path.to_string(), entry.locators.clone()))
+        .collect();
+    got.sort_by(|a, b| a.0.cmp(&b.0));
+    let mut expected: Vec<(String, LocatorSet)> = prims
+        .iter()
+        .map(|(path, ty)| {
+            (
+                path.to_string(),
+                translator.rprim_bits_to_locators(*ty, bits),
+            )
+        })
+        .collect();
+    expected.sort_by(|a, b| a.0.cmp(&b.0));
+    assert_eq!(got, expected);
+    assert_ne!(expected[0].1, expected[1].1, "the types' locators differ");
 }
 
 #[test]

@@ -66,7 +66,7 @@ pub struct RenamedEntry {
 /// Rule 1: drops repeated paths (keeping the first position and the last type) and orders
 /// parents before children, otherwise keeping the given order.
 pub fn order_added(entries: &mut Vec<AddedEntry>) {
-    if entries.len() > 1 && has_repeats(entries) {
+    if entries.len() > 1 && has_repeats(entries.iter().map(|entry| &entry.path)) {
         let mut first_at: PathMap<usize> = PathMap::default();
         let mut kept: Vec<AddedEntry> = Vec::with_capacity(entries.len());
         for entry in entries.drain(..) {
@@ -83,12 +83,12 @@ pub fn order_added(entries: &mut Vec<AddedEntry>) {
     parents_first(entries);
 }
 
-/// True if a path is repeated in `entries`: looked for with borrowed paths, so a batch without
-/// repeats (the common one) clones none.
-fn has_repeats(entries: &[AddedEntry]) -> bool {
+/// True if a path is repeated in a batch's `paths`: looked for with borrowed paths, so a batch
+/// without repeats (the common one) clones none and is left as it is.
+fn has_repeats<'a>(mut paths: impl ExactSizeIterator<Item = &'a Path>) -> bool {
     let mut seen: FxHashSet<&Path> = FxHashSet::default();
-    seen.reserve(entries.len());
-    !entries.iter().all(|entry| seen.insert(&entry.path))
+    seen.reserve(paths.len());
+    !paths.all(|path| seen.insert(path))
 }
 
 /// The ordering half of rule 1, for entries known to hold no repeated path: a stable sort by
@@ -155,7 +155,7 @@ pub fn prune_removed(entries: &mut Vec<RemovedEntry>) {
 
 /// Rule 3: unions the locators of entries for the same path into the first one.
 pub fn merge_dirtied(entries: &mut Vec<DirtiedEntry>) {
-    if entries.len() < 2 {
+    if entries.len() < 2 || !has_repeats(entries.iter().map(|entry| &entry.path)) {
         return;
     }
     let mut first_at: PathMap<usize> = PathMap::default();

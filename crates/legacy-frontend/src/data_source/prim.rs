@@ -69,10 +69,18 @@ impl LegacyPrimDataSource {
 
     /// Drops the caches `locators` cover (only `primvars` is cached); true if one was dropped.
     pub fn invalidate(&self, locators: &LocatorSet) -> bool {
-        if locators.intersects(&Locator::from_token(tokens().primvars)) {
-            return write(&self.primvars).take().is_some();
-        }
-        false
+        Self::invalidates(locators) && self.drop_primvar_descriptors()
+    }
+
+    /// True if `locators` cover a cache a legacy prim keeps (the same for every prim, so a
+    /// batch dirtying many prims alike asks once).
+    pub(crate) fn invalidates(locators: &LocatorSet) -> bool {
+        locators.intersects(&Locator::from_token(tokens().primvars))
+    }
+
+    /// Drops the cached primvar descriptors; true if there were some.
+    pub(crate) fn drop_primvar_descriptors(&self) -> bool {
+        write(&self.primvars).take().is_some()
     }
 
     /// Calls `f` with the primvar descriptors of every interpolation, fetched from the
