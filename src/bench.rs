@@ -280,16 +280,22 @@ fn state(run: &Run) -> &std::collections::BTreeMap<Path, peer::Pulled> {
 /// Runs every way at `n` cubes and checks they synced the same state.
 pub fn check(n: usize) -> Result<(), BenchError> {
     let pool = pool(2)?;
-    let runs: Vec<(Way, Run)> = [Way::Direct, Way::Emulated, Way::Native, Way::Standard]
-        .into_iter()
-        .map(|way| {
-            let once = Runs {
-                repeats: 1,
-                release_memory: None,
-            };
-            (way, best(way, n, once, &pool))
-        })
-        .collect();
+    let runs: Vec<(Way, Run)> = [
+        Way::Direct,
+        Way::Emulated,
+        Way::Native,
+        Way::Standard,
+        Way::Floor,
+    ]
+    .into_iter()
+    .map(|way| {
+        let once = Runs {
+            repeats: 1,
+            release_memory: None,
+        };
+        (way, best(way, n, once, &pool))
+    })
+    .collect();
     let (first, reference) = &runs[0];
     for (way, run) in &runs[1..] {
         if state(run) != state(reference) {
@@ -392,6 +398,43 @@ pub fn run(options: &Options, progress: &mut dyn FnMut(&str)) -> Result<Report, 
             None,
         ));
     }
+    // How much of the one-thread figure is the legacy delegate's own work that any emulation
+    // makes it do (the descriptors), and how much this emulation adds; into kept memory, as
+    // the figure above.
+    progress("the emulation's floor");
+    let mut best_runs =
+        best_of_each(&[Way::Direct, Way::Floor, Way::Emulated], n, kept, &one).into_iter();
+    let mut next = || best_runs.next().expect("a run of each way");
+    let (direct_kept, floor, emulated_kept) = (next(), next(), next());
+    if state(&floor) != state(&direct_kept) {
+        return Err(BenchError::Mismatch {
+            a: Way::Direct,
+            b: Way::Floor,
+        });
+    }
+    let kept_setting = format!(
+        "first sync, {n} cubes, best of {repeats}, 1 thread, each run into the memory the run before freed"
+    );
+    figures.push(figure(
+        "floor_over_direct_sync_1thread_warm",
+        ratio(floor.first_sync, direct_kept.first_sync),
+        format!(
+            "{kept_setting}: direct {:.0} ns/prim, direct with the render delegate also asking each mesh's primvar descriptors of the six interpolations, the legacy delegate's calls any emulation makes to serve a primvar, {:.0} ns/prim",
+            ns_per(direct_kept.first_sync, n),
+            ns_per(floor.first_sync, n)
+        ),
+        None,
+    ));
+    figures.push(figure(
+        "emulated_over_floor_sync_1thread_warm",
+        ratio(emulated_kept.first_sync, floor.first_sync),
+        format!(
+            "{kept_setting}: what the emulation adds beyond those calls, the floor {:.0} ns/prim, emulated {:.0} ns/prim",
+            ns_per(floor.first_sync, n),
+            ns_per(emulated_kept.first_sync, n)
+        ),
+        None,
+    ));
     figures.push(figure(
         "native_over_direct_sync",
         ratio(native.first_sync, direct.first_sync),
@@ -720,6 +763,8 @@ mod tests {
             "emulated_over_direct_sync_1thread",
             "emulated_over_direct_sync_warm",
             "emulated_over_direct_sync_1thread_warm",
+            "floor_over_direct_sync_1thread_warm",
+            "emulated_over_floor_sync_1thread_warm",
             "native_over_direct_sync",
             "populate_emulated_over_direct",
             "mark_all_emulated_over_direct",

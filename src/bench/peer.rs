@@ -1,11 +1,16 @@
 //! The C++ peer's `pull` render delegate: each mesh keeps its topology, points and transform,
 //! pulled when their bits are dirty, and nothing else, so that the bench pulls per prim what
 //! the peer pulls (the reference render delegate pulls more: visibility, render tag,
-//! material, display colour, sidedness).
+//! material, display colour, sidedness). [`PullRenderDelegate::asking_descriptors`] also asks
+//! each mesh's primvar descriptors before its points: the calls an emulation must make of its
+//! legacy delegate to serve a primvar at all, so that the direct way with it is the emulated
+//! way's floor.
 
 use std::collections::BTreeMap;
+use std::hint::black_box;
 
 use glam::DMat4;
+use hydra_core::legacy::scene_delegate::interpolations;
 use hydra_core::legacy::{MeshTopology, RprimDirtyBits, SceneDelegate};
 use hydra_core::path::Path;
 use hydra_core::sync::{Arc, Mutex, lock};
@@ -32,12 +37,22 @@ type Registered = Vec<(Path, Arc<Mutex<Pulled>>)>;
 #[derive(Clone, Default)]
 pub struct PullRenderDelegate {
     prims: Arc<Mutex<Registered>>,
+    asks_descriptors: bool,
 }
 
 impl PullRenderDelegate {
     /// A delegate holding nothing yet.
     pub fn new() -> PullRenderDelegate {
         PullRenderDelegate::default()
+    }
+
+    /// A delegate that, before a mesh's points, asks its primvar descriptors of every
+    /// interpolation (and drops them): see the module docs.
+    pub fn asking_descriptors() -> PullRenderDelegate {
+        PullRenderDelegate {
+            asks_descriptors: true,
+            ..PullRenderDelegate::default()
+        }
     }
 
     /// What every mesh holds now, by id.
@@ -51,6 +66,7 @@ impl PullRenderDelegate {
 
 struct Mesh {
     state: Arc<Mutex<Pulled>>,
+    asks_descriptors: bool,
 }
 
 impl Rprim for Mesh {
@@ -60,6 +76,11 @@ impl Rprim for Mesh {
             state.topology = delegate.mesh_topology(id);
         }
         if bits.intersects(RprimDirtyBits::POINTS) {
+            if self.asks_descriptors {
+                for interpolation in interpolations() {
+                    black_box(delegate.primvar_descriptors(id, interpolation));
+                }
+            }
             state.points = delegate.get(id, tokens().points);
         }
         if bits.intersects(RprimDirtyBits::TRANSFORM) {
@@ -76,6 +97,9 @@ impl RenderDelegate for PullRenderDelegate {
     fn create_rprim(&self, _ty: Token, id: &Path) -> Box<dyn Rprim> {
         let state = Arc::new(Mutex::new(Pulled::default()));
         lock(&self.prims).push((id.clone(), state.clone()));
-        Box::new(Mesh { state })
+        Box::new(Mesh {
+            state,
+            asks_descriptors: self.asks_descriptors,
+        })
     }
 }

@@ -11,7 +11,11 @@
 //! - **native**: the cubes as a retained scene index (data built before the clock starts)
 //!   into the back render index;
 //! - **standard**: the emulated front through the pipeline's standard chain (merging,
-//!   flattening, dependency forwarding) into the back.
+//!   flattening, dependency forwarding) into the back;
+//! - **floor**: the direct way with a render delegate that also asks each mesh's primvar
+//!   descriptors of every interpolation before its points: the delegate calls any emulation
+//!   makes to serve a primvar (it must know the primvar exists, and whether it is indexed), so
+//!   the emulated way over this one is what the emulation adds beyond them.
 
 use std::time::{Duration, Instant};
 
@@ -38,6 +42,8 @@ pub enum Way {
     Native,
     /// Frontend through the standard filters to the backend.
     Standard,
+    /// Emulation off, the render delegate asking the descriptors an emulation asks.
+    Floor,
 }
 
 /// The times of one run, and what the render delegate holds at its end.
@@ -76,10 +82,13 @@ pub fn run(way: Way, paths: &[Path]) -> Run {
 pub fn run_observed(way: Way, paths: &[Path], after_first_sync: &mut dyn FnMut()) -> Run {
     let delegate: Arc<dyn SceneDelegate> = Arc::new(Cubes::new(paths));
     let natives = (way == Way::Native).then(|| native_prims(paths));
-    let render = PullRenderDelegate::new();
+    let render = match way {
+        Way::Floor => PullRenderDelegate::asking_descriptors(),
+        _ => PullRenderDelegate::new(),
+    };
     let translator = Arc::new(DirtyBitsTranslator::new());
     let built = match way {
-        Way::Direct => {
+        Way::Direct | Way::Floor => {
             let nothing: SceneIndexHandle = RetainedSceneIndex::new();
             let back = BackRenderIndex::new(nothing, Arc::new(render.clone()), translator.clone());
             let front = FrontRenderIndex::without_emulation(translator, back.direct_sink());
