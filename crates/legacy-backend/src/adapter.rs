@@ -269,26 +269,26 @@ impl SceneDelegate for SceneIndexAdapterSceneDelegate<'_> {
         // legacy prim looks the primvar's descriptor up once for the two); one with indices
         // is de-indexed through the schema.
         let t = tokens();
-        let (mut value, mut indexed) = (None, false);
+        // One value returned on every path (a `Value` is 144 bytes, each move a `memcpy`).
+        let mut value = Value::Empty;
+        let (mut plain, mut indexed) = (false, false);
         data.sample_fields(
             &[t.primvars, key],
             &[&[t.primvar_value], &[t.indices]],
             0.0,
             &mut |field, found| match field {
-                0 => value = Some(found),
+                0 => (value, plain) = (found, true),
                 _ => indexed = true,
             },
         );
-        if let Some(value) = value
-            && !indexed
-        {
-            return value;
+        if !plain || indexed {
+            value = PrimvarsSchema::from_prim(&data)
+                .and_then(|p| p.primvar(key))
+                .and_then(|p| p.value())
+                .map(|v| v.value(0.0))
+                .unwrap_or_default();
         }
-        PrimvarsSchema::from_prim(&data)
-            .and_then(|p| p.primvar(key))
-            .and_then(|p| p.value())
-            .map(|v| v.value(0.0))
-            .unwrap_or_default()
+        value
     }
 
     fn sample_primvar(&self, id: &Path, key: Token) -> Vec<(f32, Value)> {

@@ -227,20 +227,23 @@ impl LegacyPrimDataSource {
             return;
         };
         for (i, field) in fields.iter().enumerate() {
-            let value = match field {
-                [one] if *one == t.primvar_value || *one == t.indices => {
-                    self.value_or_indices(name, indexed, *one == t.indices, shutter_offset)
+            // Each value handed straight to `each`, not through an `Option` first: a `Value`
+            // is 144 bytes, and each move of one a call to `memcpy`.
+            match field {
+                [one] if *one == t.primvar_value && !indexed => {
+                    each(i, primvar_value(self, name, shutter_offset))
                 }
+                [one] if *one == t.indices && indexed => each(i, primvar_indices(self, name)),
+                [one] if *one == t.primvar_value || *one == t.indices => {}
                 _ => {
                     let locator: SmallVec<[Token; 8]> = [t.primvars, name]
                         .into_iter()
                         .chain(field.iter().copied())
                         .collect();
-                    self.sample_at(&locator, shutter_offset)
+                    if let Some(value) = self.sample_at(&locator, shutter_offset) {
+                        each(i, value);
+                    }
                 }
-            };
-            if let Some(value) = value {
-                each(i, value);
             }
         }
     }
