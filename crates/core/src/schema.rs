@@ -62,7 +62,7 @@ pub fn value_at<T: ValueType>(
     locator: &[crate::token::Token],
     shutter_offset: f32,
 ) -> Option<T> {
-    T::take(prim.sample_at(locator, shutter_offset)?)
+    T::take_some(prim.sample_at(locator, shutter_offset))
 }
 
 /// Anything a schema builder accepts for a field: a data source of any kind, or a plain value

@@ -25,6 +25,12 @@ pub trait ValueType: Clone + Send + Sync + 'static {
     fn from_value(value: &Value) -> Option<Self>;
     /// The payload if `value` is of this type, moved out (no reference count for arrays).
     fn take(value: Value) -> Option<Self>;
+    /// [`take`](Self::take) of an optional value (what a locator read returns), matched where
+    /// it lies: unwrapping the `Option` first would move the whole 144-byte `Value` (a call to
+    /// `memcpy`) only to keep its payload.
+    fn take_some(value: Option<Value>) -> Option<Self> {
+        value.and_then(Self::take)
+    }
     /// Wraps the payload.
     fn into_value(self) -> Value;
 }
@@ -82,6 +88,12 @@ macro_rules! values {
                 fn take(value: Value) -> Option<Self> {
                     match value {
                         Value::$variant(payload) => Some(payload),
+                        _ => None,
+                    }
+                }
+                fn take_some(value: Option<Value>) -> Option<Self> {
+                    match value {
+                        Some(Value::$variant(payload)) => Some(payload),
                         _ => None,
                     }
                 }
@@ -407,6 +419,38 @@ where
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn taking_from_an_optional_value_is_taking_from_the_value() {
+        let values = [
+            None,
+            Some(Value::Empty),
+            Some(Value::Int(3)),
+            Some(Value::Float(3.0)),
+            Some(Value::Matrix4d(DMat4::from_cols_array(&[2.0; 16]))),
+            Some(Value::IntArray(Arc::from(vec![1, 2]))),
+        ];
+        for value in values {
+            assert_eq!(
+                DMat4::take_some(value.clone()),
+                value.clone().and_then(DMat4::take)
+            );
+            assert_eq!(
+                i32::take_some(value.clone()),
+                value.clone().and_then(i32::take)
+            );
+            assert_eq!(
+                <Arc<[i32]>>::take_some(value.clone()),
+                value.and_then(<Arc<[i32]>>::take)
+            );
+        }
+        assert_eq!(i32::take_some(Some(Value::Int(3))), Some(3));
+        assert_eq!(
+            i32::take_some(Some(Value::Float(3.0))),
+            None,
+            "never converted"
+        );
+    }
 
     #[test]
     fn cloning_an_array_shares_the_payload() {

@@ -166,10 +166,8 @@ impl Inherited for Xform {
         let t = tokens();
         let read = |field: Token| data.and_then(|d| d.sample_at(&[t.xform, field], 0.0));
         LocalAtZero {
-            matrix: read(t.matrix).and_then(DMat4::take),
-            reset: read(t.reset_xform_stack)
-                .and_then(bool::take)
-                .unwrap_or(false),
+            matrix: DMat4::take_some(read(t.matrix)),
+            reset: bool::take_some(read(t.reset_xform_stack)).unwrap_or(false),
         }
     }
     fn decides(opinion: &LocalAtZero) -> bool {
