@@ -245,13 +245,33 @@ fn emulated_over_direct(
     (emulated, direct, n): (Duration, Duration, usize),
     bar: Option<&'static str>,
 ) -> Figure {
+    one_over_another(
+        key,
+        what,
+        ("emulated", emulated),
+        ("direct", direct),
+        n,
+        bar,
+    )
+}
+
+/// One way's time over another's for one phase of `n` cubes, both per prim (named, the
+/// other first) after `what`.
+fn one_over_another(
+    key: &'static str,
+    what: String,
+    (name, time): (&str, Duration),
+    (other_name, other): (&str, Duration),
+    n: usize,
+    bar: Option<&'static str>,
+) -> Figure {
     figure(
         key,
-        ratio(emulated, direct),
+        ratio(time, other),
         format!(
-            "{what}: direct {:.0} ns/prim, emulated {:.0} ns/prim",
-            ns_per(direct, n),
-            ns_per(emulated, n)
+            "{what}: {other_name} {:.0} ns/prim, {name} {:.0} ns/prim",
+            ns_per(other, n),
+            ns_per(time, n)
         ),
         bar,
     )
@@ -415,24 +435,21 @@ pub fn run(options: &Options, progress: &mut dyn FnMut(&str)) -> Result<Report, 
     let kept_setting = format!(
         "first sync, {n} cubes, best of {repeats}, 1 thread, each run into the memory the run before freed"
     );
-    figures.push(figure(
+    let floor_name = "direct with the render delegate also asking each mesh's primvar descriptors of the six interpolations (the legacy delegate's calls any emulation makes to serve a primvar)";
+    figures.push(one_over_another(
         "floor_over_direct_sync_1thread_warm",
-        ratio(floor.first_sync, direct_kept.first_sync),
-        format!(
-            "{kept_setting}: direct {:.0} ns/prim, direct with the render delegate also asking each mesh's primvar descriptors of the six interpolations, the legacy delegate's calls any emulation makes to serve a primvar, {:.0} ns/prim",
-            ns_per(direct_kept.first_sync, n),
-            ns_per(floor.first_sync, n)
-        ),
+        kept_setting.clone(),
+        (floor_name, floor.first_sync),
+        ("direct", direct_kept.first_sync),
+        n,
         None,
     ));
-    figures.push(figure(
+    figures.push(one_over_another(
         "emulated_over_floor_sync_1thread_warm",
-        ratio(emulated_kept.first_sync, floor.first_sync),
-        format!(
-            "{kept_setting}: what the emulation adds beyond those calls, the floor {:.0} ns/prim, emulated {:.0} ns/prim",
-            ns_per(floor.first_sync, n),
-            ns_per(emulated_kept.first_sync, n)
-        ),
+        format!("{kept_setting}, what the emulation adds beyond those calls"),
+        ("emulated", emulated_kept.first_sync),
+        ("the floor", floor.first_sync),
+        n,
         None,
     ));
     figures.push(figure(
@@ -479,14 +496,15 @@ pub fn run(options: &Options, progress: &mut dyn FnMut(&str)) -> Result<Report, 
             b: Way::Standard,
         });
     }
-    figures.push(figure(
+    figures.push(one_over_another(
         "standard_chain_over_minimal_sync",
-        ratio(standard.first_sync, emulated.first_sync),
-        format!(
-            "first sync, {setting}: frontend straight to backend {:.0} ns/prim, through merging, flattening and dependency forwarding {:.0} ns/prim",
-            ns_per(emulated.first_sync, n),
-            ns_per(standard.first_sync, n)
+        format!("first sync, {setting}"),
+        (
+            "through merging, flattening and dependency forwarding",
+            standard.first_sync,
         ),
+        ("frontend straight to backend", emulated.first_sync),
+        n,
         Some("at most 1.5"),
     ));
     progress("scaling");
