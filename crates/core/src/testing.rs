@@ -33,6 +33,17 @@ pub fn p(text: &str) -> Path {
     Path::parse(text).unwrap_or_else(|error| panic!("test path {text:?}: {error}"))
 }
 
+/// Path number `code` (0 to 80) of a small tree: one to three levels of the names `a`, `b`
+/// and `c` (`/a`, `/b/c`, `/c/a/b`, ...), so that random codes hit parents, children and
+/// repeats, as generated edits of a hierarchy should.
+pub fn tree_path(code: u8) -> Path {
+    let depth = 1 + (code % 3) as u32;
+    let text = (1..=depth)
+        .map(|level| ["a", "b", "c"][(code as usize / 3usize.pow(level)) % 3])
+        .fold(String::new(), |path, name| path + "/" + name);
+    p(&text)
+}
+
 /// The token `text`.
 pub fn t(text: &str) -> Token {
     Token::new(text)

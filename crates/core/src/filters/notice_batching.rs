@@ -298,7 +298,7 @@ mod tests {
     use crate::locator::Locator;
     use crate::scene_index::recording::{Notice, RecordingObserver};
     use crate::scene_index::{PrimEntry, RetainedSceneIndex};
-    use crate::testing::{p, t};
+    use crate::testing::{p, t, tree_path};
 
     fn dirty(path: &str, locator: &str) -> DirtiedEntry {
         DirtiedEntry {
@@ -321,20 +321,12 @@ mod tests {
         (input, scene, recorder)
     }
 
-    /// A path of a small tree (`/a`, `/a/b`, ... three names, one to three levels).
-    fn tree_path(code: u8) -> Path {
-        let depth = 1 + (code % 3) as usize;
-        let text = (0..depth)
-            .map(|level| ["a", "b", "c"][(code as usize / 3usize.pow(level as u32 + 1)) % 3])
-            .fold(String::new(), |path, name| path + "/" + name);
-        p(&text)
-    }
-
     proptest::proptest! {
-        /// Over prims held before the batch, batches of adds (each listing its paths in any order that obeys the rules, as the
-        /// retained input sends them) and removals, held and flushed: the one Added batch
-        /// lists parents first, each path once, every path the input holds at the flush with
-        /// its type there. One batch passes in its own order; merged ones are reordered.
+        /// Over prims held before the batch, batches of adds (each listing its paths in an
+        /// order that obeys the rules, as the retained input sends them) and removals, held
+        /// and flushed: the one Added batch lists parents first, each path once, every path
+        /// the input holds at the flush with its type there. One batch passes in its own
+        /// order; merged ones are reordered.
         #[test]
         fn a_flush_lists_parents_first_each_path_once(
             before in proptest::collection::vec(0u8..81, 0..4),

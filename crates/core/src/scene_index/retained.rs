@@ -567,7 +567,7 @@ mod tests {
     use crate::scene_index::recording::{Notice, RecordingObserver};
     use crate::scene_index::{AddedEntry, DirtiedEntry, RemovedEntry};
     use crate::sync::Mutex;
-    use crate::testing::{child_names, p};
+    use crate::testing::{child_names, p, tree_path};
 
     fn entry(path: &str, ty: &str) -> PrimEntry {
         let data = RetainedContainer::handle([(
@@ -638,15 +638,6 @@ mod tests {
         assert!(recorder.take().is_empty(), "nothing held, nothing sent");
     }
 
-    /// A path of a small tree: `/N0/N1/...`, one element per digit of `code` (1 to 3
-    /// levels, names `a` to `c`), so that random adds hit parents, children and repeats.
-    fn tree_path(code: u8) -> String {
-        let depth = 1 + (code % 3) as usize;
-        (0..depth)
-            .map(|level| ["a", "b", "c"][(code as usize / 3usize.pow(level as u32 + 1)) % 3])
-            .fold(String::new(), |path, name| path + "/" + name)
-    }
-
     proptest::proptest! {
         /// However prims are added while held (new ones, new ones under prims made before
         /// the batch, resyncs of either), the one batch sent obeys rule 1 and holds each
@@ -659,7 +650,7 @@ mod tests {
         ) {
             let scene = RetainedSceneIndex::new();
             for code in &before {
-                scene.add_prim(entry(&tree_path(*code), "before"));
+                scene.add_prim(entry(&tree_path(*code).to_string(), "before"));
             }
             let recorder = RecordingObserver::new();
             let observer: Arc<dyn SceneIndexObserver> = recorder.clone();
@@ -667,7 +658,7 @@ mod tests {
             let mut held = HeldAdded::default();
             let mut expected: std::collections::BTreeMap<Path, Token> = Default::default();
             for (code, ty) in &adds {
-                let path = p(&tree_path(*code));
+                let path = tree_path(*code);
                 let ty = Token::new(["mesh", "xform", "camera"][*ty as usize]);
                 let mut ancestor = path.parent().cloned();
                 while let Some(a) = ancestor.filter(|a| !a.is_root()) {
