@@ -56,6 +56,7 @@
 //! | [`filters`] | the standard filtering scene indices and the per-renderer registry |
 //! | [`dump`] | text dumps |
 //! | [`legacy`] | dirty bits, the dirty-bits ↔ locators translator, the `SceneDelegate` trait |
+//! | [`memo`] | a function's last answer, kept while its key repeats (runs in a batch) |
 //! | [`sync`] | the one place locks and atomics come from |
 //! | `testing` | test helpers (feature `test-util`): `p`, `t`, `check_notices`, `fields_together_and_alone`, a recording `SceneDelegate` |
 
@@ -65,6 +66,7 @@ pub mod filters;
 pub mod legacy;
 pub mod locator;
 pub mod locator_set;
+pub mod memo;
 #[cfg(all(test, feature = "shuttle"))]
 mod model_check;
 pub mod path;

@@ -37,6 +37,7 @@ use hydra_core::legacy::{
     SprimDirtyBits,
 };
 use hydra_core::locator_set::LocatorSet;
+use hydra_core::memo::LastAnswer;
 use hydra_core::path::Path;
 use hydra_core::path_table::PathMap;
 use hydra_core::scene_index::{
@@ -373,7 +374,7 @@ impl Inner {
     fn dirtied(&self, table: &mut Table, entries: &[DirtiedEntry]) {
         // A batch commonly dirties many prims of one type alike (a mark of every rprim, an
         // edit above a subtree): equal locators on the same class and type translate once.
-        let mut last: Option<(PrimClass, Token, &LocatorSet, u32)> = None;
+        let mut bits_of = LastAnswer::new();
         for entry in entries {
             let Some(Entry {
                 ty,
@@ -383,19 +384,9 @@ impl Inner {
             else {
                 continue;
             };
-            let (class, ty) = (*class, *ty);
-            let bits = match last {
-                Some((c, t, locators, bits))
-                    if c == class && t == ty && *locators == entry.locators =>
-                {
-                    bits
-                }
-                _ => {
-                    let bits = self.translator.locators_to_bits(class, ty, &entry.locators);
-                    last = Some((class, ty, &entry.locators, bits));
-                    bits
-                }
-            };
+            let bits = bits_of.get((*class, *ty, &entry.locators), |&(class, ty, locators)| {
+                self.translator.locators_to_bits(class, ty, locators)
+            });
             table.mark(&entry.path, bits);
         }
     }

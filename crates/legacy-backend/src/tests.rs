@@ -194,8 +194,8 @@ fn each_entry_of_a_dirtied_batch_gets_the_bits_of_its_own_type_and_locators() {
     use hydra_core::locator::Locator;
     use hydra_core::locator_set::LocatorSet;
     use hydra_core::scene_index::DirtiedEntry;
+    use hydra_core::testing::p;
     let (scene, _delegate, back) = retained_backend();
-    let p = |t: &str| Path::parse(t).unwrap();
     let types = [
         ("/M1", tokens().mesh),
         ("/M2", tokens().mesh),

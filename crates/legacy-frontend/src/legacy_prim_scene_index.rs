@@ -21,6 +21,7 @@ use hydra_core::data_source::overlay::OverlayContainer;
 use hydra_core::data_source::{ContainerHandle, Names};
 use hydra_core::legacy::{PrimClass, SceneDelegate};
 use hydra_core::locator_set::LocatorSet;
+use hydra_core::memo::LastAnswer;
 use hydra_core::path::Path;
 use hydra_core::path_table::PathMap;
 use hydra_core::scene_index::{
@@ -209,17 +210,12 @@ impl LegacyPrimSceneIndex {
         self.send_held();
         {
             let legacy = read(&self.legacy);
-            let mut last: Option<(&LocatorSet, bool)> = None;
+            let mut invalidates = LastAnswer::new();
             for entry in &entries {
-                let invalidates = match last {
-                    Some((locators, invalidates)) if *locators == entry.locators => invalidates,
-                    _ => {
-                        let invalidates = LegacyPrimDataSource::invalidates(&entry.locators);
-                        last = Some((&entry.locators, invalidates));
-                        invalidates
-                    }
-                };
-                if invalidates && let Some(data) = legacy.get(&entry.path) {
+                if invalidates.get(&entry.locators, |locators| {
+                    LegacyPrimDataSource::invalidates(locators)
+                }) && let Some(data) = legacy.get(&entry.path)
+                {
                     data.drop_primvar_descriptors();
                 }
             }

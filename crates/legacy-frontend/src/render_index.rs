@@ -20,6 +20,7 @@ use hydra_core::legacy::{
     DirectSink, DirtyBitsTranslator, PrimClass, RprimDirtyBits, SceneDelegate,
 };
 use hydra_core::locator_set::LocatorSet;
+use hydra_core::memo::LastAnswer;
 use hydra_core::path::Path;
 use hydra_core::path_table::PathMap;
 use hydra_core::scene_index::{DirtiedEntry, RetainedSceneIndexError, SceneIndexHandle};
@@ -389,19 +390,13 @@ impl FrontRenderIndex {
         }
         let rprims = self.legacy.legacy_prims_of(PrimClass::Rprim);
         // Prims of one type translate the same bits alike: one translation per run of a type.
-        let mut last: Option<(Token, LocatorSet)> = None;
+        let mut locators_of = LastAnswer::new();
         let entries: Vec<DirtiedEntry> = rprims
             .into_iter()
-            .map(|(path, ty)| {
-                let locators = match &last {
-                    Some((last_ty, locators)) if *last_ty == ty => locators.clone(),
-                    _ => {
-                        let locators = self.translator.rprim_bits_to_locators(ty, bits);
-                        last = Some((ty, locators.clone()));
-                        locators
-                    }
-                };
-                DirtiedEntry { locators, path }
+            .map(|(path, ty)| DirtiedEntry {
+                locators: locators_of
+                    .get(ty, |&ty| self.translator.rprim_bits_to_locators(ty, bits)),
+                path,
             })
             .filter(|entry| !entry.locators.is_empty())
             .collect();
