@@ -287,14 +287,18 @@ const HOLE_INDICES: u8 = 2;
 
 /// Which integer array of `mesh/topology` `name` is, if it is one.
 fn array_field(name: Token) -> Option<u8> {
+    // Compared in turn, not found in an array of pairs: a topology read asks this of every
+    // field, and the iterator over the pairs cost more than the three compares.
     let t = tokens();
-    [
-        (t.face_vertex_counts, FACE_VERTEX_COUNTS),
-        (t.face_vertex_indices, FACE_VERTEX_INDICES),
-        (t.hole_indices, HOLE_INDICES),
-    ]
-    .into_iter()
-    .find_map(|(token, field)| (token == name).then_some(field))
+    if name == t.face_vertex_counts {
+        Some(FACE_VERTEX_COUNTS)
+    } else if name == t.face_vertex_indices {
+        Some(FACE_VERTEX_INDICES)
+    } else if name == t.hole_indices {
+        Some(HOLE_INDICES)
+    } else {
+        None
+    }
 }
 
 /// An integer array of `mesh/topology` (`FIELD` names which), cloned from the mesh's topology
