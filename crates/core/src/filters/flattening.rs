@@ -37,13 +37,15 @@
 //! chunked slab of world matrices), at shutter offset 0 and at up to eight other offsets once
 //! read there (motion-blur samples, computed walking the ancestors). A read walks up only to
 //! the nearest cached ancestor, in a loop: any depth is fine; a reader going down the
-//! hierarchy finds the parent cached in the same look at the cache as the prim itself. Two
+//! hierarchy finds the parent cached in the same look at the cache as the prim itself. Three
 //! things are not stored when a prim's own value is read, because nobody may need them: a
 //! value the prim's own opinion decides (a transform that resets the stack, as every legacy
 //! prim's; `visibility` false; an authored `purpose`), which the read has in hand and costs
-//! less to read again than to store; and the constant primvars the prim passes down (finding
-//! them reads every primvar's interpolation). A child's walk stores both on the prim's entry
-//! when it needs them.
+//! less to read again than to store; the constant primvars the prim passes down (finding
+//! them reads every primvar's interpolation); and a world matrix on its first read (a sync
+//! reads each prim it syncs once): the prim is only marked handed out, so that an edit above
+//! dirties it, and its world is kept from its second read on. A child's walk stores what it
+//! needs on the prim's entry.
 //!
 //! A dirtied `xform`, `visibility`, `purpose`, `primvars` or `materialBindings` on a prim
 //! forwards the input entry and adds one Dirtied entry for each **cached** descendant whose
@@ -254,10 +256,13 @@ struct World(u32);
 impl World {
     const UNCACHED: World = World(u32::MAX);
     const UNAUTHORED: World = World(u32::MAX - 1);
+    /// Computed and handed out once, not kept (see `Xform::store_read`): not cached, but an
+    /// edit above dirties the prim.
+    const HANDED_OUT: World = World(u32::MAX - 2);
 
     /// The index into [`Worlds`], when computed and authored.
     fn index(self) -> Option<u32> {
-        (self.0 < World::UNAUTHORED.0).then_some(self.0)
+        (self.0 < World::HANDED_OUT.0).then_some(self.0)
     }
 }
 
@@ -309,7 +314,7 @@ impl Worlds {
         }
         // Past four billion cached matrices, further ones are computed on each read.
         self.matrices
-            .push(matrix, World::UNAUTHORED.0)
+            .push(matrix, World::HANDED_OUT.0)
             .map_or(World::UNCACHED, World)
     }
 
@@ -805,7 +810,9 @@ impl FlatteningSceneIndex {
         self.input.scene()
     }
 
-    /// Number of prims with at least one cached flattened value (for tests and benchmarks).
+    /// Number of prims with at least one flattened value cached, or handed out and left to
+    /// be computed again (a world matrix read once), which an edit above dirties (for tests
+    /// and benchmarks).
     pub fn cached_prim_count(&self) -> usize {
         read(&self.inner.cache).count_holding(&NAMES)
     }

@@ -11,7 +11,9 @@
 use glam::DMat4;
 use smallvec::SmallVec;
 
-use super::{Binding, Entry, InheritedPrimvars, Inner, Walk, Worlds, compose, empty_container};
+use super::{
+    Binding, Entry, InheritedPrimvars, Inner, Walk, World, Worlds, compose, empty_container,
+};
 use crate::data_source::overlay::OverlayContainer;
 use crate::data_source::retained::RetainedContainer;
 use crate::data_source::{ContainerHandle, DataSource};
@@ -58,6 +60,16 @@ pub(super) trait Inherited {
     fn cached_output(worlds: &Worlds, entry: &Entry) -> Option<Self::Output>;
     /// Caches a computed prim.
     fn store(worlds: &mut Worlds, entry: &mut Entry, passed: Self::Passed, output: Self::Output);
+    /// Caches the prim a read asked for ([`store`](Self::store) caches the ancestors its walk
+    /// computed on the way, for what they pass down).
+    fn store_read(
+        worlds: &mut Worlds,
+        entry: &mut Entry,
+        passed: Self::Passed,
+        output: Self::Output,
+    ) {
+        Self::store(worlds, entry, passed, output);
+    }
 }
 
 /// An inherited attribute whose value is a container (primvars, bindings).
@@ -109,7 +121,7 @@ impl Inner {
             if A::worth_caching(&result) {
                 let output = result.clone();
                 self.store_one(epoch, path, parent_at, |worlds, entry| {
-                    A::store(worlds, entry, own_passed, output)
+                    A::store_read(worlds, entry, own_passed, output)
                 });
             }
             return result;
@@ -128,16 +140,20 @@ impl Inner {
                 break;
             }
         }
-        let mut computed: Walk<(A::Passed, A::Output)> = Walk::new();
+        let mut computed: Walk<(A::Passed, A::Output, bool)> = Walk::new();
         for (ancestor, above) in chain.into_iter().rev() {
             let (next, output) = A::inherit(self, &ancestor, &passed, above);
             passed = next.clone();
-            computed.push((ancestor, (next, output)));
+            computed.push((ancestor, (next, output, false)));
         }
         let (own_passed, result) = A::inherit(self, path, &passed, opinion);
-        computed.push((path.clone(), (own_passed, result.clone())));
-        self.store(epoch, computed, |worlds, entry, (passed, output)| {
-            A::store(worlds, entry, passed, output)
+        computed.push((path.clone(), (own_passed, result.clone(), true)));
+        self.store(epoch, computed, |worlds, entry, (passed, output, read)| {
+            if read {
+                A::store_read(worlds, entry, passed, output)
+            } else {
+                A::store(worlds, entry, passed, output)
+            }
         });
         result
     }
@@ -190,6 +206,16 @@ impl Inherited for Xform {
     }
     fn store(worlds: &mut Worlds, entry: &mut Entry, world: Option<DMat4>, _: Option<DMat4>) {
         entry.xform = worlds.set(entry.xform, world);
+    }
+    /// A world matrix is kept from its second read on: the first only marks the prim handed
+    /// out (so that an edit above still dirties it). A sync reads each prim it syncs once, and
+    /// keeping each matrix read once cost the cold flatten a 128-byte write a prim, into fresh
+    /// pages, for a value read once; a second read computes it again from the cached parent.
+    fn store_read(worlds: &mut Worlds, entry: &mut Entry, world: Option<DMat4>, _: Option<DMat4>) {
+        entry.xform = match (entry.xform, world) {
+            (World::UNCACHED, Some(_)) => World::HANDED_OUT,
+            (current, world) => worlds.set(current, world),
+        };
     }
 }
 

@@ -853,6 +853,70 @@ fn a_prims_constant_primvars_are_found_when_a_child_first_asks() {
 }
 
 #[test]
+fn a_world_read_once_is_handed_out_and_kept_from_its_second_read() {
+    let input = RetainedSceneIndex::new();
+    let leaf = Arc::new(Editable(crate::sync::Mutex::new(Value::Matrix4d(
+        translate(2.0),
+    ))));
+    let leaf_handle: SampledHandle = leaf.clone();
+    add(&input, "/A", vec![xform(translate(1.0), false)]);
+    add(
+        &input,
+        "/A/B",
+        vec![(
+            tokens().xform,
+            DataSource::Container(XformSchema::builder().matrix(leaf_handle).build()),
+        )],
+    );
+    let scene = flattened(&input);
+    let kept = |scene: &FlatteningSceneIndex| read(&scene.inner.cache).worlds.matrices.len();
+    let recorder = RecordingObserver::new();
+    let observer: Arc<dyn SceneIndexObserver> = recorder.clone();
+    scene.add_observer(&observer);
+
+    assert_eq!(world(&scene, "/A/B").w_axis.x, 3.0);
+    assert_eq!(
+        kept(&scene),
+        1,
+        "the parent the walk needed, not the leaf read once"
+    );
+    // Changed without a notice: what a read returns now shows whether it was kept.
+    *crate::sync::lock(&leaf.0) = Value::Matrix4d(translate(4.0));
+    assert_eq!(world(&scene, "/A/B").w_axis.x, 5.0, "computed again");
+    assert_eq!(kept(&scene), 2, "kept from the second read on");
+    *crate::sync::lock(&leaf.0) = Value::Matrix4d(translate(6.0));
+    assert_eq!(world(&scene, "/A/B").w_axis.x, 5.0, "the kept world");
+
+    input
+        .dirty_prims(vec![DirtiedEntry {
+            path: p("/A"),
+            locators: LocatorSet::from(Locator::parse("xform/matrix").unwrap()),
+        }])
+        .unwrap();
+    assert_eq!(
+        recorder.take_transcript(),
+        "dirtied /A { xform/matrix }\ndirtied /A/B { xform }\n"
+    );
+    assert_eq!(world(&scene, "/A/B").w_axis.x, 7.0);
+    assert_eq!(
+        kept(&scene),
+        2,
+        "the parent again, beside a free slot for the leaf's"
+    );
+    input
+        .dirty_prims(vec![DirtiedEntry {
+            path: p("/A"),
+            locators: LocatorSet::from(Locator::parse("xform/matrix").unwrap()),
+        }])
+        .unwrap();
+    assert_eq!(
+        recorder.take_transcript(),
+        "dirtied /A { xform/matrix }\ndirtied /A/B { xform }\n",
+        "a leaf read once since the last edit is dirtied as a kept one is"
+    );
+}
+
+#[test]
 fn a_deciding_opinion_is_read_not_cached_until_a_child_needs_it() {
     let input = RetainedSceneIndex::new();
     let matrix = Arc::new(Editable(crate::sync::Mutex::new(Value::Matrix4d(
