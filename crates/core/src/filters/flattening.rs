@@ -447,17 +447,26 @@ impl Inner {
         parent: Option<u32>,
         put: impl FnOnce(&mut Worlds, &mut Entry),
     ) {
+        self.store_with(epoch, |cache| {
+            let slot = match parent {
+                Some(parent) => cache.child_slot(path, parent),
+                None => cache.slot(path),
+            };
+            if let Some((worlds, entry)) = slot {
+                put(worlds, entry);
+            }
+        });
+    }
+
+    /// Hands `put` the cache to store values computed from data got at `epoch`, unless a
+    /// notice came since (as [`Inner::store`]); nodes found in a look at the cache at `epoch`
+    /// are still there then.
+    fn store_with(&self, epoch: u64, put: impl FnOnce(&mut Cache)) {
         let mut cache = write(&self.cache);
         if self.epoch.load(Ordering::Acquire) != epoch {
             return;
         }
-        let slot = match parent {
-            Some(parent) => cache.child_slot(path, parent),
-            None => cache.slot(path),
-        };
-        if let Some((worlds, entry)) = slot {
-            put(worlds, entry);
-        }
+        put(&mut cache);
     }
 
     /// The world matrix of `path` at a shutter offset other than 0: kept from an earlier read,

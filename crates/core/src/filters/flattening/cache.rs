@@ -57,6 +57,12 @@ impl Cache {
         self.node(at).map(|node| &node.entry)
     }
 
+    /// The entry of node `at`, with the world matrices it points into.
+    pub(super) fn slot_at(&mut self, at: u32) -> Option<(&mut Worlds, &mut Entry)> {
+        let node = self.nodes.get_mut(at)?.as_mut()?;
+        Some((&mut self.worlds, &mut node.entry))
+    }
+
     /// Entries that hold at least one of `names`.
     pub(super) fn count_holding(&self, names: &[Name]) -> usize {
         self.nodes

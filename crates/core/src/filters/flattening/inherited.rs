@@ -89,7 +89,7 @@ impl Inner {
     ) -> A::Output {
         // One look at the cache for the prim and its parent: a reader going down the hierarchy
         // (a sync, a traversal) finds the parent cached, and then nothing is walked.
-        let (parent_passed, parent_at) = {
+        let (parent_passed, parent_at, grandparent_passed) = {
             let cache = read(&self.cache);
             if let Some(output) = cache
                 .get(path)
@@ -101,7 +101,18 @@ impl Inner {
             let passed = parent_at
                 .and_then(|at| cache.entry_at(at))
                 .and_then(|entry| A::cached_passed(&cache.worlds, entry));
-            (passed, parent_at)
+            // A registered parent that passes nothing cached (read once, or registered for
+            // another name): what its own parent passes, for a walk of one step.
+            let grandparent = match (&passed, parent_at, path.parent()) {
+                (None, Some(_), Some(parent)) => match parent.parent() {
+                    None => Some(A::unset()),
+                    Some(grandparent) => cache
+                        .get(grandparent)
+                        .and_then(|entry| A::cached_passed(&cache.worlds, entry)),
+                },
+                _ => None,
+            };
+            (passed, parent_at, grandparent)
         };
         let opinion = A::read(own);
         if A::decides(&opinion) {
@@ -124,6 +135,26 @@ impl Inner {
                     A::store_read(worlds, entry, own_passed, output)
                 });
             }
+            return result;
+        }
+        if let (Some(above), Some(parent_at), Some(parent)) =
+            (grandparent_passed, parent_at, path.parent())
+        {
+            // A top-down traversal reads each prim before its children: the parent was read
+            // once, so its world was not kept. Computed again from its input and kept, with
+            // the prim, without a walk that looks at the cache once per step.
+            let opinion_above = A::read(self.input.prim(parent).data.as_ref());
+            let (passed, parent_output) = A::inherit(self, parent, &above, opinion_above);
+            let (own_passed, result) = A::inherit(self, path, &passed, opinion);
+            let output = result.clone();
+            self.store_with(epoch, |cache| {
+                if let Some((worlds, entry)) = cache.slot_at(parent_at) {
+                    A::store(worlds, entry, passed, parent_output);
+                }
+                if let Some((worlds, entry)) = cache.child_slot(path, parent_at) {
+                    A::store_read(worlds, entry, own_passed, output);
+                }
+            });
             return result;
         }
         let mut chain: Walk<A::Opinion> = Walk::new();

@@ -917,6 +917,59 @@ fn a_world_read_once_is_handed_out_and_kept_from_its_second_read() {
 }
 
 #[test]
+fn a_top_down_traversal_keeps_each_parent_when_its_first_child_is_read() {
+    let input = RetainedSceneIndex::new();
+    let middle = Arc::new(Editable(crate::sync::Mutex::new(Value::Matrix4d(
+        translate(1.0),
+    ))));
+    let middle_handle: SampledHandle = middle.clone();
+    add(&input, "/G", vec![xform(translate(10.0), false)]);
+    add(
+        &input,
+        "/G/A",
+        vec![(
+            tokens().xform,
+            DataSource::Container(XformSchema::builder().matrix(middle_handle).build()),
+        )],
+    );
+    add(&input, "/G/A/B", vec![xform(translate(2.0), false)]);
+    add(&input, "/G/A/B/C", vec![xform(translate(3.0), false)]);
+    let scene = flattened(&input);
+    let kept = |scene: &FlatteningSceneIndex| read(&scene.inner.cache).worlds.matrices.len();
+    let recorder = RecordingObserver::new();
+    let observer: Arc<dyn SceneIndexObserver> = recorder.clone();
+    scene.add_observer(&observer);
+
+    assert_eq!(world(&scene, "/G").w_axis.x, 10.0);
+    assert_eq!(world(&scene, "/G/A").w_axis.x, 11.0);
+    assert_eq!(kept(&scene), 1, "/G, for its child; /G/A read once");
+    // Changed without a notice: the next read computes /G/A again, from its input.
+    *crate::sync::lock(&middle.0) = Value::Matrix4d(translate(4.0));
+    assert_eq!(
+        world(&scene, "/G/A/B").w_axis.x,
+        16.0,
+        "the grandparent's kept world, the parent's again"
+    );
+    assert_eq!(world(&scene, "/G/A/B/C").w_axis.x, 19.0);
+    assert_eq!(kept(&scene), 3, "/G, /G/A, /G/A/B; the leaf read once");
+    *crate::sync::lock(&middle.0) = Value::Matrix4d(translate(5.0));
+    assert_eq!(world(&scene, "/G/A").w_axis.x, 14.0, "kept for its child");
+
+    input
+        .dirty_prims(vec![DirtiedEntry {
+            path: p("/G"),
+            locators: LocatorSet::from(Locator::parse("xform/matrix").unwrap()),
+        }])
+        .unwrap();
+    assert_eq!(
+        recorder.take_transcript(),
+        "dirtied /G { xform/matrix }\ndirtied /G/A { xform }\ndirtied /G/A/B { xform }\n\
+         dirtied /G/A/B/C { xform }\n"
+    );
+    assert_eq!(world(&scene, "/G/A/B/C").w_axis.x, 20.0);
+}
+
+#[test]
 fn a_deciding_opinion_is_read_not_cached_until_a_child_needs_it() {
     let input = RetainedSceneIndex::new();
     let matrix = Arc::new(Editable(crate::sync::Mutex::new(Value::Matrix4d(
