@@ -129,7 +129,22 @@ impl Name {
     }
 
     fn from_token(token: Token) -> Option<Name> {
-        NAMES.into_iter().find(|name| name.token() == token)
+        // Compared in turn against one look at the token table: every read through a
+        // flattened prim asks this, and finding it in `NAMES` fetched the table per name.
+        let t = tokens();
+        if token == t.xform {
+            Some(Name::Xform)
+        } else if token == t.visibility {
+            Some(Name::Visibility)
+        } else if token == t.purpose {
+            Some(Name::Purpose)
+        } else if token == t.primvars {
+            Some(Name::Primvars)
+        } else if token == t.material_bindings {
+            Some(Name::MaterialBindings)
+        } else {
+            None
+        }
     }
 }
 

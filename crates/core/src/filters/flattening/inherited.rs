@@ -89,7 +89,7 @@ impl Inner {
     ) -> A::Output {
         // One look at the cache for the prim and its parent: a reader going down the hierarchy
         // (a sync, a traversal) finds the parent cached, and then nothing is walked.
-        let (parent_passed, parent_at, grandparent_passed) = {
+        let (parent_passed, parent_at) = {
             let cache = read(&self.cache);
             if let Some(output) = cache
                 .get(path)
@@ -101,18 +101,7 @@ impl Inner {
             let passed = parent_at
                 .and_then(|at| cache.entry_at(at))
                 .and_then(|entry| A::cached_passed(&cache.worlds, entry));
-            // A registered parent that passes nothing cached (read once, or registered for
-            // another name): what its own parent passes, for a walk of one step.
-            let grandparent = match (&passed, parent_at, path.parent()) {
-                (None, Some(_), Some(parent)) => match parent.parent() {
-                    None => Some(A::unset()),
-                    Some(grandparent) => cache
-                        .get(grandparent)
-                        .and_then(|entry| A::cached_passed(&cache.worlds, entry)),
-                },
-                _ => None,
-            };
-            (passed, parent_at, grandparent)
+            (passed, parent_at)
         };
         let opinion = A::read(own);
         if A::decides(&opinion) {
@@ -137,6 +126,16 @@ impl Inner {
             }
             return result;
         }
+        // A registered parent that passes nothing cached (read once, or registered for
+        // another name): what its own parent passes, for a walk of one step. Looked up only
+        // now, not in the look above: a prim whose opinion decides never needs it.
+        let grandparent_passed = match (parent_at, path.parent()) {
+            (Some(_), Some(parent)) => match parent.parent() {
+                None => Some(A::unset()),
+                Some(grandparent) => self.cached(grandparent, A::cached_passed),
+            },
+            _ => None,
+        };
         if let (Some(above), Some(parent_at), Some(parent)) =
             (grandparent_passed, parent_at, path.parent())
         {
