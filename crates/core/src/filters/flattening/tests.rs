@@ -366,6 +366,36 @@ impl SampledDataSource for Editable {
     }
 }
 
+impl Editable {
+    /// An `xform` whose local matrix (first `matrix`) is changed through the handle
+    /// returned, without a notice.
+    fn xform(matrix: DMat4) -> (Arc<Editable>, (Token, DataSource)) {
+        let editable = Arc::new(Editable(crate::sync::Mutex::new(Value::Matrix4d(matrix))));
+        let handle: SampledHandle = editable.clone();
+        let xform = XformSchema::builder().matrix(handle).build();
+        (editable, (tokens().xform, DataSource::Container(xform)))
+    }
+
+    fn set(&self, value: Value) {
+        *crate::sync::lock(&self.0) = value;
+    }
+}
+
+/// World matrices the flattening keeps now (its slab's length: the most kept at once).
+fn kept_worlds(scene: &FlatteningSceneIndex) -> usize {
+    read(&scene.inner.cache).worlds.matrices.len()
+}
+
+/// Dirties `path`'s `xform/matrix` on `input`.
+fn dirty_matrix(input: &RetainedSceneIndex, path: &str) {
+    input
+        .dirty_prims(vec![DirtiedEntry {
+            path: p(path),
+            locators: LocatorSet::from(Locator::parse("xform/matrix").unwrap()),
+        }])
+        .unwrap();
+}
+
 #[test]
 fn dirtying_reaches_cached_descendants_only() {
     let input = RetainedSceneIndex::new();
@@ -855,60 +885,39 @@ fn a_prims_constant_primvars_are_found_when_a_child_first_asks() {
 #[test]
 fn a_world_read_once_is_handed_out_and_kept_from_its_second_read() {
     let input = RetainedSceneIndex::new();
-    let leaf = Arc::new(Editable(crate::sync::Mutex::new(Value::Matrix4d(
-        translate(2.0),
-    ))));
-    let leaf_handle: SampledHandle = leaf.clone();
+    let (leaf, leaf_xform) = Editable::xform(translate(2.0));
     add(&input, "/A", vec![xform(translate(1.0), false)]);
-    add(
-        &input,
-        "/A/B",
-        vec![(
-            tokens().xform,
-            DataSource::Container(XformSchema::builder().matrix(leaf_handle).build()),
-        )],
-    );
+    add(&input, "/A/B", vec![leaf_xform]);
     let scene = flattened(&input);
-    let kept = |scene: &FlatteningSceneIndex| read(&scene.inner.cache).worlds.matrices.len();
     let recorder = RecordingObserver::new();
     let observer: Arc<dyn SceneIndexObserver> = recorder.clone();
     scene.add_observer(&observer);
 
     assert_eq!(world(&scene, "/A/B").w_axis.x, 3.0);
     assert_eq!(
-        kept(&scene),
+        kept_worlds(&scene),
         1,
         "the parent the walk needed, not the leaf read once"
     );
     // Changed without a notice: what a read returns now shows whether it was kept.
-    *crate::sync::lock(&leaf.0) = Value::Matrix4d(translate(4.0));
+    leaf.set(Value::Matrix4d(translate(4.0)));
     assert_eq!(world(&scene, "/A/B").w_axis.x, 5.0, "computed again");
-    assert_eq!(kept(&scene), 2, "kept from the second read on");
-    *crate::sync::lock(&leaf.0) = Value::Matrix4d(translate(6.0));
+    assert_eq!(kept_worlds(&scene), 2, "kept from the second read on");
+    leaf.set(Value::Matrix4d(translate(6.0)));
     assert_eq!(world(&scene, "/A/B").w_axis.x, 5.0, "the kept world");
 
-    input
-        .dirty_prims(vec![DirtiedEntry {
-            path: p("/A"),
-            locators: LocatorSet::from(Locator::parse("xform/matrix").unwrap()),
-        }])
-        .unwrap();
+    dirty_matrix(&input, "/A");
     assert_eq!(
         recorder.take_transcript(),
         "dirtied /A { xform/matrix }\ndirtied /A/B { xform }\n"
     );
     assert_eq!(world(&scene, "/A/B").w_axis.x, 7.0);
     assert_eq!(
-        kept(&scene),
+        kept_worlds(&scene),
         2,
         "the parent again, beside a free slot for the leaf's"
     );
-    input
-        .dirty_prims(vec![DirtiedEntry {
-            path: p("/A"),
-            locators: LocatorSet::from(Locator::parse("xform/matrix").unwrap()),
-        }])
-        .unwrap();
+    dirty_matrix(&input, "/A");
     assert_eq!(
         recorder.take_transcript(),
         "dirtied /A { xform/matrix }\ndirtied /A/B { xform }\n",
@@ -919,48 +928,36 @@ fn a_world_read_once_is_handed_out_and_kept_from_its_second_read() {
 #[test]
 fn a_top_down_traversal_keeps_each_parent_when_its_first_child_is_read() {
     let input = RetainedSceneIndex::new();
-    let middle = Arc::new(Editable(crate::sync::Mutex::new(Value::Matrix4d(
-        translate(1.0),
-    ))));
-    let middle_handle: SampledHandle = middle.clone();
+    let (middle, middle_xform) = Editable::xform(translate(1.0));
     add(&input, "/G", vec![xform(translate(10.0), false)]);
-    add(
-        &input,
-        "/G/A",
-        vec![(
-            tokens().xform,
-            DataSource::Container(XformSchema::builder().matrix(middle_handle).build()),
-        )],
-    );
+    add(&input, "/G/A", vec![middle_xform]);
     add(&input, "/G/A/B", vec![xform(translate(2.0), false)]);
     add(&input, "/G/A/B/C", vec![xform(translate(3.0), false)]);
     let scene = flattened(&input);
-    let kept = |scene: &FlatteningSceneIndex| read(&scene.inner.cache).worlds.matrices.len();
     let recorder = RecordingObserver::new();
     let observer: Arc<dyn SceneIndexObserver> = recorder.clone();
     scene.add_observer(&observer);
 
     assert_eq!(world(&scene, "/G").w_axis.x, 10.0);
     assert_eq!(world(&scene, "/G/A").w_axis.x, 11.0);
-    assert_eq!(kept(&scene), 1, "/G, for its child; /G/A read once");
+    assert_eq!(kept_worlds(&scene), 1, "/G, for its child; /G/A read once");
     // Changed without a notice: the next read computes /G/A again, from its input.
-    *crate::sync::lock(&middle.0) = Value::Matrix4d(translate(4.0));
+    middle.set(Value::Matrix4d(translate(4.0)));
     assert_eq!(
         world(&scene, "/G/A/B").w_axis.x,
         16.0,
         "the grandparent's kept world, the parent's again"
     );
     assert_eq!(world(&scene, "/G/A/B/C").w_axis.x, 19.0);
-    assert_eq!(kept(&scene), 3, "/G, /G/A, /G/A/B; the leaf read once");
-    *crate::sync::lock(&middle.0) = Value::Matrix4d(translate(5.0));
+    assert_eq!(
+        kept_worlds(&scene),
+        3,
+        "/G, /G/A, /G/A/B; the leaf read once"
+    );
+    middle.set(Value::Matrix4d(translate(5.0)));
     assert_eq!(world(&scene, "/G/A").w_axis.x, 14.0, "kept for its child");
 
-    input
-        .dirty_prims(vec![DirtiedEntry {
-            path: p("/G"),
-            locators: LocatorSet::from(Locator::parse("xform/matrix").unwrap()),
-        }])
-        .unwrap();
+    dirty_matrix(&input, "/G");
     assert_eq!(
         recorder.take_transcript(),
         "dirtied /G { xform/matrix }\ndirtied /G/A { xform }\ndirtied /G/A/B { xform }\n\
