@@ -24,6 +24,7 @@ pub mod scene_files;
 pub mod sync;
 pub mod translation;
 
+use std::sync::atomic::{AtomicU32, Ordering};
 use std::time::Duration;
 
 use hydra_core::filters::flattening::Precision;
@@ -640,7 +641,14 @@ pub fn run(options: &Options, progress: &mut dyn FnMut(&str)) -> Result<Report, 
         Some("at least 1e7"),
     ));
     progress("scene files");
-    let dir = std::env::temp_dir().join(format!("hydra-emu-bench-{}", std::process::id()));
+    // One directory per report, not per process: reports made at once in one process (the
+    // tests run in parallel) would otherwise write, read and remove the same file.
+    static REPORTS: AtomicU32 = AtomicU32::new(0);
+    let dir = std::env::temp_dir().join(format!(
+        "hydra-emu-bench-{}-{}",
+        std::process::id(),
+        REPORTS.fetch_add(1, Ordering::Relaxed)
+    ));
     let file = std::fs::create_dir_all(&dir)
         .and_then(|()| scene_files::write(&dir, "wide.usda", &scene_files::wide_scene()))
         .map_err(|error| BenchError::Scratch {
