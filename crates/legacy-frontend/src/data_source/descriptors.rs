@@ -3,15 +3,19 @@
 //! A delegate gives most prims the same descriptors (every mesh of a kind has `points`,
 //! `normals`, `displayColor`), so a prim's cache holds a handle to one shared, immutable set
 //! instead of its own copy: at 100k cubes, three descriptors a prim, that is a 112-byte
-//! allocation per prim saved. Sets live in one table for the process (as tokens do); a set no
-//! prim holds any more is pruned when the table has doubled since the last prune, so the
-//! table stays within twice the sets in use. Each thread first compares with the set it
-//! interned last: a sync of many alike prims takes no lock.
+//! allocation per prim saved. Sets live in tables for the process (as tokens do), one per
+//! thread slot (`sync::thread_slot`): each prim holding a set counts a reference on it, and
+//! with one table the parallel syncs of alike prims all wrote one count (perf put a third of
+//! the interning's two-thread samples on that increment); with one per slot, prims synced by
+//! different threads hold different copies of an equal set. A set no prim holds any more is
+//! pruned when its table has doubled since the last prune, so each table stays within twice
+//! the sets in use. Each thread first compares with the set it interned last: a sync of many
+//! alike prims takes no lock.
 
 use std::cell::Cell;
 
 use hydra_core::legacy::PrimvarDescriptor;
-use hydra_core::sync::{Arc, LazyLock, Mutex, lock};
+use hydra_core::sync::{Arc, LazyLock, Mutex, lock, thread_slot};
 use rustc_hash::FxHashSet;
 
 /// One prim's descriptors, shared with every prim that has the same ones.
@@ -23,21 +27,32 @@ struct Table {
     prune_at: usize,
 }
 
-/// Below this many sets the table is never pruned.
+/// Below this many sets a table is never pruned.
 const MIN_PRUNE: usize = 64;
 
-static TABLE: LazyLock<Mutex<Table>> = LazyLock::new(|| {
-    Mutex::new(Table {
-        sets: FxHashSet::default(),
-        prune_at: MIN_PRUNE,
+/// Tables, one per thread slot (more than the threads that commonly sync at once).
+const TABLES: usize = 16;
+
+static TABLE: LazyLock<[Mutex<Table>; TABLES]> = LazyLock::new(|| {
+    std::array::from_fn(|_| {
+        Mutex::new(Table {
+            sets: FxHashSet::default(),
+            prune_at: MIN_PRUNE,
+        })
     })
 });
+
+/// The calling thread's table.
+fn table() -> &'static Mutex<Table> {
+    &TABLE[thread_slot() % TABLES]
+}
 
 thread_local! {
     static LAST: Cell<Option<DescriptorSet>> = const { Cell::new(None) };
 }
 
-/// The shared set holding the descriptors of `answers` (one per interpolation), in order.
+/// The set holding the descriptors of `answers` (one per interpolation), in order, shared
+/// with every prim interned on a thread of the same slot.
 ///
 /// Each answer is compared with the set this thread interned last as it comes, and dropped:
 /// when a prim has the descriptors of the one before it (the common case), nothing is
@@ -70,7 +85,7 @@ pub(crate) fn intern(answers: impl IntoIterator<Item = Vec<PrimvarDescriptor>>) 
     }
     descriptors.extend(answers.flatten());
     let set = {
-        let mut table = lock(&TABLE);
+        let mut table = lock(table());
         match table.sets.get(descriptors.as_slice()) {
             Some(set) => set.clone(),
             None => {
@@ -111,11 +126,24 @@ mod tests {
         assert_eq!(*a, [descriptor("sharedA"), descriptor("sharedB")]);
         let other = intern([vec![descriptor("sharedB"), descriptor("sharedA")]]);
         assert!(!Arc::ptr_eq(&a, &other), "order is part of the set");
-        // Another thread finds the same set through the table, not its own last one.
-        let c = std::thread::spawn(|| intern([vec![descriptor("sharedA"), descriptor("sharedB")]]))
-            .join()
-            .expect("the thread");
-        assert!(Arc::ptr_eq(&a, &c));
+        let again = intern([vec![descriptor("sharedA")], vec![descriptor("sharedB")]]);
+        assert!(
+            Arc::ptr_eq(&a, &again),
+            "found through this thread's table, not its last set"
+        );
+        // A thread of another slot gets an equal set of its own, whose count its prims write.
+        let (slot, c) = std::thread::spawn(|| {
+            let set = intern([vec![descriptor("sharedA"), descriptor("sharedB")]]);
+            (thread_slot(), set)
+        })
+        .join()
+        .expect("the thread");
+        assert_eq!(*c, *a);
+        assert_eq!(
+            Arc::ptr_eq(&a, &c),
+            slot % TABLES == thread_slot() % TABLES,
+            "one set per thread slot"
+        );
     }
 
     #[test]
@@ -148,7 +176,7 @@ mod tests {
         for i in 0..4 * MIN_PRUNE {
             drop(intern([vec![descriptor(&format!("dropped{i}"))]]));
         }
-        let table = lock(&TABLE);
+        let table = lock(table());
         assert!(table.sets.contains(&*kept));
         assert!(
             table.sets.len() <= table.prune_at,
