@@ -439,22 +439,8 @@ impl Inner {
         cache.get(path).and_then(|entry| pick(&cache.worlds, entry))
     }
 
-    /// Caches values computed from a walk started at `epoch`, unless a notice invalidated
-    /// something since (the values may be stale then).
-    fn store<T>(&self, epoch: u64, computed: Walk<T>, put: impl Fn(&mut Worlds, &mut Entry, T)) {
-        let mut cache = write(&self.cache);
-        if self.epoch.load(Ordering::Acquire) != epoch {
-            return;
-        }
-        for (path, value) in computed {
-            if let Some((worlds, entry)) = cache.slot(&path) {
-                put(worlds, entry, value);
-            }
-        }
-    }
-
-    /// Caches one prim computed from data got at `epoch` (as [`Inner::store`]); `parent` is
-    /// the node of its parent if a look at the cache at `epoch` found one.
+    /// Caches one prim computed from data got at `epoch` (as [`Inner::store_with`]); `parent`
+    /// is the node of its parent if a look at the cache at `epoch` found one.
     fn store_one(
         &self,
         epoch: u64,
@@ -474,8 +460,8 @@ impl Inner {
     }
 
     /// Hands `put` the cache to store values computed from data got at `epoch`, unless a
-    /// notice came since (as [`Inner::store`]); nodes found in a look at the cache at `epoch`
-    /// are still there then.
+    /// notice came since (the values may be stale then); nodes found in a look at the cache at
+    /// `epoch` are still there then.
     fn store_with(&self, epoch: u64, put: impl FnOnce(&mut Cache)) {
         let mut cache = write(&self.cache);
         if self.epoch.load(Ordering::Acquire) != epoch {

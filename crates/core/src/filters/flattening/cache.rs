@@ -88,8 +88,7 @@ impl Cache {
             Some(&at) => at,
             None => self.register(path)?,
         };
-        let node = self.nodes.get_mut(at)?.as_mut()?;
-        Some((&mut self.worlds, &mut node.entry))
+        self.slot_at(at)
     }
 
     /// [`Cache::slot`] for `path` whose parent is node `parent`, found in a look at the cache
@@ -109,8 +108,7 @@ impl Cache {
                 parent,
             )?),
         };
-        let node = self.nodes.get_mut(at)?.as_mut()?;
-        Some((&mut self.worlds, &mut node.entry))
+        self.slot_at(at)
     }
 
     /// Adds nodes for `path` (not registered) and its unregistered ancestors, each linked

@@ -129,15 +129,11 @@ impl Inner {
         // A registered parent that passes nothing cached (read once, or registered for
         // another name): what its own parent passes, for a walk of one step. Looked up only
         // now, not in the look above: a prim whose opinion decides never needs it.
-        let grandparent_passed = match (parent_at, path.parent()) {
-            (Some(_), Some(parent)) => match parent.parent() {
+        if let (Some(parent_at), Some(parent)) = (parent_at, path.parent())
+            && let Some(above) = match parent.parent() {
                 None => Some(A::unset()),
                 Some(grandparent) => self.cached(grandparent, A::cached_passed),
-            },
-            _ => None,
-        };
-        if let (Some(above), Some(parent_at), Some(parent)) =
-            (grandparent_passed, parent_at, path.parent())
+            }
         {
             // A top-down traversal reads each prim before its children: the parent was read
             // once, so its world was not kept. Computed again from its input and kept, with
@@ -170,19 +166,22 @@ impl Inner {
                 break;
             }
         }
-        let mut computed: Walk<(A::Passed, A::Output, bool)> = Walk::new();
+        let mut computed: Walk<(A::Passed, A::Output)> = Walk::new();
         for (ancestor, above) in chain.into_iter().rev() {
             let (next, output) = A::inherit(self, &ancestor, &passed, above);
             passed = next.clone();
-            computed.push((ancestor, (next, output, false)));
+            computed.push((ancestor, (next, output)));
         }
         let (own_passed, result) = A::inherit(self, path, &passed, opinion);
-        computed.push((path.clone(), (own_passed, result.clone(), true)));
-        self.store(epoch, computed, |worlds, entry, (passed, output, read)| {
-            if read {
-                A::store_read(worlds, entry, passed, output)
-            } else {
-                A::store(worlds, entry, passed, output)
+        let output = result.clone();
+        self.store_with(epoch, |cache| {
+            for (ancestor, (passed, output)) in computed {
+                if let Some((worlds, entry)) = cache.slot(&ancestor) {
+                    A::store(worlds, entry, passed, output);
+                }
+            }
+            if let Some((worlds, entry)) = cache.slot(path) {
+                A::store_read(worlds, entry, own_passed, output);
             }
         });
         result
