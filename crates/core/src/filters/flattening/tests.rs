@@ -915,7 +915,7 @@ fn a_world_read_once_is_handed_out_and_kept_from_its_second_read() {
     assert_eq!(
         kept_worlds(&scene),
         2,
-        "the parent again, beside a free slot for the leaf's"
+        "no slot added: the parent's world takes one the edit freed"
     );
     dirty_matrix(&input, "/A");
     assert_eq!(
