@@ -29,6 +29,32 @@ pub use std::sync::{Mutex, MutexGuard, RwLock, RwLockReadGuard, RwLockWriteGuard
 #[cfg(not(feature = "shuttle"))]
 pub use std::thread_local;
 
+/// A reader-writer lock whose readers lock only their own shard: for data that parallel syncs
+/// read once per prim and edits seldom write (a retained scene index's table, a merging scene
+/// index's inputs). A read of a std `RwLock` counts itself in the one lock word, so two sync
+/// threads reading the same lock take that cache line from each other on every prim; a
+/// writer here takes every shard. Shuttle's `RwLock` under the checker, where sharding
+/// changes nothing it explores.
+#[cfg(not(feature = "shuttle"))]
+pub use crossbeam_utils::sync::{ShardedLock, ShardedLockReadGuard, ShardedLockWriteGuard};
+/// A reader-writer lock whose readers lock only their own shard (shuttle's `RwLock` here).
+#[cfg(feature = "shuttle")]
+pub use shuttle::sync::{
+    RwLock as ShardedLock, RwLockReadGuard as ShardedLockReadGuard,
+    RwLockWriteGuard as ShardedLockWriteGuard,
+};
+
+/// Takes a read lock on the calling thread's shard, recovering the data if a writer panicked.
+pub fn sharded_read<T: ?Sized>(lock: &ShardedLock<T>) -> ShardedLockReadGuard<'_, T> {
+    lock.read().unwrap_or_else(|poisoned| poisoned.into_inner())
+}
+
+/// Takes the write lock of every shard, recovering the data if a writer panicked.
+pub fn sharded_write<T: ?Sized>(lock: &ShardedLock<T>) -> ShardedLockWriteGuard<'_, T> {
+    lock.write()
+        .unwrap_or_else(|poisoned| poisoned.into_inner())
+}
+
 /// Locks outside the modelled protocol: short critical sections that take no other lock.
 pub mod leaf {
     pub use std::sync::{Mutex, MutexGuard};

@@ -32,7 +32,7 @@ use crate::scene_index::observer::deliver_all;
 use crate::scene_index::{
     NoticeSender, Prim, PrimView, SceneIndex, SceneIndexHandle, SceneIndexObserver,
 };
-use crate::sync::{Arc, RwLock, Weak, read, write};
+use crate::sync::{Arc, ShardedLock, Weak, sharded_read, sharded_write};
 use crate::token::Token;
 
 struct Input {
@@ -42,7 +42,8 @@ struct Input {
 
 /// Merges inputs, strongest first; see the module docs.
 pub struct MergingSceneIndex {
-    inputs: RwLock<Vec<Input>>,
+    /// Read once per prim by parallel syncs, written when an input comes or goes: sharded.
+    inputs: ShardedLock<Vec<Input>>,
     sender: NoticeSender,
     me: Weak<MergingSceneIndex>,
 }
@@ -51,7 +52,7 @@ impl MergingSceneIndex {
     /// A merging scene index with no inputs.
     pub fn new() -> Arc<MergingSceneIndex> {
         Arc::new_cyclic(|me| MergingSceneIndex {
-            inputs: RwLock::new(Vec::new()),
+            inputs: ShardedLock::new(Vec::new()),
             sender: NoticeSender::new(),
             me: me.clone(),
         })
@@ -59,7 +60,7 @@ impl MergingSceneIndex {
 
     /// Adds `scene` as the weakest input, contributing the prims at and below `root`.
     pub fn add_input(&self, scene: SceneIndexHandle, root: Path) {
-        write(&self.inputs).push(Input {
+        sharded_write(&self.inputs).push(Input {
             input: FilterInput::new(scene.clone(), self.me.clone()),
             root: root.clone(),
         });
@@ -90,7 +91,7 @@ impl MergingSceneIndex {
     /// are resynced, the others removed. Returns false if `scene` was not an input.
     pub fn remove_input(&self, scene: &SceneIndexHandle) -> bool {
         let removed = {
-            let mut inputs = write(&self.inputs);
+            let mut inputs = sharded_write(&self.inputs);
             let Some(position) = inputs.iter().position(|i| i.input.is(scene.as_ref())) else {
                 return false;
             };
@@ -107,12 +108,12 @@ impl MergingSceneIndex {
 
     /// Number of inputs.
     pub fn input_count(&self) -> usize {
-        read(&self.inputs).len()
+        sharded_read(&self.inputs).len()
     }
 
     /// The inputs whose root covers `path`, strongest first.
     fn contributing(&self, path: &Path) -> SmallVec<[SceneIndexHandle; 4]> {
-        read(&self.inputs)
+        sharded_read(&self.inputs)
             .iter()
             .filter(|i| path.has_prefix(&i.root))
             .map(|i| i.input.scene().clone())
@@ -121,7 +122,7 @@ impl MergingSceneIndex {
 
     /// The roots under which `input` contributes (one, unless it was added more than once).
     fn roots_of(&self, input: &dyn SceneIndex) -> SmallVec<[Path; 1]> {
-        read(&self.inputs)
+        sharded_read(&self.inputs)
             .iter()
             .filter(|i| i.input.is(input))
             .map(|i| i.root.clone())
@@ -179,7 +180,7 @@ impl MergingSceneIndex {
     /// For each path: forwarded as Removed if no remaining input has anything there, otherwise
     /// Removed followed by Added for the merged subtree that remains.
     fn resync_or_remove(&self, paths: &[Path], gone: Option<&dyn SceneIndex>) {
-        let inputs: Vec<(SceneIndexHandle, Path)> = read(&self.inputs)
+        let inputs: Vec<(SceneIndexHandle, Path)> = sharded_read(&self.inputs)
             .iter()
             .filter(|i| gone.is_none_or(|g| !i.input.is(g)))
             .map(|i| (i.input.scene().clone(), i.root.clone()))
@@ -246,7 +247,7 @@ impl SceneIndex for MergingSceneIndex {
         {
             // One contributing input (the common case) is read in place: cloning its handle
             // would make every sync thread write the input's one reference count.
-            let all = read(&self.inputs);
+            let all = sharded_read(&self.inputs);
             let mut contributing = all.iter().filter(|i| path.has_prefix(&i.root));
             if let (Some(only), None) = (contributing.next(), contributing.next()) {
                 return only.input.scene().prim(path);
@@ -270,7 +271,7 @@ impl SceneIndex for MergingSceneIndex {
     }
 
     fn child_prim_names(&self, path: &Path) -> Names {
-        let inputs: Vec<(SceneIndexHandle, Path)> = read(&self.inputs)
+        let inputs: Vec<(SceneIndexHandle, Path)> = sharded_read(&self.inputs)
             .iter()
             .map(|i| (i.input.scene().clone(), i.root.clone()))
             .collect();
