@@ -82,7 +82,7 @@ use crate::scene_index::notice::{self, AddedEntry, DirtiedEntry, RemovedEntry};
 use crate::scene_index::{NoticeSender, Prim, SceneIndex, SceneIndexHandle, SceneIndexObserver};
 use crate::schema::XformSchema;
 use crate::sync::{
-    Arc, AtomicU64, OnceLock, Ordering, RwLock, RwLockWriteGuard, Weak, read, write,
+    Arc, AtomicU64, Mutex, OnceLock, Ordering, RwLock, RwLockWriteGuard, Weak, lock, read, write,
 };
 use crate::token::Token;
 use crate::tokens::tokens;
@@ -530,14 +530,52 @@ struct FlattenedPrim {
 /// thread that asks for the prim, so that prims handed out to parallel syncs count their
 /// references on different cache lines instead of all writing one shared count twice a prim.
 #[repr(align(128))]
-struct Shard(Arc<Inner>);
+struct Shard {
+    inner: Arc<Inner>,
+    /// The last parent a thread of this shard found cached passing no constant primvars, and
+    /// the epoch it was found at. Its next children (a sync goes through siblings in turn) skip
+    /// the look at the cache: a read lock every sync thread takes is a cache line they pass
+    /// between them on every prim.
+    no_primvars_below: Mutex<Option<(u64, Path)>>,
+}
+
+impl Shard {
+    fn new(inner: Arc<Inner>) -> Shard {
+        Shard {
+            inner,
+            no_primvars_below: Mutex::new(None),
+        }
+    }
+
+    /// [`Inner::passes_no_primvars`] of `path`'s parent (true for the root), remembered for
+    /// the parent's next children until a notice bumps the epoch.
+    fn inherits_no_primvars(&self, path: &Path) -> bool {
+        let Some(parent) = path.parent() else {
+            return true;
+        };
+        let epoch = self.inner.epoch.load(Ordering::Acquire);
+        let remembered = lock(&self.no_primvars_below)
+            .as_ref()
+            .is_some_and(|(at, known)| *at == epoch && known == parent);
+        if remembered {
+            return true;
+        }
+        match self.inner.passes_no_primvars(parent) {
+            Some(at) => {
+                *lock(&self.no_primvars_below) = Some((at, parent.clone()));
+                true
+            }
+            None => false,
+        }
+    }
+}
 
 /// Handles per flattening scene index (more than the threads that commonly sync at once).
 const SHARDS: usize = 16;
 
 impl FlattenedPrim {
     fn inner(&self) -> &Inner {
-        &self.shard.0
+        &self.shard.inner
     }
 
     /// This prim handed out as the view `V` (no allocation).
@@ -583,7 +621,7 @@ impl FlattenedPrim {
                 .as_ref()
                 .map_or(PrimvarsRead::Nothing, PrimvarsRead::From)
         };
-        if self.primvars.get().is_none() && self.inner().inherits_no_primvars(&self.path) {
+        if self.primvars.get().is_none() && self.shard.inherits_no_primvars(&self.path) {
             return input();
         }
         match self.flat_primvars() {
@@ -606,7 +644,7 @@ impl FlattenedPrim {
             path: self.path.clone(),
             own: self.input.clone(),
             epoch: self.epoch,
-            inner: self.shard.0.clone(),
+            inner: self.shard.inner.clone(),
             resolved: OnceLock::new(),
         }))
     }
@@ -808,7 +846,7 @@ impl FlatteningSceneIndex {
             bindings: RwLock::default(),
         });
         Arc::new_cyclic(|me| FlatteningSceneIndex {
-            shards: std::array::from_fn(|_| Arc::new(Shard(inner.clone()))),
+            shards: std::array::from_fn(|_| Arc::new(Shard::new(inner.clone()))),
             inner,
             sender: NoticeSender::new(),
             input: FilterInput::new(input, me.clone()),

@@ -19,7 +19,7 @@ use crate::data_source::retained::RetainedContainer;
 use crate::data_source::{ContainerHandle, DataSource};
 use crate::path::Path;
 use crate::schema::{MaterialBindingSchema, MaterialBindingsSchema, PrimvarsSchema, value_at};
-use crate::sync::{Arc, OnceLock, read, write};
+use crate::sync::{Arc, OnceLock, Ordering, read, write};
 use crate::token::Token;
 use crate::tokens::tokens;
 use crate::value::ValueType;
@@ -428,20 +428,19 @@ impl Inherited for Primvars {
 }
 
 impl Inner {
-    /// True when `path` is the root, or its parent is cached passing no constant primvars
-    /// down: `path`'s flattened primvars are then its own as the input has them, and a read
-    /// below them can go to the input without reading them here (a legacy prim would build
-    /// its `primvars` container for that). False when that is not known yet: the caller
-    /// resolves, which caches the parent for the next sibling.
-    pub(super) fn inherits_no_primvars(&self, path: &Path) -> bool {
-        let Some(parent) = path.parent() else {
-            return true;
-        };
+    /// The epoch at which `parent` was found cached passing no constant primvars down, if it
+    /// was: its children's flattened primvars are then their own as the input has them, and a
+    /// read below them can go to the input without reading them here (a legacy prim would
+    /// build its `primvars` container for that). `None` when that is not known yet: the
+    /// caller resolves, which caches the parent for the next sibling. The epoch is read under
+    /// the cache's lock, which an invalidation holds to bump it.
+    pub(super) fn passes_no_primvars(&self, parent: &Path) -> Option<u64> {
         let cache = read(&self.cache);
         cache
             .get(parent)
             .and_then(|entry| entry.others()?.primvars.as_ref())
             .is_some_and(|(passed, _)| passed.get().is_empty())
+            .then(|| self.epoch.load(Ordering::Acquire))
     }
 }
 

@@ -1258,3 +1258,38 @@ fn binding_sets_no_prim_holds_are_pruned() {
         "a set a cached prim holds stays"
     );
 }
+
+#[test]
+fn a_parent_found_passing_no_primvars_is_not_remembered_past_a_notice() {
+    // /G passes nothing down to its children, each with a vertex primvar of its own.
+    let input = RetainedSceneIndex::new();
+    add(&input, "/G", vec![]);
+    for leaf in ["/G/L", "/G/M", "/G/N"] {
+        add(&input, leaf, vec![primvars(&[("width", "vertex", 2.0)])]);
+    }
+    let scene = flattened(&input);
+    let tk = tokens();
+    let read = |path: &str, name: &str| {
+        scene
+            .prim(&p(path))
+            .data
+            .unwrap()
+            .sample_at(&[tk.primvars, t(name), tk.primvar_value], 0.0)
+    };
+    // /G/L resolves its primvars, which caches /G; /G/M finds /G cached passing nothing, and
+    // this thread remembers it for /G's next children.
+    assert_eq!(read("/G/L", "displayOpacity"), None);
+    assert_eq!(read("/G/M", "displayOpacity"), None);
+    assert_eq!(read("/G/M", "width"), Some(Value::Float(2.0)));
+    add(
+        &input,
+        "/G",
+        vec![primvars(&[("displayOpacity", "constant", 0.5)])],
+    );
+    assert_eq!(
+        read("/G/N", "displayOpacity"),
+        Some(Value::Float(0.5)),
+        "what /G passed before the notice is not what it passes after"
+    );
+    assert_eq!(read("/G/N", "width"), Some(Value::Float(2.0)));
+}
