@@ -30,11 +30,12 @@ pub use std::sync::{Mutex, MutexGuard, RwLock, RwLockReadGuard, RwLockWriteGuard
 pub use std::thread_local;
 
 /// A reader-writer lock whose readers lock only their own shard: for data that parallel syncs
-/// read once per prim and edits seldom write (a retained scene index's table, a merging scene
-/// index's inputs). A read of a std `RwLock` counts itself in the one lock word, so two sync
-/// threads reading the same lock take that cache line from each other on every prim; a
-/// writer here takes every shard. Shuttle's `RwLock` under the checker, where sharding
-/// changes nothing it explores.
+/// read once per prim and only rare edits write (a merging scene index's inputs). A read of a
+/// std `RwLock` counts itself in the one lock word, so two sync threads reading the same lock
+/// take that cache line from each other on every prim; a writer here takes every shard, so
+/// data written once per prim (the retained table, by the legacy render index's inserts)
+/// keeps a std `RwLock`. Shuttle's `RwLock` under the checker, where sharding changes nothing
+/// it explores.
 #[cfg(not(feature = "shuttle"))]
 pub use crossbeam_utils::sync::{ShardedLock, ShardedLockReadGuard, ShardedLockWriteGuard};
 /// A reader-writer lock whose readers lock only their own shard (shuttle's `RwLock` here).

@@ -3,9 +3,10 @@
 //! [`RetainedSceneIndex`] is the native scene source: procedural scenes, tests and the legacy
 //! frontend's prim table are built on it. Mutations take `&self` (the index is shared as an
 //! `Arc`), apply under a write lock, release it, then send their notices, so observers can query
-//! the index from their callbacks. The lock is a [`ShardedLock`]: parallel syncs read the
-//! table once per prim, and each thread's reads lock a shard of its own, where a std `RwLock`
-//! would pass its one lock word between the sync threads on every read.
+//! the index from their callbacks. The lock is a std `RwLock`, not a
+//! [`ShardedLock`](crate::sync::ShardedLock), though parallel syncs read the table once per
+//! prim: the legacy render index inserts prims one at a time, and a sharded writer locks every
+//! shard (measured: populate took 1.1 to 1.2 times as long).
 //!
 //! Behaviour, and where it departs from Hydra's `HdRetainedSceneIndex`:
 //!
@@ -36,7 +37,7 @@ use crate::data_source::{ContainerHandle, Names};
 use crate::locator_set::LocatorSet;
 use crate::path::Path;
 use crate::path_table::PathMap;
-use crate::sync::{Arc, ShardedLock, sharded_read, sharded_write};
+use crate::sync::{Arc, RwLock, read, write};
 use crate::token::Token;
 
 /// A prim to add: path, type and data.
@@ -314,7 +315,7 @@ impl Table {
 
 /// A scene index of prims held in memory; see the module docs.
 pub struct RetainedSceneIndex {
-    table: ShardedLock<Table>,
+    table: RwLock<Table>,
     sender: NoticeSender,
 }
 
@@ -322,14 +323,14 @@ impl RetainedSceneIndex {
     /// An empty scene (just `/`).
     pub fn new() -> Arc<RetainedSceneIndex> {
         Arc::new(RetainedSceneIndex {
-            table: ShardedLock::new(Table::new()),
+            table: RwLock::new(Table::new()),
             sender: NoticeSender::new(),
         })
     }
 
     /// Number of paths held, implicit ancestors included, `/` excluded.
     pub fn len(&self) -> usize {
-        sharded_read(&self.table).nodes.len() - 1
+        read(&self.table).nodes.len() - 1
     }
 
     /// True when only `/` is held.
@@ -339,7 +340,7 @@ impl RetainedSceneIndex {
 
     /// True if `path` is held (explicitly or as an implicit ancestor).
     pub fn contains(&self, path: &Path) -> bool {
-        sharded_read(&self.table).nodes.contains_key(path)
+        read(&self.table).nodes.contains_key(path)
     }
 
     /// Adds prims, or replaces the type and data of prims already held (a resync); missing
@@ -347,7 +348,7 @@ impl RetainedSceneIndex {
     pub fn add_prims(&self, entries: Vec<PrimEntry>) {
         let mut added = Vec::with_capacity(entries.len());
         {
-            let mut table = sharded_write(&self.table);
+            let mut table = write(&self.table);
             for entry in entries {
                 table.put(entry, &mut added);
             }
@@ -362,7 +363,7 @@ impl RetainedSceneIndex {
     pub fn add_prim(&self, entry: PrimEntry) {
         // The missing ancestors top-down, then the prim: parents first, each path once.
         let mut added: SmallVec<[AddedEntry; 4]> = SmallVec::new();
-        sharded_write(&self.table).put(entry, &mut added);
+        write(&self.table).put(entry, &mut added);
         self.sender.send_added(self, &added);
     }
 
@@ -373,7 +374,7 @@ impl RetainedSceneIndex {
     pub fn add_prim_held(&self, entry: PrimEntry, held: &mut HeldAdded) {
         // Only a resync can repeat a path already held: new prims and the ancestors made for
         // them are new paths.
-        held.resynced |= sharded_write(&self.table).put(entry, &mut held.added);
+        held.resynced |= write(&self.table).put(entry, &mut held.added);
     }
 
     /// Sends the entries `held` gathered as one Added batch (repeats dropped, parents first)
@@ -401,7 +402,7 @@ impl RetainedSceneIndex {
             .map(|path| RemovedEntry { path })
             .collect();
         {
-            let mut table = sharded_write(&self.table);
+            let mut table = write(&self.table);
             if let Some(missing) = removed.iter().find(|e| !table.nodes.contains_key(&e.path)) {
                 return Err(RetainedSceneIndexError::NotFound {
                     path: missing.path.clone(),
@@ -427,7 +428,7 @@ impl RetainedSceneIndex {
         mut entries: Vec<DirtiedEntry>,
     ) -> Result<(), RetainedSceneIndexError> {
         {
-            let table = sharded_read(&self.table);
+            let table = read(&self.table);
             if let Some(missing) = entries.iter().find(|e| !table.nodes.contains_key(&e.path)) {
                 return Err(RetainedSceneIndexError::NotFound {
                     path: missing.path.clone(),
@@ -451,7 +452,7 @@ impl RetainedSceneIndex {
         locators: LocatorSet,
     ) -> Result<(), RetainedSceneIndexError> {
         {
-            let mut table = sharded_write(&self.table);
+            let mut table = write(&self.table);
             let Some(node) = table.nodes.get_mut(path) else {
                 return Err(RetainedSceneIndexError::NotFound { path: path.clone() });
             };
@@ -486,7 +487,7 @@ impl RetainedSceneIndex {
         }
         let mut added = Vec::new();
         {
-            let mut table = sharded_write(&self.table);
+            let mut table = write(&self.table);
             if !table.nodes.contains_key(old) {
                 return Err(RetainedSceneIndexError::NotFound { path: old.clone() });
             }
@@ -537,7 +538,7 @@ impl RetainedSceneIndex {
 
 impl SceneIndex for RetainedSceneIndex {
     fn prim(&self, path: &Path) -> Prim {
-        match sharded_read(&self.table).nodes.get(path) {
+        match read(&self.table).nodes.get(path) {
             Some(node) => Prim {
                 ty: node.ty,
                 data: node.data.clone(),
@@ -547,7 +548,7 @@ impl SceneIndex for RetainedSceneIndex {
     }
 
     fn child_prim_names(&self, path: &Path) -> Names {
-        match sharded_read(&self.table).nodes.get(path) {
+        match read(&self.table).nodes.get(path) {
             Some(node) => node.children.names().collect(),
             None => Names::new(),
         }
