@@ -34,6 +34,7 @@ use std::marker::PhantomData;
 
 use smallvec::SmallVec;
 
+use crate::legacy::MeshTopology;
 use crate::locator::Locator;
 use crate::sync::Arc;
 use crate::token::Token;
@@ -81,6 +82,19 @@ pub trait ContainerDataSource: Send + Sync {
         each: &mut dyn FnMut(usize, Value),
     ) {
         walk_fields(self, base, fields, shutter_offset, each);
+    }
+    /// The mesh topology at `mesh` below this container, as the legacy API hands it out, at
+    /// shutter offset 0 (the legacy API has no time-varying topology); `None` when there are no
+    /// face-vertex counts or indices there.
+    ///
+    /// A group read for the backend's adapter, whose every mesh sync asks for a whole
+    /// topology: the default ([`mesh::topology_from_fields`](crate::schema::mesh::topology_from_fields))
+    /// reads the five fields through [`sample_fields`](Self::sample_fields), each handed over
+    /// as a [`Value`]. A container that holds the topology whole overrides it (a legacy prim
+    /// returns its delegate's answer, a filter that leaves `mesh` alone its input's) and must
+    /// agree with the default.
+    fn sample_mesh_topology(&self) -> Option<MeshTopology> {
+        crate::schema::mesh::topology_from_fields(self)
     }
 }
 

@@ -1,8 +1,9 @@
 //! `SceneIndexAdapterSceneDelegate`: any scene index answering the old pull API.
 //!
 //! Every method reads the prim's data sources through the schemas (a single field through the
-//! prim's locator-addressed read, `ContainerDataSource::sample_at`; fields of one group, a
-//! topology's or a primvar's, together through `ContainerDataSource::sample_fields`), with the
+//! prim's locator-addressed read, `ContainerDataSource::sample_at`; a primvar's fields together
+//! through `ContainerDataSource::sample_fields`; a mesh topology whole through
+//! `ContainerDataSource::sample_mesh_topology`), with the
 //! defaults of Hydra's `HdSceneIndexAdapterSceneDelegate`: identity transform, `none` scheme and
 //! `rightHanded` orientation, visible, `geometry` render tag, no material, single-sided meshes
 //! (basis curves are always double-sided). Transforms are read as given: the input must be
@@ -29,7 +30,7 @@ use hydra_core::schema::{
 use hydra_core::sync::Arc;
 use hydra_core::token::Token;
 use hydra_core::tokens::tokens;
-use hydra_core::value::{Value, ValueType};
+use hydra_core::value::Value;
 
 /// Serves the `SceneDelegate` API from a scene index; see the module docs.
 ///
@@ -123,49 +124,11 @@ impl SceneDelegate for SceneIndexAdapterSceneDelegate<'_> {
     }
 
     fn mesh_topology(&self, id: &Path) -> MeshTopology {
-        // Five fields of `mesh` in one read: a container can answer them together (a legacy
-        // prim with one delegate call, building no `mesh` container). As in Hydra, a topology
-        // needs both its counts and its indices.
-        let t = tokens();
-        let Some(data) = self.data(id) else {
-            return MeshTopology::default();
-        };
-        // No `MeshTopology::default()` to fill in: its empty arrays are one shared allocation
-        // whose count every sync thread would write.
-        let (mut counts, mut indices, mut holes) = (None, None, None);
-        let (mut orientation, mut scheme) = (None, None);
-        data.sample_fields(
-            &[t.mesh],
-            &[
-                &[t.topology, t.face_vertex_counts],
-                &[t.topology, t.face_vertex_indices],
-                &[t.topology, t.hole_indices],
-                &[t.topology, t.orientation],
-                &[t.subdivision_scheme],
-            ],
-            0.0,
-            &mut |field, value| match field {
-                0 => counts = Arc::<[i32]>::take(value),
-                1 => indices = Arc::<[i32]>::take(value),
-                2 => holes = Arc::<[i32]>::take(value),
-                3 => orientation = Token::take(value),
-                _ => scheme = Token::take(value),
-            },
-        );
-        let (Some(face_vertex_counts), Some(face_vertex_indices)) = (counts, indices) else {
-            return MeshTopology::default();
-        };
-        let or = |token: Option<Token>, default: Token| match token {
-            Some(token) if !token.is_empty() => token,
-            _ => default,
-        };
-        MeshTopology {
-            scheme: or(scheme, t.none),
-            orientation: or(orientation, t.right_handed),
-            face_vertex_counts,
-            face_vertex_indices,
-            hole_indices: holes.unwrap_or_default(),
-        }
+        // One group read: a container holding the topology whole (a legacy prim) answers it
+        // with no `Value` per field.
+        self.data(id)
+            .and_then(|data| data.sample_mesh_topology())
+            .unwrap_or_default()
     }
 
     fn basis_curves_topology(&self, id: &Path) -> BasisCurvesTopology {

@@ -945,6 +945,71 @@ fn mesh_fields_read_together_agree_with_the_walk_and_fetch_the_topology_once() {
     assert_eq!(calls_of(&recording), [("mesh_topology", 2)]);
 }
 
+/// A mesh whose topology sets every field the legacy API has.
+struct FullTopology;
+
+impl SceneDelegate for FullTopology {
+    fn mesh_topology(&self, _id: &Path) -> MeshTopology {
+        let t = tokens();
+        MeshTopology {
+            scheme: t.catmull_clark,
+            orientation: t.left_handed,
+            face_vertex_counts: Arc::from(vec![3, 3]),
+            face_vertex_indices: Arc::from(vec![0, 1, 2, 2, 1, 3]),
+            hole_indices: Arc::from(vec![1]),
+        }
+    }
+}
+
+#[test]
+fn a_mesh_topology_read_whole_agrees_with_its_fields_and_is_one_delegate_call() {
+    let index = index();
+    let (defaults, full) = (
+        counting(),
+        RecordingSceneDelegate::new(Arc::new(FullTopology)),
+    );
+    index
+        .insert_rprim(tokens().mesh, defaults.clone(), p("/Defaults"))
+        .unwrap();
+    index
+        .insert_rprim(tokens().mesh, full.clone(), p("/Full"))
+        .unwrap();
+    index
+        .insert_sprim(tokens().camera, counting(), p("/Camera"))
+        .unwrap();
+    let t = tokens();
+    let scene = index.scene_index();
+    for path in ["/Defaults", "/Full", "/Camera"] {
+        let data = scene.prim(&p(path)).data.unwrap();
+        assert_eq!(
+            data.sample_mesh_topology(),
+            hydra_core::schema::mesh::topology_from_fields(data.as_ref()),
+            "{path}"
+        );
+    }
+    defaults.take_calls();
+    full.take_calls();
+    let whole = |path: &str| scene.prim(&p(path)).data.unwrap().sample_mesh_topology();
+    assert_eq!(
+        whole("/Defaults"),
+        Some(MeshTopology {
+            scheme: t.none,
+            orientation: t.right_handed,
+            face_vertex_counts: Arc::from(vec![4]),
+            face_vertex_indices: Arc::from(vec![0, 1, 2, 3]),
+            hole_indices: Arc::from(Vec::new()),
+        }),
+        "Hydra's defaults for what the delegate left empty"
+    );
+    assert_eq!(calls_of(&defaults), [("mesh_topology", 1)]);
+    assert_eq!(
+        whole("/Full"),
+        Some(FullTopology.mesh_topology(&p("/Full")))
+    );
+    assert_eq!(calls_of(&full), [("mesh_topology", 1)]);
+    assert_eq!(whole("/Camera"), None, "a camera has no mesh");
+}
+
 #[test]
 fn in_a_batch_the_legacy_scene_index_announces_its_inserts_together_and_in_order() {
     let index = index();

@@ -74,6 +74,7 @@ use crate::data_source::{
     ContainerDataSource, ContainerHandle, DataSource, Names, SampleTimes, SampledDataSource,
     SampledHandle, TypedSampled, merged_sample_times, walk, walk_fields,
 };
+use crate::legacy::MeshTopology;
 use crate::locator::Locator;
 use crate::locator_set::LocatorSet;
 use crate::path::Path;
@@ -713,6 +714,11 @@ impl ContainerDataSource for FlattenedPrim {
             },
             _ => walk_fields(self, base, fields, shutter_offset, each),
         }
+    }
+
+    /// `mesh` is not flattened: the input's topology, whole.
+    fn sample_mesh_topology(&self) -> Option<MeshTopology> {
+        self.input.as_ref()?.sample_mesh_topology()
     }
 
     fn get(&self, name: Token) -> Option<DataSource> {

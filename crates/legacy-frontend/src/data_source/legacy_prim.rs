@@ -40,7 +40,7 @@
 use hydra_core::data_source::lazy::LazyContainer;
 use hydra_core::data_source::retained::{RetainedContainer, RetainedSampled, RetainedVector};
 use hydra_core::data_source::{ContainerDataSource, ContainerHandle, DataSource, Names};
-use hydra_core::legacy::SceneDelegate;
+use hydra_core::legacy::{MeshTopology, SceneDelegate};
 use hydra_core::path::Path;
 use hydra_core::schema::{
     ExtentSchema, InstancedBySchema, InstancerTopologySchema, MaterialSchema,
@@ -165,6 +165,24 @@ impl ContainerDataSource for LegacyPrimDataSource {
     /// the `mesh` container (which would fetch the topology once per container handed out);
     /// fields of `primvars/NAME` look the descriptor up once for all of them (the adapter
     /// reads a primvar's value and indices together); anything else is the default.
+    /// The delegate's topology, from one call, with Hydra's defaults for an empty scheme or
+    /// orientation (what the `mesh` container's fields read); `None` for a prim without a
+    /// `mesh`.
+    fn sample_mesh_topology(&self) -> Option<MeshTopology> {
+        if !self.listing.has(Name::Mesh) {
+            return None;
+        }
+        let t = tokens();
+        let mut topology = self.delegate.mesh_topology(&self.id);
+        if topology.scheme.is_empty() {
+            topology.scheme = t.none;
+        }
+        if topology.orientation.is_empty() {
+            topology.orientation = t.right_handed;
+        }
+        Some(topology)
+    }
+
     fn sample_fields(
         &self,
         base: &[Token],

@@ -1195,7 +1195,27 @@ fn fields_read_together_agree_with_reading_each() {
                 .collect();
             assert_eq!(together, each, "{path} {base:?}");
         }
+        assert_eq!(
+            data.sample_mesh_topology(),
+            crate::schema::mesh::topology_from_fields(data.as_ref()),
+            "{path}: the topology whole"
+        );
     }
+    assert_eq!(
+        flat.prim(&p("/T/M")).data.unwrap().sample_mesh_topology(),
+        Some(crate::legacy::MeshTopology {
+            scheme: t("catmullClark"),
+            orientation: tk.right_handed,
+            face_vertex_counts: Arc::from(vec![3]),
+            face_vertex_indices: Arc::from(vec![0, 1, 2]),
+            hole_indices: Arc::from(Vec::new()),
+        }),
+        "the input's topology, whole"
+    );
+    assert_eq!(
+        flat.prim(&p("/A")).data.unwrap().sample_mesh_topology(),
+        None
+    );
     let mut read = Vec::new();
     flat.prim(&p("/T/M")).data.unwrap().sample_fields(
         &[],
