@@ -32,12 +32,14 @@ pub mod retained;
 
 use std::marker::PhantomData;
 
+use glam::DMat4;
 use smallvec::SmallVec;
 
 use crate::legacy::MeshTopology;
 use crate::locator::Locator;
 use crate::sync::Arc;
 use crate::token::Token;
+use crate::tokens::tokens;
 use crate::value::{Value, ValueKind, ValueType};
 
 /// The names of a container's children; inline up to 8.
@@ -87,14 +89,29 @@ pub trait ContainerDataSource: Send + Sync {
     /// shutter offset 0 (the legacy API has no time-varying topology); `None` when there are no
     /// face-vertex counts or indices there.
     ///
-    /// A group read for the backend's adapter, whose every mesh sync asks for a whole
-    /// topology: the default ([`mesh::topology_from_fields`](crate::schema::mesh::topology_from_fields))
-    /// reads the five fields through [`sample_fields`](Self::sample_fields), each handed over
-    /// as a [`Value`]. A container that holds the topology whole overrides it (a legacy prim
-    /// returns its delegate's answer, a filter that leaves `mesh` alone its input's) and must
-    /// agree with the default.
+    /// The first of three group reads, one for each thing every legacy rprim sync asks (its
+    /// topology, its transform, a primvar's value), each answered in the legacy API's own type
+    /// with no [`Value`] per field. Each default reads fields; a container that holds the
+    /// answer whole overrides it (a legacy prim with its delegate's one call, a filter that
+    /// leaves the group alone with its input's) and must agree with the default. Here the
+    /// default reads the five fields through [`sample_fields`](Self::sample_fields)
+    /// ([`walk_mesh_topology`]).
     fn sample_mesh_topology(&self) -> Option<MeshTopology> {
-        crate::schema::mesh::topology_from_fields(self)
+        walk_mesh_topology(self)
+    }
+    /// The matrix at `xform/matrix` at `shutter_offset`; `None` when there is none or it is
+    /// not a `Matrix4d`. A group read (see
+    /// [`sample_mesh_topology`](Self::sample_mesh_topology)); the default is
+    /// [`sample_at`](Self::sample_at) ([`walk_transform`]).
+    fn sample_transform(&self, shutter_offset: f32) -> Option<DMat4> {
+        walk_transform(self, shutter_offset)
+    }
+    /// The de-indexed value of the primvar `name` (below `primvars`) at `shutter_offset`, as
+    /// the legacy API's `get` answers it; `None` when there is no such primvar or it has no
+    /// value. A group read (see [`sample_mesh_topology`](Self::sample_mesh_topology)); the
+    /// default reads the primvar's fields together ([`walk_primvar_value`]).
+    fn sample_primvar_value(&self, name: Token, shutter_offset: f32) -> Option<Value> {
+        walk_primvar_value(self, name, shutter_offset)
     }
 }
 
@@ -158,6 +175,96 @@ pub fn walk<C: ContainerDataSource + ?Sized>(
         current = current.into_container()?.get(name)?;
     }
     Some(current.into_sampled()?.value(shutter_offset))
+}
+
+/// [`ContainerDataSource::sample_mesh_topology`] as the default, and what an override must
+/// agree with: the five fields read together through [`ContainerDataSource::sample_fields`]
+/// at shutter offset 0.
+///
+/// As in Hydra's `HdSceneIndexAdapterSceneDelegate`, a topology needs both its counts and its
+/// indices (`None` without either); a missing or empty scheme is `none`, a missing or empty
+/// orientation `rightHanded`, missing holes none.
+pub fn walk_mesh_topology<C: ContainerDataSource + ?Sized>(prim: &C) -> Option<MeshTopology> {
+    let t = tokens();
+    let (mut counts, mut indices, mut holes) = (None, None, None);
+    let (mut orientation, mut scheme) = (None, None);
+    prim.sample_fields(
+        &[t.mesh],
+        &[
+            &[t.topology, t.face_vertex_counts],
+            &[t.topology, t.face_vertex_indices],
+            &[t.topology, t.hole_indices],
+            &[t.topology, t.orientation],
+            &[t.subdivision_scheme],
+        ],
+        0.0,
+        &mut |field, value| match field {
+            0 => counts = Arc::<[i32]>::take(value),
+            1 => indices = Arc::<[i32]>::take(value),
+            2 => holes = Arc::<[i32]>::take(value),
+            3 => orientation = Token::take(value),
+            _ => scheme = Token::take(value),
+        },
+    );
+    let or = |token: Option<Token>, default: Token| match token {
+        Some(token) if !token.is_empty() => token,
+        _ => default,
+    };
+    Some(MeshTopology {
+        scheme: or(scheme, t.none),
+        orientation: or(orientation, t.right_handed),
+        face_vertex_counts: counts?,
+        face_vertex_indices: indices?,
+        hole_indices: holes.unwrap_or_default(),
+    })
+}
+
+/// [`ContainerDataSource::sample_transform`] as the default, and what an override must agree
+/// with: `xform/matrix` through [`ContainerDataSource::sample_at`], `None` when it holds
+/// another kind.
+pub fn walk_transform<C: ContainerDataSource + ?Sized>(
+    prim: &C,
+    shutter_offset: f32,
+) -> Option<DMat4> {
+    let t = tokens();
+    DMat4::take_some(prim.sample_at(&[t.xform, t.matrix], shutter_offset))
+}
+
+/// [`ContainerDataSource::sample_primvar_value`] as the default, and what an override must
+/// agree with: the primvar's `primvarValue` and `indices` read together through
+/// [`ContainerDataSource::sample_fields`] (a legacy prim looks its descriptor up once for the
+/// two), and `indexedPrimvarValue` only when there are indices.
+///
+/// A primvar with an indexed value and indices is de-indexed, as `schema::PrimvarSchema::value`
+/// reads it (an empty value when the indices are not integers or do not fit the values);
+/// any other is its `primvarValue`. `None` when there is no such primvar, or it has neither.
+pub fn walk_primvar_value<C: ContainerDataSource + ?Sized>(
+    prim: &C,
+    name: Token,
+    shutter_offset: f32,
+) -> Option<Value> {
+    let t = tokens();
+    let (mut value, mut indices) = (None, None);
+    prim.sample_fields(
+        &[t.primvars, name],
+        &[&[t.primvar_value], &[t.indices]],
+        shutter_offset,
+        &mut |field, found| match field {
+            0 => value = Some(found),
+            _ => indices = Some(found),
+        },
+    );
+    let Some(indices) = indices else {
+        return value;
+    };
+    let Some(values) = prim.sample_at(&[t.primvars, name, t.indexed_primvar_value], shutter_offset)
+    else {
+        return value;
+    };
+    Some(match indices {
+        Value::IntArray(indices) => values.gather(&indices).unwrap_or_default(),
+        _ => Value::Empty,
+    })
 }
 
 /// An ordered list of data sources.

@@ -1,9 +1,10 @@
 //! `SceneIndexAdapterSceneDelegate`: any scene index answering the old pull API.
 //!
 //! Every method reads the prim's data sources through the schemas (a single field through the
-//! prim's locator-addressed read, `ContainerDataSource::sample_at`; a primvar's fields together
-//! through `ContainerDataSource::sample_fields`; a mesh topology whole through
-//! `ContainerDataSource::sample_mesh_topology`), with the
+//! prim's locator-addressed read, `ContainerDataSource::sample_at`; a mesh topology, a
+//! transform and a primvar's value through the container's group reads,
+//! `ContainerDataSource::sample_mesh_topology`, `sample_transform` and
+//! `sample_primvar_value`), with the
 //! defaults of Hydra's `HdSceneIndexAdapterSceneDelegate`: identity transform, `none` scheme and
 //! `rightHanded` orientation, visible, `geometry` render tag, no material, single-sided meshes
 //! (basis curves are always double-sided). Transforms are read as given: the input must be
@@ -99,9 +100,8 @@ fn ints(value: Option<Result<Arc<[i32]>, hydra_core::data_source::DataSourceErro
 
 impl SceneDelegate for SceneIndexAdapterSceneDelegate<'_> {
     fn transform(&self, id: &Path) -> DMat4 {
-        let t = tokens();
         self.data(id)
-            .and_then(|data| value_at(&data, &[t.xform, t.matrix], 0.0))
+            .and_then(|data| data.sample_transform(0.0))
             .unwrap_or(DMat4::IDENTITY)
     }
 
@@ -225,33 +225,11 @@ impl SceneDelegate for SceneIndexAdapterSceneDelegate<'_> {
     }
 
     fn get(&self, id: &Path, key: Token) -> Value {
-        let Some(data) = self.data(id) else {
-            return Value::Empty;
-        };
-        // A primvar without indices is its `primvarValue`, both fields read in one go (a
-        // legacy prim looks the primvar's descriptor up once for the two); one with indices
-        // is de-indexed through the schema.
-        let t = tokens();
-        // One value returned on every path (a `Value` is 144 bytes, each move a `memcpy`).
-        let mut value = Value::Empty;
-        let (mut plain, mut indexed) = (false, false);
-        data.sample_fields(
-            &[t.primvars, key],
-            &[&[t.primvar_value], &[t.indices]],
-            0.0,
-            &mut |field, found| match field {
-                0 => (value, plain) = (found, true),
-                _ => indexed = true,
-            },
-        );
-        if !plain || indexed {
-            value = PrimvarsSchema::from_prim(&data)
-                .and_then(|p| p.primvar(key))
-                .and_then(|p| p.value())
-                .map(|v| v.value(0.0))
-                .unwrap_or_default();
-        }
-        value
+        // A group read: a primvar's value de-indexed (a legacy prim's plain one is its
+        // delegate's `get`, no field read).
+        self.data(id)
+            .and_then(|data| data.sample_primvar_value(key, 0.0))
+            .unwrap_or_default()
     }
 
     fn sample_primvar(&self, id: &Path, key: Token) -> Vec<(f32, Value)> {

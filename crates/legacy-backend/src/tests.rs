@@ -580,10 +580,22 @@ fn the_adapter_de_indexes_a_primvar_that_has_indices_and_reads_a_plain_one_direc
         .indexed_primvar_value(Value::FloatArray(Arc::from(vec![1.0, 3.0])))
         .indices(Arc::<[i32]>::from(vec![0, 0]))
         .build();
+    // Indices that do not fit the values: an empty value, as the schema reads it.
+    let ill = PrimvarSchema::builder()
+        .indexed_primvar_value(Value::FloatArray(Arc::from(vec![1.0])))
+        .indices(Arc::<[i32]>::from(vec![3]))
+        .build();
+    // Indices without indexed values: not indexed, the plain value.
+    let indices_only = PrimvarSchema::builder()
+        .primvar_value(Value::Float(4.0))
+        .indices(Arc::<[i32]>::from(vec![0]))
+        .build();
     let primvars = PrimvarsSchema::builder()
         .primvar(Token::new("plain"), plain)
         .primvar(Token::new("indexed"), indexed)
         .primvar(Token::new("both"), both)
+        .primvar(Token::new("ill"), ill)
+        .primvar(Token::new("indicesOnly"), indices_only)
         .build();
     let scene = RetainedSceneIndex::new();
     scene.add_prims(vec![PrimEntry::new(
@@ -605,7 +617,25 @@ fn the_adapter_de_indexes_a_primvar_that_has_indices_and_reads_a_plain_one_direc
         Value::FloatArray(Arc::from(vec![3.0, 1.0, 3.0]))
     );
     assert_eq!(get("both"), Value::FloatArray(Arc::from(vec![1.0, 1.0])));
+    assert_eq!(get("ill"), Value::Empty);
+    assert_eq!(get("indicesOnly"), Value::Float(4.0));
     assert_eq!(get("missing"), Value::Empty);
+    // The group read's default is the schema's de-indexed value.
+    let data = hydra_core::scene_index::SceneIndex::prim(scene.as_ref(), &id)
+        .data
+        .unwrap();
+    let schema = PrimvarsSchema::from_prim(&data).unwrap();
+    for name in ["plain", "indexed", "both", "ill", "indicesOnly"] {
+        let name = Token::new(name);
+        assert_eq!(
+            data.sample_primvar_value(name, 0.0),
+            schema
+                .primvar(name)
+                .and_then(|p| p.value())
+                .map(|v| v.value(0.0)),
+            "{name}"
+        );
+    }
 }
 
 #[test]

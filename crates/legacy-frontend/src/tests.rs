@@ -725,6 +725,18 @@ fn ported_fields_and_legacy_bits_dirty_side_by_side() {
 struct SeveralPrimvars;
 
 impl SceneDelegate for SeveralPrimvars {
+    fn transform(&self, _id: &Path) -> DMat4 {
+        DMat4::IDENTITY
+    }
+
+    /// Moving along x through the shutter: a read at another offset is not `transform`'s.
+    fn sample_transform(&self, _id: &Path) -> Vec<(f32, DMat4)> {
+        [-0.5, 0.0, 0.5]
+            .into_iter()
+            .map(|t| (t, DMat4::from_translation(DVec3::X * f64::from(t))))
+            .collect()
+    }
+
     fn primvar_descriptors(&self, _id: &Path, interpolation: Token) -> Vec<PrimvarDescriptor> {
         let t = tokens();
         let descriptor = |name, role, indexed| PrimvarDescriptor {
@@ -760,7 +772,12 @@ impl SceneDelegate for SeveralPrimvars {
     }
 
     fn indexed_primvar(&self, _id: &Path, key: Token) -> Option<(Value, Arc<[i32]>)> {
-        (key == Token::new("st")).then(|| (Value::Float(1.0), Arc::from(vec![0, 0, 0])))
+        (key == Token::new("st")).then(|| {
+            (
+                Value::FloatArray(Arc::from(vec![1.0, 2.0])),
+                Arc::from(vec![0, 1, 1]),
+            )
+        })
     }
 }
 
@@ -796,7 +813,7 @@ fn primvars_of_several_interpolations_are_gathered_in_order() {
     assert!(st.is_indexed());
     assert_eq!(
         st.indices().unwrap().value(0.0).unwrap().as_ref(),
-        &[0, 0, 0]
+        &[0, 1, 1]
     );
     assert!(primvars.primvar(Token::new("missing")).is_none());
 }
@@ -860,6 +877,13 @@ fn primvar_and_mesh_field_reads_agree_with_the_walk() {
                 );
                 assert_eq!(together, walked, "{path} {base:?} at {offset}");
             }
+            for offset in [0.0, 0.5] {
+                assert_eq!(
+                    data.sample_primvar_value(name, offset),
+                    hydra_core::data_source::walk_primvar_value(data.as_ref(), name, offset),
+                    "{path} primvar {name} read whole at {offset}"
+                );
+            }
             for field in [t.primvar_value, t.indices, t.interpolation] {
                 for offset in [0.0, 0.5] {
                     let locator = [t.primvars, name, field];
@@ -870,6 +894,13 @@ fn primvar_and_mesh_field_reads_agree_with_the_walk() {
                     );
                 }
             }
+        }
+        for offset in [0.0, 0.5] {
+            assert_eq!(
+                data.sample_transform(offset),
+                hydra_core::data_source::walk_transform(data.as_ref(), offset),
+                "{path} transform read whole at {offset}"
+            );
         }
         let mesh = data.get(t.mesh).and_then(|m| m.into_container()).unwrap();
         for locator in mesh_fields().iter().map(Vec::as_slice) {
@@ -888,12 +919,41 @@ fn primvar_and_mesh_field_reads_agree_with_the_walk() {
     );
     assert_eq!(
         data.sample_at(&[t.primvars, st, t.indices], 0.0),
-        Some(Value::IntArray(Arc::from(vec![0, 0, 0])))
+        Some(Value::IntArray(Arc::from(vec![0, 1, 1])))
     );
     assert_eq!(
         data.sample_at(&[t.primvars, st, t.primvar_value], 0.0),
         None
     );
+    // Read whole, a plain primvar is its value, an indexed one de-indexed, a missing one none.
+    assert_eq!(
+        data.sample_primvar_value(t.display_opacity, 0.0),
+        Some(Value::Float(0.5))
+    );
+    assert_eq!(
+        data.sample_primvar_value(st, 0.0),
+        Some(Value::FloatArray(Arc::from(vec![1.0, 2.0, 2.0])))
+    );
+    assert_eq!(data.sample_primvar_value(missing, 0.0), None);
+    // A plain primvar and the transform read whole are one delegate call each, after the
+    // descriptors.
+    let recording = counting();
+    index
+        .insert_rprim(tokens().mesh, recording.clone(), p("/Calls"))
+        .unwrap();
+    let data = scene.prim(&p("/Calls")).data.unwrap();
+    data.sample_primvar_value(t.points, 0.0);
+    assert_eq!(
+        calls_of(&recording),
+        [("get", 1), ("primvar_descriptors", 6)]
+    );
+    data.sample_primvar_value(t.points, 0.0);
+    assert_eq!(calls_of(&recording), [("get", 1)], "the descriptors cached");
+    assert_eq!(
+        data.sample_transform(0.0),
+        Some(DMat4::from_translation(DVec3::X))
+    );
+    assert_eq!(calls_of(&recording), [("transform", 1)]);
 }
 
 #[test]
@@ -983,7 +1043,7 @@ fn a_mesh_topology_read_whole_agrees_with_its_fields_and_is_one_delegate_call() 
         let data = scene.prim(&p(path)).data.unwrap();
         assert_eq!(
             data.sample_mesh_topology(),
-            hydra_core::schema::mesh::topology_from_fields(data.as_ref()),
+            hydra_core::data_source::walk_mesh_topology(data.as_ref()),
             "{path}"
         );
     }

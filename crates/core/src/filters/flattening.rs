@@ -716,6 +716,22 @@ impl ContainerDataSource for FlattenedPrim {
         }
     }
 
+    /// The world matrix from the resolver, as `xform/matrix` reads.
+    fn sample_transform(&self, shutter_offset: f32) -> Option<DMat4> {
+        Some(self.world(shutter_offset))
+    }
+
+    /// A prim inheriting no constant primvars has its own as they are: the input answers.
+    fn sample_primvar_value(&self, name: Token, shutter_offset: f32) -> Option<Value> {
+        match self.primvars_read() {
+            PrimvarsRead::From(input) => input.sample_primvar_value(name, shutter_offset),
+            PrimvarsRead::Nothing => None,
+            PrimvarsRead::Composed(_) => {
+                crate::data_source::walk_primvar_value(self, name, shutter_offset)
+            }
+        }
+    }
+
     /// `mesh` is not flattened: the input's topology, whole.
     fn sample_mesh_topology(&self) -> Option<MeshTopology> {
         self.input.as_ref()?.sample_mesh_topology()

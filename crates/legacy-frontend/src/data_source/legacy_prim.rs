@@ -37,6 +37,7 @@
 //!
 //! Everything is thread-safe; the one shared cache (primvars) sits behind a lock.
 
+use glam::DMat4;
 use hydra_core::data_source::lazy::LazyContainer;
 use hydra_core::data_source::retained::{RetainedContainer, RetainedSampled, RetainedVector};
 use hydra_core::data_source::{ContainerDataSource, ContainerHandle, DataSource, Names};
@@ -165,6 +166,28 @@ impl ContainerDataSource for LegacyPrimDataSource {
     /// the `mesh` container (which would fetch the topology once per container handed out);
     /// fields of `primvars/NAME` look the descriptor up once for all of them (the adapter
     /// reads a primvar's value and indices together); anything else is the default.
+    /// At offset 0, the delegate's `transform`, as `xform/matrix` reads; at others, the walk.
+    fn sample_transform(&self, shutter_offset: f32) -> Option<DMat4> {
+        if shutter_offset == 0.0 && self.listing.has(Name::Xform) {
+            return Some(self.delegate.transform(&self.id));
+        }
+        hydra_core::data_source::walk_transform(self, shutter_offset)
+    }
+
+    /// A plain primvar's value is the value's delegate call after one look at the cached
+    /// descriptors (what `primvars/NAME/primvarValue` reads); an indexed one is de-indexed
+    /// through the fields, as by default.
+    fn sample_primvar_value(&self, name: Token, shutter_offset: f32) -> Option<Value> {
+        if !self.listing.has(Name::Primvars) {
+            return None;
+        }
+        if self.primvar_indexed(name)? {
+            hydra_core::data_source::walk_primvar_value(self, name, shutter_offset)
+        } else {
+            Some(primvar_value(self, name, shutter_offset))
+        }
+    }
+
     /// The delegate's topology, from one call, with Hydra's defaults for an empty scheme or
     /// orientation (what the `mesh` container's fields read); `None` for a prim without a
     /// `mesh`.

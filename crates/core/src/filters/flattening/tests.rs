@@ -1197,9 +1197,23 @@ fn fields_read_together_agree_with_reading_each() {
         }
         assert_eq!(
             data.sample_mesh_topology(),
-            crate::schema::mesh::topology_from_fields(data.as_ref()),
+            crate::data_source::walk_mesh_topology(data.as_ref()),
             "{path}: the topology whole"
         );
+        for offset in [0.0, 0.25] {
+            assert_eq!(
+                data.sample_transform(offset),
+                crate::data_source::walk_transform(data.as_ref(), offset),
+                "{path}: the transform whole at {offset}"
+            );
+            for name in [t("displayOpacity"), t("vertexOnly"), t("missing")] {
+                assert_eq!(
+                    data.sample_primvar_value(name, offset),
+                    crate::data_source::walk_primvar_value(data.as_ref(), name, offset),
+                    "{path}: primvar {name} whole at {offset}"
+                );
+            }
+        }
     }
     assert_eq!(
         flat.prim(&p("/T/M")).data.unwrap().sample_mesh_topology(),
@@ -1215,6 +1229,32 @@ fn fields_read_together_agree_with_reading_each() {
     assert_eq!(
         flat.prim(&p("/A")).data.unwrap().sample_mesh_topology(),
         None
+    );
+    let whole = |path: &str, name: &str| {
+        flat.prim(&p(path))
+            .data
+            .unwrap()
+            .sample_primvar_value(t(name), 0.0)
+    };
+    assert_eq!(
+        whole("/A", "vertexOnly"),
+        Some(Value::Float(1.0)),
+        "its own"
+    );
+    assert_eq!(
+        whole("/A/C", "displayOpacity"),
+        Some(Value::Float(0.5)),
+        "inherited"
+    );
+    assert_eq!(
+        whole("/A/C", "vertexOnly"),
+        None,
+        "only constant primvars inherit"
+    );
+    assert_eq!(
+        flat.prim(&p("/T/M")).data.unwrap().sample_transform(0.0),
+        Some(translate(3.0)),
+        "the world matrix"
     );
     let mut read = Vec::new();
     flat.prim(&p("/T/M")).data.unwrap().sample_fields(
