@@ -162,10 +162,6 @@ impl ContainerDataSource for LegacyPrimDataSource {
         }
     }
 
-    /// Fields of `mesh` are answered with one `mesh_topology` call for all of them, without
-    /// the `mesh` container (which would fetch the topology once per container handed out);
-    /// fields of `primvars/NAME` look the descriptor up once for all of them (the adapter
-    /// reads a primvar's value and indices together); anything else is the default.
     /// At offset 0, the delegate's `transform`, as `xform/matrix` reads; at others, the walk.
     fn sample_transform(&self, shutter_offset: f32) -> Option<DMat4> {
         if shutter_offset == 0.0 && self.listing.has(Name::Xform) {
@@ -192,20 +188,15 @@ impl ContainerDataSource for LegacyPrimDataSource {
     /// orientation (what the `mesh` container's fields read); `None` for a prim without a
     /// `mesh`.
     fn sample_mesh_topology(&self) -> Option<MeshTopology> {
-        if !self.listing.has(Name::Mesh) {
-            return None;
-        }
-        let t = tokens();
-        let mut topology = self.delegate.mesh_topology(&self.id);
-        if topology.scheme.is_empty() {
-            topology.scheme = t.none;
-        }
-        if topology.orientation.is_empty() {
-            topology.orientation = t.right_handed;
-        }
-        Some(topology)
+        self.listing
+            .has(Name::Mesh)
+            .then(|| super::mesh::whole_topology(self))
     }
 
+    /// Fields of `mesh` are answered with one `mesh_topology` call for all of them, without
+    /// the `mesh` container (which would fetch the topology once per container handed out);
+    /// fields of `primvars/NAME` look the descriptor up once for all of them (the adapter
+    /// reads a primvar's value and indices together); anything else is the default.
     fn sample_fields(
         &self,
         base: &[Token],

@@ -57,8 +57,25 @@ impl Mesh {
 }
 
 /// `token`, or Hydra's default when the delegate gave none.
+fn or_default(token: Token, default: Token) -> Token {
+    if token.is_empty() { default } else { token }
+}
+
+/// [`or_default`] as a field's value.
 fn token_or(token: Token, default: Token) -> Value {
-    Value::Token(if token.is_empty() { default } else { token })
+    Value::Token(or_default(token, default))
+}
+
+/// The delegate's topology of `prim` from one call, with the defaults its `subdivisionScheme`
+/// and `topology/orientation` fields read: the legacy prim's whole-topology read.
+pub(crate) fn whole_topology(prim: &LegacyPrimDataSource) -> MeshTopology {
+    let t = tokens();
+    let topology = prim.delegate().mesh_topology(prim.id());
+    MeshTopology {
+        scheme: or_default(topology.scheme, t.none),
+        orientation: or_default(topology.orientation, t.right_handed),
+        ..topology
+    }
 }
 
 /// A sampled field below `mesh`: the one place that maps locators to what a legacy mesh
