@@ -41,6 +41,10 @@ pub(super) trait Inherited {
     fn decides(_opinion: &Self::Opinion) -> bool {
         false
     }
+    /// True if the opinion is read before the cache is looked at, so that a deciding one
+    /// returns without the look (a lock and two lookups). For an attribute whose opinions
+    /// mostly decide; a prim whose value is cached then costs one read of its input more.
+    const READ_FIRST: bool = false;
     /// The value of the prim at `path` from what its parent passes and its own opinion.
     fn inherit(
         inner: &Inner,
@@ -87,6 +91,15 @@ impl Inner {
         own: Option<&ContainerHandle>,
         epoch: u64,
     ) -> A::Output {
+        let read_first = if A::READ_FIRST {
+            let opinion = A::read(own);
+            if A::decides(&opinion) {
+                return A::inherit(self, path, &A::unset(), opinion).1;
+            }
+            Some(opinion)
+        } else {
+            None
+        };
         // One look at the cache for the prim and its parent: a reader going down the hierarchy
         // (a sync, a traversal) finds the parent cached, and then nothing is walked.
         let (parent_passed, parent_at) = {
@@ -103,7 +116,7 @@ impl Inner {
                 .and_then(|entry| A::cached_passed(&cache.worlds, entry));
             (passed, parent_at)
         };
-        let opinion = A::read(own);
+        let opinion = read_first.unwrap_or_else(|| A::read(own));
         if A::decides(&opinion) {
             // Nothing above matters: the value is the prim's own opinion, which this read has
             // in hand, so storing it would cost more than reading it again (every legacy
@@ -191,8 +204,8 @@ impl Inner {
 /// `xform`: the world matrix.
 pub(super) struct Xform;
 
-/// A prim's own transform at shutter offset 0, read by locator (a legacy prim answers the
-/// matrix with one delegate call).
+/// A prim's own transform at shutter offset 0: the matrix through the container's group read
+/// (`sample_transform`, one delegate call for a legacy prim), the flag by locator.
 pub(super) struct LocalAtZero {
     matrix: Option<DMat4>,
     reset: bool,
@@ -209,15 +222,24 @@ impl Inherited for Xform {
     }
     fn read(data: Option<&ContainerHandle>) -> LocalAtZero {
         let t = tokens();
-        let read = |field: Token| data.and_then(|d| d.sample_at(&[t.xform, field], 0.0));
+        let Some(data) = data else {
+            return LocalAtZero {
+                matrix: None,
+                reset: false,
+            };
+        };
         LocalAtZero {
-            matrix: DMat4::take_some(read(t.matrix)),
-            reset: bool::take_some(read(t.reset_xform_stack)).unwrap_or(false),
+            matrix: data.sample_transform(0.0),
+            reset: bool::take_some(data.sample_at(&[t.xform, t.reset_xform_stack], 0.0))
+                .unwrap_or(false),
         }
     }
     fn decides(opinion: &LocalAtZero) -> bool {
         opinion.reset
     }
+    /// Every legacy prim's transform resets the stack: its world is its own matrix, read
+    /// before any look at the cache.
+    const READ_FIRST: bool = true;
     fn inherit(
         inner: &Inner,
         _: &Path,
