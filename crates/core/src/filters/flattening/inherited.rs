@@ -41,10 +41,19 @@ pub(super) trait Inherited {
     fn decides(_opinion: &Self::Opinion) -> bool {
         false
     }
-    /// True if the opinion is read before the cache is looked at, so that a deciding one
-    /// returns without the look (a lock and two lookups). For an attribute whose opinions
-    /// mostly decide; a prim whose value is cached then costs one read of its input more.
-    const READ_FIRST: bool = false;
+    /// The opinion of a prim whose input data is `data` if it decides, for an attribute that
+    /// can tell so before the cache is looked at (more cheaply than the look: a lock and two
+    /// lookups): the value is then the opinion, and the cache is not looked at. `None` when it
+    /// does not decide, or the attribute does not tell before the look (the default).
+    fn read_deciding(_data: Option<&ContainerHandle>) -> Option<Self::Opinion> {
+        None
+    }
+    /// The opinion of a prim for which [`read_deciding`](Self::read_deciding) gave `None`, read
+    /// after the look at the cache: what that read has not told yet ([`read`](Self::read) by
+    /// default).
+    fn read_rest(data: Option<&ContainerHandle>) -> Self::Opinion {
+        Self::read(data)
+    }
     /// The value of the prim at `path` from what its parent passes and its own opinion.
     fn inherit(
         inner: &Inner,
@@ -91,15 +100,9 @@ impl Inner {
         own: Option<&ContainerHandle>,
         epoch: u64,
     ) -> A::Output {
-        let read_first = if A::READ_FIRST {
-            let opinion = A::read(own);
-            if A::decides(&opinion) {
-                return A::inherit(self, path, &A::unset(), opinion).1;
-            }
-            Some(opinion)
-        } else {
-            None
-        };
+        if let Some(opinion) = A::read_deciding(own) {
+            return A::inherit(self, path, &A::unset(), opinion).1;
+        }
         // One look at the cache for the prim and its parent: a reader going down the hierarchy
         // (a sync, a traversal) finds the parent cached, and then nothing is walked.
         let (parent_passed, parent_at) = {
@@ -116,7 +119,7 @@ impl Inner {
                 .and_then(|entry| A::cached_passed(&cache.worlds, entry));
             (passed, parent_at)
         };
-        let opinion = read_first.unwrap_or_else(|| A::read(own));
+        let opinion = A::read_rest(own);
         if A::decides(&opinion) {
             // Nothing above matters: the value is the prim's own opinion, which this read has
             // in hand, so storing it would cost more than reading it again (every legacy
@@ -204,8 +207,8 @@ impl Inner {
 /// `xform`: the world matrix.
 pub(super) struct Xform;
 
-/// A prim's own transform at shutter offset 0: the matrix through the container's group read
-/// (`sample_transform`, one delegate call for a legacy prim), the flag by locator.
+/// A prim's own transform at shutter offset 0, read by locator (a legacy prim answers the
+/// matrix with one delegate call).
 pub(super) struct LocalAtZero {
     matrix: Option<DMat4>,
     reset: bool,
@@ -221,25 +224,29 @@ impl Inherited for Xform {
         None
     }
     fn read(data: Option<&ContainerHandle>) -> LocalAtZero {
-        let t = tokens();
-        let Some(data) = data else {
-            return LocalAtZero {
-                matrix: None,
-                reset: false,
-            };
-        };
         LocalAtZero {
-            matrix: data.sample_transform(0.0),
-            reset: bool::take_some(data.sample_at(&[t.xform, t.reset_xform_stack], 0.0))
-                .unwrap_or(false),
+            matrix: local_matrix(data),
+            reset: resets(data),
         }
     }
     fn decides(opinion: &LocalAtZero) -> bool {
         opinion.reset
     }
-    /// Every legacy prim's transform resets the stack: its world is its own matrix, read
-    /// before any look at the cache.
-    const READ_FIRST: bool = true;
+    /// Every legacy prim's transform resets the stack: its world is its own matrix, told by
+    /// the flag before any look at the cache.
+    fn read_deciding(data: Option<&ContainerHandle>) -> Option<LocalAtZero> {
+        resets(data).then(|| LocalAtZero {
+            matrix: local_matrix(data),
+            reset: true,
+        })
+    }
+    /// The flag was read (false): only the matrix is left.
+    fn read_rest(data: Option<&ContainerHandle>) -> LocalAtZero {
+        LocalAtZero {
+            matrix: local_matrix(data),
+            reset: false,
+        }
+    }
     fn inherit(
         inner: &Inner,
         _: &Path,
@@ -268,6 +275,20 @@ impl Inherited for Xform {
             (current, world) => worlds.set(current, world),
         };
     }
+}
+
+/// A prim's own matrix at shutter offset 0 (`xform/matrix`). By locator, not through the
+/// transform's group read: that one hands a retained prim's matrix back through one more
+/// 136-byte move, which cost the cold flatten 8% of its time (one call to `memcpy` a prim).
+fn local_matrix(data: Option<&ContainerHandle>) -> Option<DMat4> {
+    DMat4::take_some(data?.sample_at(&[tokens().xform, tokens().matrix], 0.0))
+}
+
+/// Whether a prim's transform resets the stack (`xform/resetXformStack`).
+fn resets(data: Option<&ContainerHandle>) -> bool {
+    let t = tokens();
+    data.and_then(|d| bool::take_some(d.sample_at(&[t.xform, t.reset_xform_stack], 0.0)))
+        .unwrap_or(false)
 }
 
 /// `visibility`: invisible if the prim or any ancestor says so (USD's rule).
