@@ -107,10 +107,13 @@ pub trait ContainerDataSource: Send + Sync {
         walk_transform(self, shutter_offset)
     }
     /// The de-indexed value of the primvar `name` (below `primvars`) at `shutter_offset`, as
-    /// the legacy API's `get` answers it; `None` when there is no such primvar or it has no
-    /// value. A group read (see [`sample_mesh_topology`](Self::sample_mesh_topology)); the
-    /// default reads the primvar's fields together ([`walk_primvar_value`]).
-    fn sample_primvar_value(&self, name: Token, shutter_offset: f32) -> Option<Value> {
+    /// the legacy API's `get` answers it; [`Value::Empty`] when there is no such primvar or it
+    /// has no value. A group read (see [`sample_mesh_topology`](Self::sample_mesh_topology));
+    /// the default reads the primvar's fields together ([`walk_primvar_value`]).
+    ///
+    /// A `Value`, not an `Option`: the adapter hands it on as `get`'s answer, and turning an
+    /// `Option<Value>` into a `Value` is a 144-byte copy (a call to `memcpy`) per read.
+    fn sample_primvar_value(&self, name: Token, shutter_offset: f32) -> Value {
         walk_primvar_value(self, name, shutter_offset)
     }
 }
@@ -237,20 +240,21 @@ pub fn walk_transform<C: ContainerDataSource + ?Sized>(
 ///
 /// A primvar with an indexed value and indices is de-indexed, as `schema::PrimvarSchema::value`
 /// reads it (an empty value when the indices are not integers or do not fit the values);
-/// any other is its `primvarValue`. `None` when there is no such primvar, or it has neither.
+/// any other is its `primvarValue`. [`Value::Empty`] when there is no such primvar, or it has
+/// neither.
 pub fn walk_primvar_value<C: ContainerDataSource + ?Sized>(
     prim: &C,
     name: Token,
     shutter_offset: f32,
-) -> Option<Value> {
+) -> Value {
     let t = tokens();
-    let (mut value, mut indices) = (None, None);
+    let (mut value, mut indices) = (Value::Empty, None);
     prim.sample_fields(
         &[t.primvars, name],
         &[&[t.primvar_value], &[t.indices]],
         shutter_offset,
         &mut |field, found| match field {
-            0 => value = Some(found),
+            0 => value = found,
             _ => indices = Some(found),
         },
     );
@@ -261,10 +265,10 @@ pub fn walk_primvar_value<C: ContainerDataSource + ?Sized>(
     else {
         return value;
     };
-    Some(match indices {
+    match indices {
         Value::IntArray(indices) => values.gather(&indices).unwrap_or_default(),
         _ => Value::Empty,
-    })
+    }
 }
 
 /// An ordered list of data sources.

@@ -227,9 +227,10 @@ impl SceneDelegate for SceneIndexAdapterSceneDelegate<'_> {
     fn get(&self, id: &Path, key: Token) -> Value {
         // A group read: a primvar's value de-indexed (a legacy prim's plain one is its
         // delegate's `get`, no field read).
-        self.data(id)
-            .and_then(|data| data.sample_primvar_value(key, 0.0))
-            .unwrap_or_default()
+        match self.data(id) {
+            Some(data) => data.sample_primvar_value(key, 0.0),
+            None => Value::Empty,
+        }
     }
 
     fn sample_primvar(&self, id: &Path, key: Token) -> Vec<(f32, Value)> {

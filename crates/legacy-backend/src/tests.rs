@@ -632,7 +632,8 @@ fn the_adapter_de_indexes_a_primvar_that_has_indices_and_reads_a_plain_one_direc
             schema
                 .primvar(name)
                 .and_then(|p| p.value())
-                .map(|v| v.value(0.0)),
+                .map(|v| v.value(0.0))
+                .unwrap_or_default(),
             "{name}"
         );
     }

@@ -928,13 +928,13 @@ fn primvar_and_mesh_field_reads_agree_with_the_walk() {
     // Read whole, a plain primvar is its value, an indexed one de-indexed, a missing one none.
     assert_eq!(
         data.sample_primvar_value(t.display_opacity, 0.0),
-        Some(Value::Float(0.5))
+        Value::Float(0.5)
     );
     assert_eq!(
         data.sample_primvar_value(st, 0.0),
-        Some(Value::FloatArray(Arc::from(vec![1.0, 2.0, 2.0])))
+        Value::FloatArray(Arc::from(vec![1.0, 2.0, 2.0]))
     );
-    assert_eq!(data.sample_primvar_value(missing, 0.0), None);
+    assert_eq!(data.sample_primvar_value(missing, 0.0), Value::Empty);
     // A plain primvar and the transform read whole are one delegate call each, after the
     // descriptors.
     let recording = counting();

@@ -722,10 +722,10 @@ impl ContainerDataSource for FlattenedPrim {
     }
 
     /// A prim inheriting no constant primvars has its own as they are: the input answers.
-    fn sample_primvar_value(&self, name: Token, shutter_offset: f32) -> Option<Value> {
+    fn sample_primvar_value(&self, name: Token, shutter_offset: f32) -> Value {
         match self.primvars_read() {
             PrimvarsRead::From(input) => input.sample_primvar_value(name, shutter_offset),
-            PrimvarsRead::Nothing => None,
+            PrimvarsRead::Nothing => Value::Empty,
             PrimvarsRead::Composed(_) => {
                 crate::data_source::walk_primvar_value(self, name, shutter_offset)
             }

@@ -173,14 +173,14 @@ impl ContainerDataSource for LegacyPrimDataSource {
     /// A plain primvar's value is the value's delegate call after one look at the cached
     /// descriptors (what `primvars/NAME/primvarValue` reads); an indexed one is de-indexed
     /// through the fields, as by default.
-    fn sample_primvar_value(&self, name: Token, shutter_offset: f32) -> Option<Value> {
+    fn sample_primvar_value(&self, name: Token, shutter_offset: f32) -> Value {
         if !self.listing.has(Name::Primvars) {
-            return None;
+            return Value::Empty;
         }
-        if self.primvar_indexed(name)? {
-            hydra_core::data_source::walk_primvar_value(self, name, shutter_offset)
-        } else {
-            Some(primvar_value(self, name, shutter_offset))
+        match self.primvar_indexed(name) {
+            None => Value::Empty,
+            Some(true) => hydra_core::data_source::walk_primvar_value(self, name, shutter_offset),
+            Some(false) => primvar_value(self, name, shutter_offset),
         }
     }
 

@@ -1236,19 +1236,15 @@ fn fields_read_together_agree_with_reading_each() {
             .unwrap()
             .sample_primvar_value(t(name), 0.0)
     };
-    assert_eq!(
-        whole("/A", "vertexOnly"),
-        Some(Value::Float(1.0)),
-        "its own"
-    );
+    assert_eq!(whole("/A", "vertexOnly"), Value::Float(1.0), "its own");
     assert_eq!(
         whole("/A/C", "displayOpacity"),
-        Some(Value::Float(0.5)),
+        Value::Float(0.5),
         "inherited"
     );
     assert_eq!(
         whole("/A/C", "vertexOnly"),
-        None,
+        Value::Empty,
         "only constant primvars inherit"
     );
     assert_eq!(
