@@ -72,7 +72,11 @@ pub fn get(
 /// true), as [`get`] hands it out, without touching the one shared data source behind it (a
 /// read by locator of every prim would count references to it from every sync thread).
 pub fn constant(kind: u8, name: Token) -> Option<Value> {
-    (kind == XFORM && name == tokens().reset_xform_stack).then_some(Value::Bool(true))
+    if kind == XFORM && name == tokens().reset_xform_stack {
+        Some(Value::Bool(true))
+    } else {
+        None
+    }
 }
 
 /// The kind of value the field of the container `kind` holds.

@@ -41,16 +41,15 @@ pub(super) trait Inherited {
     fn decides(_opinion: &Self::Opinion) -> bool {
         false
     }
-    /// The opinion of a prim whose input data is `data` if it decides, for an attribute that
-    /// can tell so before the cache is looked at (more cheaply than the look: a lock and two
-    /// lookups): the value is then the opinion, and the cache is not looked at. `None` when it
-    /// does not decide, or the attribute does not tell before the look (the default).
-    fn read_deciding(_data: Option<&ContainerHandle>) -> Option<Self::Opinion> {
+    /// The value of a prim whose input data is `data` if its own opinion decides it, for an
+    /// attribute that can tell so before the cache is looked at (more cheaply than the look: a
+    /// lock and two lookups); the cache is then not looked at. `None` when the opinion does not
+    /// decide, or the attribute does not tell before the look (the default).
+    fn decided(_data: Option<&ContainerHandle>) -> Option<Self::Output> {
         None
     }
-    /// The opinion of a prim for which [`read_deciding`](Self::read_deciding) gave `None`, read
-    /// after the look at the cache: what that read has not told yet ([`read`](Self::read) by
-    /// default).
+    /// The opinion of a prim for which [`decided`](Self::decided) gave `None`, read after the
+    /// look at the cache: what that read has not told yet ([`read`](Self::read) by default).
     fn read_rest(data: Option<&ContainerHandle>) -> Self::Opinion {
         Self::read(data)
     }
@@ -100,8 +99,8 @@ impl Inner {
         own: Option<&ContainerHandle>,
         epoch: u64,
     ) -> A::Output {
-        if let Some(opinion) = A::read_deciding(own) {
-            return A::inherit(self, path, &A::unset(), opinion).1;
+        if let Some(output) = A::decided(own) {
+            return output;
         }
         // One look at the cache for the prim and its parent: a reader going down the hierarchy
         // (a sync, a traversal) finds the parent cached, and then nothing is walked.
@@ -233,12 +232,11 @@ impl Inherited for Xform {
         opinion.reset
     }
     /// Every legacy prim's transform resets the stack: its world is its own matrix, told by
-    /// the flag before any look at the cache.
-    fn read_deciding(data: Option<&ContainerHandle>) -> Option<LocalAtZero> {
-        resets(data).then(|| LocalAtZero {
-            matrix: local_matrix(data),
-            reset: true,
-        })
+    /// the flag before any look at the cache. The matrix through the transform's group read
+    /// (one delegate call for a legacy prim, no `Value`): `compose` would give it back as it
+    /// is, at either precision.
+    fn decided(data: Option<&ContainerHandle>) -> Option<Option<DMat4>> {
+        resets(data).then(|| data.and_then(|d| d.sample_transform(0.0)))
     }
     /// The flag was read (false): only the matrix is left.
     fn read_rest(data: Option<&ContainerHandle>) -> LocalAtZero {
