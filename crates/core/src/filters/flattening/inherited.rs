@@ -277,7 +277,7 @@ impl Inherited for Xform {
 
 /// A prim's own matrix at shutter offset 0 (`xform/matrix`). By locator, not through the
 /// transform's group read: that one hands a retained prim's matrix back through one more
-/// 136-byte move, which cost the cold flatten 8% of its time (one call to `memcpy` a prim).
+/// 136-byte move, which cost the cold flatten 13% of its time (one call to `memcpy` a prim).
 fn local_matrix(data: Option<&ContainerHandle>) -> Option<DMat4> {
     DMat4::take_some(data?.sample_at(&[tokens().xform, tokens().matrix], 0.0))
 }
