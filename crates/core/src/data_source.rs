@@ -501,11 +501,13 @@ impl<T: ValueType> TypedSampled<T> {
 
     /// The value at `shutter_offset`.
     pub fn value(&self, shutter_offset: f32) -> Result<T, DataSourceError> {
-        let value = self.source.value(shutter_offset);
-        let found = value.kind();
-        T::take(value).ok_or(DataSourceError::WrongKind {
-            expected: T::KIND.name(),
-            found: found.name(),
+        // The read handed straight to the match: asking a local `Value` its kind first, then
+        // moving it on, was a 144-byte copy (a call to `memcpy`) per typed read.
+        T::take_or_kind(self.source.value(shutter_offset)).map_err(|found| {
+            DataSourceError::WrongKind {
+                expected: T::KIND.name(),
+                found: found.name(),
+            }
         })
     }
 
@@ -601,6 +603,38 @@ mod tests {
         let typed = TypedSampled::<DMat4>::from_data_source(&matrix).unwrap();
         assert_eq!(typed.value(0.0), Ok(DMat4::IDENTITY));
         assert!(TypedSampled::<f64>::from_data_source(&DataSource::Block).is_none());
+    }
+
+    /// A source that cannot declare its kind: accepted by every typed wrapper, checked on
+    /// each read.
+    struct Undeclared(Value);
+
+    impl SampledDataSource for Undeclared {
+        fn value(&self, _: f32) -> Value {
+            self.0.clone()
+        }
+        fn value_kind(&self) -> Option<ValueKind> {
+            None
+        }
+    }
+
+    #[test]
+    fn a_typed_read_of_another_kind_is_an_error_naming_both() {
+        let source: SampledHandle = Arc::new(Undeclared(Value::Float(1.5)));
+        let matrix = TypedSampled::<DMat4>::new(source.clone()).expect("accepted unchecked");
+        assert_eq!(
+            matrix.value(0.0),
+            Err(DataSourceError::WrongKind {
+                expected: "Matrix4d",
+                found: "Float",
+            })
+        );
+        let float = TypedSampled::<f32>::new(source).expect("accepted unchecked");
+        assert_eq!(float.value(0.0), Ok(1.5));
+        assert_eq!(
+            f32::take_or_kind(Value::Matrix4d(DMat4::IDENTITY)),
+            Err(ValueKind::Matrix4d)
+        );
     }
 
     #[test]

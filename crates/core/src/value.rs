@@ -25,6 +25,10 @@ pub trait ValueType: Clone + Send + Sync + 'static {
     fn from_value(value: &Value) -> Option<Self>;
     /// The payload if `value` is of this type, moved out (no reference count for arrays).
     fn take(value: Value) -> Option<Self>;
+    /// [`take`](Self::take), or the kind `value` has when it is not of this type: for a reader
+    /// that reports the kind it found, without holding the 144-byte `Value` in a local to ask
+    /// it (moving it on from there is a call to `memcpy`).
+    fn take_or_kind(value: Value) -> Result<Self, ValueKind>;
     /// [`take`](Self::take) of an optional value (what a locator read returns), matched where
     /// it lies: unwrapping the `Option` first would move the whole 144-byte `Value` (a call to
     /// `memcpy`) only to keep its payload.
@@ -89,6 +93,13 @@ macro_rules! values {
                     match value {
                         Value::$variant(payload) => Some(payload),
                         _ => None,
+                    }
+                }
+                #[inline]
+                fn take_or_kind(value: Value) -> Result<Self, ValueKind> {
+                    match value {
+                        Value::$variant(payload) => Ok(payload),
+                        other => Err(other.kind()),
                     }
                 }
                 fn take_some(value: Option<Value>) -> Option<Self> {
