@@ -1,7 +1,9 @@
 //! The read path, candidate by candidate: reading one field of 100k prims (a local matrix, a
-//! flattened world matrix) through the schema walk (a handle, a virtual call and a lookup per
-//! level) and through the locator-addressed read (`ContainerDataSource::sample_at`), beside the
-//! prim lookup alone, for the three kinds of prim the pipeline serves: retained (native),
+//! flattened world matrix) through the schema's view (`XformSchema::from_prim(..).matrix()`, a
+//! handle, a virtual call and a lookup per level) and through the schema's reader
+//! (`XformSchema::read(..).matrix(t)`, the locator-addressed read
+//! `ContainerDataSource::sample_at`), beside the prim lookup alone, the three taking turns
+//! within each repeat (the best of each kept), for the three kinds of prim the pipeline serves: retained (native),
 //! legacy (a delegate call behind the field) and flattened (cold: a new flattening per run,
 //! so each read computes and caches); retained prims as cubes (a mesh, primvars and a
 //! transform each) and as prims holding only a transform (the filters bench's wide scene). Also the sizes of the types a read moves.
@@ -18,7 +20,7 @@ use hydra::core::legacy::{DirtyBitsTranslator, SceneDelegate};
 use hydra::core::locator_set::LocatorSet;
 use hydra::core::path::Path;
 use hydra::core::scene_index::{DirtiedEntry, RetainedSceneIndex, SceneIndex, SceneIndexHandle};
-use hydra::core::schema::{XformSchema, value_at};
+use hydra::core::schema::XformSchema;
 use hydra::core::sync::Arc;
 use hydra::core::tokens::tokens;
 use hydra::core::value::Value;
@@ -26,13 +28,16 @@ use hydra::frontend::FrontRenderIndex;
 
 const N: usize = 100_000;
 
-fn best(repeats: usize, mut run: impl FnMut() -> Duration) -> f64 {
-    (0..repeats)
-        .map(|_| run())
-        .min()
-        .unwrap_or_default()
-        .as_nanos() as f64
-        / N as f64
+/// The best of `repeats` runs of each of `runs`, in ns per prim; the runs take turns, so a
+/// slower spell of the machine falls on all of them.
+fn best<const K: usize>(repeats: usize, mut runs: [&mut dyn FnMut() -> Duration; K]) -> [f64; K] {
+    let mut best = [Duration::MAX; K];
+    for _ in 0..repeats {
+        for (run, best) in runs.iter_mut().zip(&mut best) {
+            *best = (*best).min(run());
+        }
+    }
+    best.map(|b| b.as_nanos() as f64 / N as f64)
 }
 
 fn lookup(scene: &dyn SceneIndex, ids: &[Path]) -> Duration {
@@ -57,17 +62,26 @@ fn walked(scene: &dyn SceneIndex, ids: &[Path]) -> Duration {
     start.elapsed()
 }
 
-fn addressed(scene: &dyn SceneIndex, ids: &[Path]) -> Duration {
-    let t = tokens();
+fn read(scene: &dyn SceneIndex, ids: &[Path]) -> Duration {
     let start = Instant::now();
     for id in ids {
         let data = scene.prim(id).data;
-        let matrix: Option<DMat4> = data
-            .as_ref()
-            .and_then(|d| value_at(d, &[t.xform, t.matrix], 0.0));
+        let matrix: Option<DMat4> = data.as_ref().and_then(|d| XformSchema::read(d).matrix(0.0));
         black_box(matrix);
     }
     start.elapsed()
+}
+
+/// The three reads of `ids` in `scene`, taking turns.
+fn row(repeats: usize, scene: &dyn SceneIndex, ids: &[Path]) -> [f64; 3] {
+    best(
+        repeats,
+        [
+            &mut || lookup(scene, ids),
+            &mut || walked(scene, ids),
+            &mut || read(scene, ids),
+        ],
+    )
 }
 
 fn main() {
@@ -92,55 +106,41 @@ fn main() {
     let (wide, wide_ids) = hydra::bench::filters::wide_scene(1000, 100);
     println!("one matrix of each of {N} prims, best of {repeats}, ns per prim:");
     println!(
-        "{:>28} {:>8} {:>8} {:>10} {:>14}",
-        "", "lookup", "walk", "addressed", "walk/addressed"
+        "{:>28} {:>8} {:>8} {:>8} {:>12} {:>12}",
+        "", "lookup", "view", "reader", "view/lookup", "reader/lookup"
     );
-    let row = |name: &str, lookup: f64, walk: f64, addressed: f64| {
+    let print = |name: &str, [lookup, view, reader]: [f64; 3]| {
         println!(
-            "{name:>28} {lookup:8.1} {walk:8.1} {addressed:10.1} {:14.2}",
-            walk / addressed
+            "{name:>28} {lookup:8.1} {view:8.1} {reader:8.1} {:12.2} {:12.2}",
+            view / lookup,
+            reader / lookup
         );
     };
-    let native: &dyn SceneIndex = retained.as_ref();
-    row(
+    print(
         "retained (local matrix)",
-        best(repeats, || lookup(native, &ids)),
-        best(repeats, || walked(native, &ids)),
-        best(repeats, || addressed(native, &ids)),
+        row(repeats, retained.as_ref(), &ids),
     );
-    let wide_ids = &wide_ids[..N];
-    let wide: &dyn SceneIndex = wide.as_ref();
-    row(
+    print(
         "retained, transforms only",
-        best(repeats, || lookup(wide, wide_ids)),
-        best(repeats, || walked(wide, wide_ids)),
-        best(repeats, || addressed(wide, wide_ids)),
+        row(repeats, wide.as_ref(), &wide_ids[..N]),
     );
-    row(
+    print(
         "legacy (a delegate call)",
-        best(repeats, || lookup(legacy.as_ref(), &ids)),
-        best(repeats, || walked(legacy.as_ref(), &ids)),
-        best(repeats, || addressed(legacy.as_ref(), &ids)),
+        row(repeats, legacy.as_ref(), &ids),
     );
-    let cold = |read: fn(&dyn SceneIndex, &[Path]) -> Duration, input: SceneIndexHandle| {
-        best(repeats, || {
-            let flat = FlatteningSceneIndex::new(input.clone());
-            read(flat.as_ref(), &ids)
-        })
+    // Cold: a new flattening per run, so each read computes and caches.
+    let cold = |input: &SceneIndexHandle| {
+        let fresh = |read: fn(&dyn SceneIndex, &[Path]) -> Duration| {
+            let input = input.clone();
+            let ids = &ids;
+            move || read(FlatteningSceneIndex::new(input.clone()).as_ref(), ids)
+        };
+        let (mut a, mut b, mut c) = (fresh(lookup), fresh(walked), fresh(read));
+        best(repeats, [&mut a, &mut b, &mut c])
     };
     let native_handle: SceneIndexHandle = retained.clone();
-    row(
-        "flattened retained, cold",
-        cold(lookup, native_handle.clone()),
-        cold(walked, native_handle.clone()),
-        cold(addressed, native_handle),
-    );
-    row(
-        "flattened legacy, cold",
-        cold(lookup, legacy.clone()),
-        cold(walked, legacy.clone()),
-        cold(addressed, legacy),
-    );
+    print("flattened retained, cold", cold(&native_handle));
+    print("flattened legacy, cold", cold(&legacy));
     println!(
         "sizes: Value {} B, DataSource {} B, DirtiedEntry {} B, LocatorSet {} B",
         size_of::<Value>(),

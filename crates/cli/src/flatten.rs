@@ -74,17 +74,14 @@ pub fn run(args: &Args, out: &mut impl Write) -> Result<(), CliError> {
         let Some(data) = prim.data else {
             continue;
         };
-        let world = XformSchema::from_prim(&data)
-            .and_then(|x| x.matrix())
-            .and_then(|m| m.value(args.shutter_offset).ok())
+        let world = XformSchema::read(&data)
+            .matrix(args.shutter_offset)
             .unwrap_or_default();
-        let visible = VisibilitySchema::from_prim(&data)
-            .and_then(|v| v.visibility())
-            .and_then(|v| v.value(0.0).ok())
+        let visible = VisibilitySchema::read(&data)
+            .visibility(0.0)
             .unwrap_or(true);
-        let purpose = PurposeSchema::from_prim(&data)
-            .and_then(|p| p.purpose())
-            .and_then(|p| p.value(0.0).ok())
+        let purpose = PurposeSchema::read(&data)
+            .purpose(0.0)
             .unwrap_or(tokens().geometry);
         let bound = |purpose| -> Json {
             let target = MaterialBindingsSchema::from_prim(&data)

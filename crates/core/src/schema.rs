@@ -50,6 +50,8 @@ pub use purpose::PurposeSchema;
 pub use visibility::VisibilitySchema;
 pub use xform::XformSchema;
 
+use std::marker::PhantomData;
+
 use crate::data_source::retained::RetainedSampled;
 use crate::data_source::{ContainerHandle, DataSource, SampledHandle, TypedSampled, VectorHandle};
 use crate::value::ValueType;
@@ -63,6 +65,47 @@ pub fn value_at<T: ValueType>(
     shutter_offset: f32,
 ) -> Option<T> {
     T::take_some(prim.sample_at(locator, shutter_offset))
+}
+
+/// A schema's fields on one prim container, each read by its whole locator (the schema's
+/// place on the prim and the field's name) through
+/// [`ContainerDataSource::sample_at`](crate::data_source::ContainerDataSource::sample_at): no
+/// handle is taken per level, where the view ([`XformSchema::from_prim`] then
+/// [`XformSchema::matrix`]) takes one for the schema's container and one for the field. A
+/// container that can answer a field itself (a legacy prim's matrix is one delegate call, a
+/// flattened prim's its resolver's) does so. Made by each located schema's `read`; its getters
+/// are the view's sampled fields, typed the same, taking the shutter offset.
+///
+/// ```
+/// use glam::DMat4;
+/// use hydra_core::data_source::{DataSource, retained::RetainedContainer};
+/// use hydra_core::schema::XformSchema;
+/// use hydra_core::tokens::tokens;
+///
+/// let xform = XformSchema::builder().matrix(DMat4::from_scale(glam::DVec3::splat(2.0))).build();
+/// let prim = RetainedContainer::handle([(tokens().xform, DataSource::Container(xform))]);
+/// let read = XformSchema::read(&prim);
+/// assert_eq!(read.matrix(0.0).unwrap().x_axis.x, 2.0);
+/// assert_eq!(read.reset_xform_stack(0.0), None);
+/// ```
+pub struct Reader<'a, S> {
+    prim: &'a ContainerHandle,
+    schema: PhantomData<fn() -> S>,
+}
+
+impl<'a, S> Reader<'a, S> {
+    #[inline]
+    fn new(prim: &'a ContainerHandle) -> Self {
+        Self {
+            prim,
+            schema: PhantomData,
+        }
+    }
+
+    /// The prim container read.
+    pub fn prim(&self) -> &'a ContainerHandle {
+        self.prim
+    }
 }
 
 /// Anything a schema builder accepts for a field: a data source of any kind, or a plain value
@@ -185,8 +228,40 @@ macro_rules! schema_common {
 macro_rules! schema {
     (
         $(#[$doc:meta])*
-        $name:ident, $builder:ident $(, locator [$($loc:ident),+])?;
+        $name:ident, $builder:ident, locator $locator:tt;
         $( $(#[$fdoc:meta])* $field:ident : $kind:ident $(<$ty:ty>)? = $token:ident ),* $(,)?
+    ) => {
+        $crate::schema::schema!(
+            @view $(#[$doc])* $name, $builder, locator $locator;
+            $( $(#[$fdoc])* $field : $kind $(<$ty>)? = $token ),*
+        );
+
+        impl $name {
+            /// This schema's fields on the prim container `prim`, each read by its locator.
+            #[inline]
+            pub fn read(prim: &$crate::data_source::ContainerHandle) -> $crate::schema::Reader<'_, Self> {
+                $crate::schema::Reader::new(prim)
+            }
+        }
+
+        impl $crate::schema::Reader<'_, $name> {
+            $( $crate::schema::schema!(@reader $locator $(#[$fdoc])* $field $kind $(<$ty>)? $token); )*
+        }
+    };
+    (
+        $(#[$doc:meta])*
+        $name:ident, $builder:ident;
+        $( $(#[$fdoc:meta])* $field:ident : $kind:ident $(<$ty:ty>)? = $token:ident ),* $(,)?
+    ) => {
+        $crate::schema::schema!(
+            @view $(#[$doc])* $name, $builder;
+            $( $(#[$fdoc])* $field : $kind $(<$ty>)? = $token ),*
+        );
+    };
+    (
+        @view $(#[$doc:meta])*
+        $name:ident, $builder:ident $(, locator [$($loc:ident),+])?;
+        $( $(#[$fdoc:meta])* $field:ident : $kind:ident $(<$ty:ty>)? = $token:ident ),*
     ) => {
         $crate::schema::schema_common!($(#[$doc])* $name, $builder $(, [$($loc),+])?);
 
@@ -204,6 +279,30 @@ macro_rules! schema {
             )*
         }
     };
+    (@reader [$($loc:ident),+] $(#[$fdoc:meta])* $field:ident sampled <$ty:ty> $token:ident) => {
+        $(#[$fdoc])*
+        ///
+        /// Read at `shutter_offset` by the field's locator; `None` when it is missing or holds
+        /// another kind.
+        #[inline]
+        pub fn $field(&self, shutter_offset: f32) -> Option<$ty> {
+            let t = $crate::tokens::tokens();
+            $crate::schema::value_at(self.prim, &[$(t.$loc),+, t.$token], shutter_offset)
+        }
+    };
+    (@reader [$($loc:ident),+] $(#[$fdoc:meta])* $field:ident untyped $token:ident) => {
+        $(#[$fdoc])*
+        ///
+        /// Read at `shutter_offset` by the field's locator; `None` when it is missing.
+        #[inline]
+        pub fn $field(&self, shutter_offset: f32) -> Option<$crate::value::Value> {
+            let t = $crate::tokens::tokens();
+            self.prim.sample_at(&[$(t.$loc),+, t.$token], shutter_offset)
+        }
+    };
+    // A container, vector or any-kind field has no value to read: its reader is its own
+    // schema's (`MeshTopologySchema::read` for `mesh/topology`), or the view.
+    (@reader $locator:tt $(#[$fdoc:meta])* $field:ident $kind:ident $(<$ty:ty>)? $token:ident) => {};
     (@getter $(#[$fdoc:meta])* $field:ident sampled <$ty:ty> $token:ident) => {
         $(#[$fdoc])*
         pub fn $field(&self) -> Option<$crate::data_source::TypedSampled<$ty>> {
@@ -664,6 +763,74 @@ mod tests {
         assert_eq!(light.intensity().unwrap().value(0.0), Ok(2.0));
         assert!(light.param(tokens().color).is_some());
         assert!(light.param(t("shaping:cone:angle")).is_none());
+    }
+
+    #[test]
+    fn a_reader_reads_what_the_view_reads_and_nothing_of_another_kind() {
+        let moving: SampledHandle = Arc::new(
+            RetainedMultiSampled::new(vec![
+                (0.0, Value::from(DMat4::IDENTITY)),
+                (1.0, Value::from(DMat4::from_translation(DVec3::X))),
+            ])
+            .unwrap(),
+        );
+        let data = prim(vec![
+            (
+                tokens().xform,
+                XformSchema::builder()
+                    .matrix(moving)
+                    .reset_xform_stack(1.0_f64)
+                    .build(),
+            ),
+            (
+                tokens().mesh,
+                MeshSchema::builder()
+                    .topology(
+                        MeshTopologySchema::builder()
+                            .face_vertex_counts(Arc::<[i32]>::from(vec![3]))
+                            .orientation(tokens().left_handed)
+                            .build(),
+                    )
+                    .double_sided(true)
+                    .build(),
+            ),
+            (
+                tokens().camera,
+                CameraSchema::builder().focal_length(35.0_f32).build(),
+            ),
+        ]);
+        let view = XformSchema::from_prim(&data).unwrap();
+        let read = XformSchema::read(&data);
+        for offset in [0.0, 0.25, 0.75, 1.0] {
+            assert_eq!(
+                read.matrix(offset),
+                view.matrix().unwrap().value(offset).ok(),
+                "at {offset}"
+            );
+        }
+        assert_eq!(
+            read.matrix(0.75).unwrap().w_axis.x,
+            1.0,
+            "the nearest sample"
+        );
+        assert_eq!(read.reset_xform_stack(0.0), None, "a double is not a bool");
+        assert!(Arc::ptr_eq(read.prim(), &data));
+
+        let topology = MeshTopologySchema::read(&data);
+        assert_eq!(topology.face_vertex_counts(0.0).as_deref(), Some(&[3][..]));
+        assert_eq!(topology.orientation(0.0), Some(tokens().left_handed));
+        assert_eq!(topology.hole_indices(0.0), None);
+        assert_eq!(MeshSchema::read(&data).double_sided(0.0), Some(true));
+        assert_eq!(MeshSchema::read(&data).subdivision_scheme(0.0), None);
+        assert_eq!(CameraSchema::read(&data).focal_length(0.0), Some(35.0));
+        assert_eq!(CameraSchema::read(&data).f_stop(0.0), None);
+        assert_eq!(VisibilitySchema::read(&data).visibility(0.0), None);
+
+        let empty = RetainedContainer::empty();
+        assert_eq!(XformSchema::read(&empty).matrix(0.0), None);
+        let not_a_container =
+            RetainedContainer::handle([(tokens().xform, RetainedSampled::data_source(3))]);
+        assert_eq!(XformSchema::read(&not_a_container).matrix(0.0), None);
     }
 
     #[test]

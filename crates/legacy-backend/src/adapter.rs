@@ -26,7 +26,7 @@ use hydra_core::scene_index::{Prim, SceneIndex};
 use hydra_core::schema::{
     BasisCurvesTopologySchema, ExtentSchema, InstancedBySchema, InstancerTopologySchema,
     MaterialBindingsSchema, MaterialConnectionSchema, MaterialNodeSchema, MaterialSchema,
-    MeshSchema, PrimvarsSchema, XformSchema, value_at,
+    MeshSchema, PrimvarsSchema, PurposeSchema, VisibilitySchema, XformSchema,
 };
 use hydra_core::sync::Arc;
 use hydra_core::token::Token;
@@ -151,17 +151,14 @@ impl SceneDelegate for SceneIndexAdapterSceneDelegate<'_> {
     }
 
     fn extent(&self, id: &Path) -> Option<(DVec3, DVec3)> {
-        let extent = ExtentSchema::from_prim(&*self.data(id)?)?;
-        Some((
-            extent.min()?.value(0.0).ok()?,
-            extent.max()?.value(0.0).ok()?,
-        ))
+        let data = self.data(id)?;
+        let extent = ExtentSchema::read(&data);
+        Some((extent.min(0.0)?, extent.max(0.0)?))
     }
 
     fn visible(&self, id: &Path) -> bool {
-        let t = tokens();
         self.data(id)
-            .and_then(|data| value_at(&data, &[t.visibility, t.visibility], 0.0))
+            .and_then(|data| VisibilitySchema::read(&data).visibility(0.0))
             .unwrap_or(true)
     }
 
@@ -170,17 +167,14 @@ impl SceneDelegate for SceneIndexAdapterSceneDelegate<'_> {
         if ty == tokens().basis_curves {
             return true;
         }
-        data.and_then(|data| MeshSchema::from_prim(&data))
-            .and_then(|m| m.double_sided())
-            .and_then(|d| d.value(0.0).ok())
+        data.and_then(|data| MeshSchema::read(&data).double_sided(0.0))
             .unwrap_or(false)
     }
 
     fn render_tag(&self, id: &Path) -> Token {
-        let t = tokens();
         self.data(id)
-            .and_then(|data| value_at(&data, &[t.purpose, t.purpose], 0.0))
-            .unwrap_or(t.geometry)
+            .and_then(|data| PurposeSchema::read(&data).purpose(0.0))
+            .unwrap_or(tokens().geometry)
     }
 
     fn material_id(&self, id: &Path) -> Option<Path> {
@@ -189,18 +183,13 @@ impl SceneDelegate for SceneIndexAdapterSceneDelegate<'_> {
     }
 
     fn instancer_id(&self, id: &Path) -> Option<Path> {
-        let paths = InstancedBySchema::from_prim(&*self.data(id)?)?
-            .paths()?
-            .value(0.0)
-            .ok()?;
+        let paths = InstancedBySchema::read(&*self.data(id)?).paths(0.0)?;
         paths.first().cloned()
     }
 
     fn instancer_prototypes(&self, id: &Path) -> Vec<Path> {
         self.data(id)
-            .and_then(|data| InstancerTopologySchema::from_prim(&data))
-            .and_then(|t| t.prototypes())
-            .and_then(|p| p.value(0.0).ok())
+            .and_then(|data| InstancerTopologySchema::read(&data).prototypes(0.0))
             .map(|p| p.to_vec())
             .unwrap_or_default()
     }

@@ -348,6 +348,22 @@ fn the_locator_addressed_read_agrees_with_the_walk_in_one_call() {
         Some(Value::Matrix4d(DMat4::from_translation(DVec3::X)))
     );
     assert_eq!(calls_of(&recording), vec![("transform", 1)]);
+    recording.take_calls();
+    let read = XformSchema::read(&data);
+    assert_eq!(read.matrix(0.0), Some(DMat4::from_translation(DVec3::X)));
+    assert_eq!(read.reset_xform_stack(0.0), Some(true));
+    let counts = MeshTopologySchema::read(&data).face_vertex_counts(0.0);
+    assert_eq!(
+        calls_of(&recording),
+        vec![("mesh_topology", 1), ("transform", 1)],
+        "the schema's reader is one delegate call a field"
+    );
+    assert_eq!(
+        counts,
+        MeshTopologySchema::from_prim(&data)
+            .and_then(|t| t.face_vertex_counts())
+            .and_then(|c| c.value(0.0).ok())
+    );
 }
 
 #[test]

@@ -18,11 +18,13 @@ use crate::data_source::overlay::OverlayContainer;
 use crate::data_source::retained::RetainedContainer;
 use crate::data_source::{ContainerHandle, DataSource};
 use crate::path::Path;
-use crate::schema::{MaterialBindingSchema, MaterialBindingsSchema, PrimvarsSchema, value_at};
+use crate::schema::{
+    MaterialBindingSchema, MaterialBindingsSchema, PrimvarsSchema, PurposeSchema, VisibilitySchema,
+    XformSchema,
+};
 use crate::sync::{Arc, OnceLock, Ordering, read, write};
 use crate::token::Token;
 use crate::tokens::tokens;
-use crate::value::ValueType;
 
 /// One inherited attribute; see the module docs.
 pub(super) trait Inherited {
@@ -279,13 +281,12 @@ impl Inherited for Xform {
 /// transform's group read: that one hands a retained prim's matrix back through one more
 /// 136-byte move, which cost the cold flatten 13% of its time (one call to `memcpy` a prim).
 fn local_matrix(data: Option<&ContainerHandle>) -> Option<DMat4> {
-    DMat4::take_some(data?.sample_at(&[tokens().xform, tokens().matrix], 0.0))
+    XformSchema::read(data?).matrix(0.0)
 }
 
 /// Whether a prim's transform resets the stack (`xform/resetXformStack`).
 fn resets(data: Option<&ContainerHandle>) -> bool {
-    let t = tokens();
-    data.and_then(|d| bool::take_some(d.sample_at(&[t.xform, t.reset_xform_stack], 0.0)))
+    data.and_then(|d| XformSchema::read(d).reset_xform_stack(0.0))
         .unwrap_or(false)
 }
 
@@ -301,8 +302,7 @@ impl Inherited for Visibility {
         true
     }
     fn read(data: Option<&ContainerHandle>) -> Option<bool> {
-        let t = tokens();
-        value_at(data?, &[t.visibility, t.visibility], 0.0)
+        VisibilitySchema::read(data?).visibility(0.0)
     }
     fn decides(opinion: &Option<bool>) -> bool {
         *opinion == Some(false)
@@ -334,8 +334,7 @@ impl Inherited for Purpose {
         tokens().geometry
     }
     fn read(data: Option<&ContainerHandle>) -> Option<Token> {
-        let t = tokens();
-        value_at(data?, &[t.purpose, t.purpose], 0.0)
+        PurposeSchema::read(data?).purpose(0.0)
     }
     fn decides(opinion: &Option<Token>) -> bool {
         opinion.is_some()
