@@ -13,7 +13,7 @@
 //! - dependency forwarding: removing 5k and 10k dependents: T(10k) / T(5k).
 
 use hydra::bench::filters::{
-    chain_scene, dependents_removal, flatten_all, input_reads, leaf_edit, local_reads,
+    Read, chain_scene, dependents_removal, flatten_all, input_reads, leaf_edit, local_reads,
     pass_through_chain, root_edit, warm_reads, wide_scene,
 };
 use hydra::core::filters::flattening::Precision;
@@ -60,10 +60,10 @@ fn main() {
 fn flatten_report(repeats: usize, floor_ns: f64) {
     let (wide, wide_paths) = wide_scene(100, 100);
     let (deep, deep_paths) = chain_scene(1000);
-    let wide_f64 = flatten_all(&wide, &wide_paths, Precision::F64, repeats);
-    let wide_f32 = flatten_all(&wide, &wide_paths, Precision::F32, repeats);
-    let deep_f64 = flatten_all(&deep, &deep_paths, Precision::F64, repeats * 4);
-    let deep_f32 = flatten_all(&deep, &deep_paths, Precision::F32, repeats * 4);
+    let wide_f64 = flatten_all(&wide, &wide_paths, Precision::F64, Read::View, repeats);
+    let wide_f32 = flatten_all(&wide, &wide_paths, Precision::F32, Read::View, repeats);
+    let deep_f64 = flatten_all(&deep, &deep_paths, Precision::F64, Read::View, repeats * 4);
+    let deep_f32 = flatten_all(&deep, &deep_paths, Precision::F32, Read::View, repeats * 4);
     println!("flatten, cold cache, every prim read once (ns per prim):");
     println!(
         "  wide {} prims   f64 {wide_f64:8.1}   f32 {wide_f32:8.1}   f64/f32 {:.2}",
@@ -81,7 +81,7 @@ fn flatten_report(repeats: usize, floor_ns: f64) {
     );
     let warm = warm_reads(&wide, &wide_paths, repeats);
     let lookup = input_reads(&wide, &wide_paths, repeats);
-    let local = local_reads(&wide, &wide_paths, repeats);
+    let local = local_reads(&wide, &wide_paths, Read::View, repeats);
     println!(
         "  wide, cached re-read: {warm:.1} ns per prim; the input's own prim() lookup: {lookup:.1} ns per prim"
     );

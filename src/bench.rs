@@ -30,6 +30,7 @@ use std::time::Duration;
 use hydra_core::filters::flattening::Precision;
 use hydra_core::path::Path;
 
+use filters::Read;
 use sync::{Run, Way};
 
 /// What to measure at which size.
@@ -550,9 +551,13 @@ pub fn run(options: &Options, progress: &mut dyn FnMut(&str)) -> Result<Report, 
     progress("flattening");
     let (wide, wide_paths) = filters::wide_scene(100, 100);
     let (deep, deep_paths) = filters::chain_scene(1000);
-    let (wide_f64, local) = filters::flatten_beside_local_reads(&wide, &wide_paths, repeats);
-    let wide_f32 = filters::flatten_all(&wide, &wide_paths, Precision::F32, repeats);
-    let deep_f64 = filters::flatten_all(&deep, &deep_paths, Precision::F64, repeats * 4);
+    let (wide_f64, local) =
+        filters::flatten_beside_local_reads(&wide, &wide_paths, Read::View, repeats);
+    let (by_reader, local_by_reader) =
+        filters::flatten_beside_local_reads(&wide, &wide_paths, Read::Reader, repeats);
+    let wide_f32 = filters::flatten_all(&wide, &wide_paths, Precision::F32, Read::View, repeats);
+    let deep_f64 =
+        filters::flatten_all(&deep, &deep_paths, Precision::F64, Read::View, repeats * 4);
     figures.push(figure(
         "flatten_deep_over_wide_per_prim",
         deep_f64 / wide_f64,
@@ -567,6 +572,28 @@ pub fn run(options: &Options, progress: &mut dyn FnMut(&str)) -> Result<Report, 
         wide_f64 / local,
         format!(
             "cold flatten per prim ({wide_f64:.0} ns) over reading each local matrix from the input ({local:.0} ns), wide scene"
+        ),
+        Some("at most 3, aim 2"),
+    ));
+    figures.push(figure(
+        "flatten_over_input_read_by_reader",
+        by_reader / local_by_reader,
+        format!(
+            "as flatten_over_input_read, both read through the schema's reader (XformSchema::read, no handle per level): cold flatten {by_reader:.0} ns over the input read {local_by_reader:.0} ns"
+        ),
+        Some("at most 3, aim 2"),
+    ));
+    drop((wide, deep));
+    let (retained, retained_paths) = filters::wide_scene((n / 100).max(1), 100);
+    let [lookup, view, reader] = filters::schema_reads(&retained, &retained_paths, repeats);
+    drop(retained);
+    figures.push(figure(
+        "schema_read_over_lookup",
+        reader / lookup,
+        format!(
+            "reading each local matrix of a retained scene of {} prims (transforms only) through the schema's reader ({reader:.0} ns) over the input's prim() lookup alone ({lookup:.0} ns); through the view (from_prim, matrix(), value) {view:.0} ns, {:.2} times the lookup; in turns, best of {repeats}",
+            retained_paths.len(),
+            view / lookup
         ),
         Some("at most 3, aim 2"),
     ));
@@ -804,6 +831,8 @@ mod tests {
             "usd_load_legacy_over_native",
             "flatten_deep_over_wide_per_prim",
             "flatten_over_input_read",
+            "flatten_over_input_read_by_reader",
+            "schema_read_over_lookup",
             "flatten_f64_over_f32_time",
             "flatten_f32_max_rel_error",
             "flatten_f32_max_rel_error_far",

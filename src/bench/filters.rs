@@ -94,14 +94,27 @@ pub fn chain_scene(depth: usize) -> (Arc<RetainedSceneIndex>, Vec<Path>) {
     (scene, paths)
 }
 
-fn read_world(scene: &dyn SceneIndex, path: &Path) -> DMat4 {
+/// How a bench reads a prim's matrix through the transform schema.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Read {
+    /// The view: `XformSchema::from_prim(..).matrix()` then the value (a counted handle for
+    /// the schema's container and one for the field).
+    View,
+    /// The reader: `XformSchema::read(..).matrix(0.0)` (one locator-addressed read).
+    Reader,
+}
+
+fn read_world(scene: &dyn SceneIndex, path: &Path, read: Read) -> DMat4 {
     let data = scene.prim(path).data.expect("prim data");
-    XformSchema::from_prim(&data)
-        .expect("xform")
-        .matrix()
-        .expect("matrix")
-        .value(0.0)
-        .expect("matrix value")
+    match read {
+        Read::View => XformSchema::from_prim(&data)
+            .expect("xform")
+            .matrix()
+            .expect("matrix")
+            .value(0.0)
+            .expect("matrix value"),
+        Read::Reader => XformSchema::read(&data).matrix(0.0).expect("matrix"),
+    }
 }
 
 /// Per-prim nanoseconds to read every prim's flattened matrix again, all cached.
@@ -109,11 +122,11 @@ pub fn warm_reads(input: &Arc<RetainedSceneIndex>, paths: &[Path], repeats: usiz
     let handle: SceneIndexHandle = input.clone();
     let flattening = FlatteningSceneIndex::new(handle);
     for path in paths {
-        black_box(read_world(flattening.as_ref(), path));
+        black_box(read_world(flattening.as_ref(), path, Read::View));
     }
     let time = best_of(repeats, || {
         for path in paths {
-            black_box(read_world(flattening.as_ref(), path));
+            black_box(read_world(flattening.as_ref(), path, Read::View));
         }
     });
     time.as_nanos() as f64 / paths.len() as f64
@@ -121,10 +134,15 @@ pub fn warm_reads(input: &Arc<RetainedSceneIndex>, paths: &[Path], repeats: usiz
 
 /// Per-prim nanoseconds to read every prim's *local* matrix from the input (lookup, schema,
 /// value; no flattening): what any flattening scene index over this input pays at least.
-pub fn local_reads(input: &Arc<RetainedSceneIndex>, paths: &[Path], repeats: usize) -> f64 {
+pub fn local_reads(
+    input: &Arc<RetainedSceneIndex>,
+    paths: &[Path],
+    read: Read,
+    repeats: usize,
+) -> f64 {
     let time = best_of(repeats, || {
         for path in paths {
-            black_box(read_world(input.as_ref(), path));
+            black_box(read_world(input.as_ref(), path, read));
         }
     });
     time.as_nanos() as f64 / paths.len() as f64
@@ -140,18 +158,37 @@ pub fn input_reads(input: &Arc<RetainedSceneIndex>, paths: &[Path], repeats: usi
     time.as_nanos() as f64 / paths.len() as f64
 }
 
+/// Per-prim nanoseconds of the input lookup alone, of reading each local matrix through the
+/// schema's view and through its reader: best of `repeats` rounds, the three taking turns in
+/// each.
+pub fn schema_reads(input: &Arc<RetainedSceneIndex>, paths: &[Path], repeats: usize) -> [f64; 3] {
+    let mut best = [f64::MAX; 3];
+    for _ in 0..repeats.max(1) {
+        let round = [
+            input_reads(input, paths, 1),
+            local_reads(input, paths, Read::View, 1),
+            local_reads(input, paths, Read::Reader, 1),
+        ];
+        for (best, ns) in best.iter_mut().zip(round) {
+            *best = best.min(ns);
+        }
+    }
+    best
+}
+
 /// Per-prim nanoseconds of a cold f64 flatten of every prim and of reading every local matrix
-/// from the input ([`local_reads`]), best of `repeats` rounds of one pass each, taking turns:
-/// the ratio of the two then compares passes made moments apart.
+/// from the input ([`local_reads`]), both read as `read` says, best of `repeats` rounds of one
+/// pass each, taking turns: the ratio of the two then compares passes made moments apart.
 pub fn flatten_beside_local_reads(
     input: &Arc<RetainedSceneIndex>,
     paths: &[Path],
+    read: Read,
     repeats: usize,
 ) -> (f64, f64) {
     let (mut flatten, mut local) = (f64::MAX, f64::MAX);
     for _ in 0..repeats.max(1) {
-        flatten = flatten.min(flatten_all(input, paths, Precision::F64, 1));
-        local = local.min(local_reads(input, paths, 1));
+        flatten = flatten.min(flatten_all(input, paths, Precision::F64, read, 1));
+        local = local.min(local_reads(input, paths, read, 1));
     }
     (flatten, local)
 }
@@ -161,6 +198,7 @@ pub fn flatten_all(
     input: &Arc<RetainedSceneIndex>,
     paths: &[Path],
     precision: Precision,
+    read: Read,
     repeats: usize,
 ) -> f64 {
     let handle: SceneIndexHandle = input.clone();
@@ -169,7 +207,7 @@ pub fn flatten_all(
         let flattening = FlatteningSceneIndex::with_precision(handle.clone(), precision);
         let start = Instant::now();
         for path in paths {
-            black_box(read_world(flattening.as_ref(), path));
+            black_box(read_world(flattening.as_ref(), path, read));
         }
         total = total.min(start.elapsed());
     }
@@ -215,7 +253,7 @@ pub fn root_edit(groups: usize, per_group: usize, repeats: usize) -> (f64, u64) 
     let mut best = Duration::MAX;
     for _ in 0..repeats {
         for path in &paths {
-            black_box(read_world(flattening.as_ref(), path));
+            black_box(read_world(flattening.as_ref(), path, Read::View));
         }
         counter.0.store(0, Ordering::Relaxed);
         let start = Instant::now();
@@ -232,13 +270,13 @@ pub fn leaf_edit(groups: usize, per_group: usize, edits: usize) -> f64 {
     let flattening = FlatteningSceneIndex::new(handle);
     let (_counter, _keep) = counter_on(flattening.as_ref());
     for path in &paths {
-        black_box(read_world(flattening.as_ref(), path));
+        black_box(read_world(flattening.as_ref(), path, Read::View));
     }
     let leaf = paths.last().expect("a leaf").clone();
     let total = best_of(5, || {
         for _ in 0..edits {
             input.dirty_prims(xform_dirty(&leaf)).expect("known leaf");
-            black_box(read_world(flattening.as_ref(), &leaf));
+            black_box(read_world(flattening.as_ref(), &leaf, Read::View));
         }
     });
     total.as_nanos() as f64 / edits as f64
