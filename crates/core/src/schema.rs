@@ -223,7 +223,8 @@ macro_rules! schema_common {
 
 /// Defines a schema view, its typed getters and its builder.
 ///
-/// Field kinds: `sampled<T>` (a [`TypedSampled<T>`]), `untyped` (a sampled data source of any
+/// Field kinds: `sampled<T>` (a [`TypedSampled<T>`]), `transform` (a `sampled<DMat4>` whose
+/// reader is the container's transform group read), `untyped` (a sampled data source of any
 /// kind), `container<S>` (a nested schema `S`), `vector` and `any`.
 macro_rules! schema {
     (
@@ -300,6 +301,18 @@ macro_rules! schema {
             self.prim.sample_at(&[$(t.$loc),+, t.$token], shutter_offset)
         }
     };
+    (@reader [$($loc:ident),+] $(#[$fdoc:meta])* $field:ident transform $token:ident) => {
+        $(#[$fdoc])*
+        ///
+        /// Read at `shutter_offset` with the container's transform group read
+        /// ([`sample_transform`](crate::data_source::ContainerDataSource::sample_transform)),
+        /// which answers as the field's locator would: a flattened prim hands over its world
+        /// matrix as it is, not inside a `Value`.
+        #[inline]
+        pub fn $field(&self, shutter_offset: f32) -> Option<glam::DMat4> {
+            self.prim.sample_transform(shutter_offset)
+        }
+    };
     // A container, vector or any-kind field has no value to read: its reader is its own
     // schema's (`MeshTopologySchema::read` for `mesh/topology`), or the view.
     (@reader $locator:tt $(#[$fdoc:meta])* $field:ident $kind:ident $(<$ty:ty>)? $token:ident) => {};
@@ -309,6 +322,9 @@ macro_rules! schema {
             let child = self.container.get($crate::tokens::tokens().$token)?;
             $crate::data_source::TypedSampled::new(child.into_sampled()?)
         }
+    };
+    (@getter $(#[$fdoc:meta])* $field:ident transform $token:ident) => {
+        $crate::schema::schema!(@getter $(#[$fdoc])* $field sampled<glam::DMat4> $token);
     };
     (@getter $(#[$fdoc:meta])* $field:ident untyped $token:ident) => {
         $(#[$fdoc])*

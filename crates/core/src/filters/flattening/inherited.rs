@@ -20,7 +20,7 @@ use crate::data_source::{ContainerHandle, DataSource};
 use crate::path::Path;
 use crate::schema::{
     MaterialBindingSchema, MaterialBindingsSchema, PrimvarsSchema, PurposeSchema, VisibilitySchema,
-    XformSchema,
+    XformSchema, value_at,
 };
 use crate::sync::{Arc, OnceLock, Ordering, read, write};
 use crate::token::Token;
@@ -278,10 +278,11 @@ impl Inherited for Xform {
 }
 
 /// A prim's own matrix at shutter offset 0 (`xform/matrix`). By locator, not through the
-/// transform's group read: that one hands a retained prim's matrix back through one more
+/// transform's group read (nor the schema's reader, which uses it): that one hands a retained prim's matrix back through one more
 /// 136-byte move, which cost the cold flatten 13% of its time (one call to `memcpy` a prim).
 fn local_matrix(data: Option<&ContainerHandle>) -> Option<DMat4> {
-    XformSchema::read(data?).matrix(0.0)
+    let t = tokens();
+    value_at(data?, &[t.xform, t.matrix], 0.0)
 }
 
 /// Whether a prim's transform resets the stack (`xform/resetXformStack`).
