@@ -104,16 +104,35 @@ pub enum Read {
     Reader,
 }
 
-fn read_world(scene: &dyn SceneIndex, path: &Path, read: Read) -> DMat4 {
+fn read_world(scene: &dyn SceneIndex, path: &Path) -> DMat4 {
     let data = scene.prim(path).data.expect("prim data");
+    XformSchema::from_prim(&data)
+        .expect("xform")
+        .matrix()
+        .expect("matrix")
+        .value(0.0)
+        .expect("matrix value")
+}
+
+fn read_world_by_reader(scene: &dyn SceneIndex, path: &Path) -> DMat4 {
+    let data = scene.prim(path).data.expect("prim data");
+    XformSchema::read(&data).matrix(0.0).expect("matrix")
+}
+
+/// Reads every matrix of `paths`, one loop for each way of reading, so that each loop is the
+/// same code as a loop written for that read alone.
+fn read_all(scene: &dyn SceneIndex, paths: &[Path], read: Read) {
     match read {
-        Read::View => XformSchema::from_prim(&data)
-            .expect("xform")
-            .matrix()
-            .expect("matrix")
-            .value(0.0)
-            .expect("matrix value"),
-        Read::Reader => XformSchema::read(&data).matrix(0.0).expect("matrix"),
+        Read::View => {
+            for path in paths {
+                black_box(read_world(scene, path));
+            }
+        }
+        Read::Reader => {
+            for path in paths {
+                black_box(read_world_by_reader(scene, path));
+            }
+        }
     }
 }
 
@@ -122,11 +141,11 @@ pub fn warm_reads(input: &Arc<RetainedSceneIndex>, paths: &[Path], repeats: usiz
     let handle: SceneIndexHandle = input.clone();
     let flattening = FlatteningSceneIndex::new(handle);
     for path in paths {
-        black_box(read_world(flattening.as_ref(), path, Read::View));
+        black_box(read_world(flattening.as_ref(), path));
     }
     let time = best_of(repeats, || {
         for path in paths {
-            black_box(read_world(flattening.as_ref(), path, Read::View));
+            black_box(read_world(flattening.as_ref(), path));
         }
     });
     time.as_nanos() as f64 / paths.len() as f64
@@ -140,11 +159,7 @@ pub fn local_reads(
     read: Read,
     repeats: usize,
 ) -> f64 {
-    let time = best_of(repeats, || {
-        for path in paths {
-            black_box(read_world(input.as_ref(), path, read));
-        }
-    });
+    let time = best_of(repeats, || read_all(input.as_ref(), paths, read));
     time.as_nanos() as f64 / paths.len() as f64
 }
 
@@ -206,9 +221,7 @@ pub fn flatten_all(
     for _ in 0..repeats {
         let flattening = FlatteningSceneIndex::with_precision(handle.clone(), precision);
         let start = Instant::now();
-        for path in paths {
-            black_box(read_world(flattening.as_ref(), path, read));
-        }
+        read_all(flattening.as_ref(), paths, read);
         total = total.min(start.elapsed());
     }
     total.as_nanos() as f64 / paths.len() as f64
@@ -253,7 +266,7 @@ pub fn root_edit(groups: usize, per_group: usize, repeats: usize) -> (f64, u64) 
     let mut best = Duration::MAX;
     for _ in 0..repeats {
         for path in &paths {
-            black_box(read_world(flattening.as_ref(), path, Read::View));
+            black_box(read_world(flattening.as_ref(), path));
         }
         counter.0.store(0, Ordering::Relaxed);
         let start = Instant::now();
@@ -270,13 +283,13 @@ pub fn leaf_edit(groups: usize, per_group: usize, edits: usize) -> f64 {
     let flattening = FlatteningSceneIndex::new(handle);
     let (_counter, _keep) = counter_on(flattening.as_ref());
     for path in &paths {
-        black_box(read_world(flattening.as_ref(), path, Read::View));
+        black_box(read_world(flattening.as_ref(), path));
     }
     let leaf = paths.last().expect("a leaf").clone();
     let total = best_of(5, || {
         for _ in 0..edits {
             input.dirty_prims(xform_dirty(&leaf)).expect("known leaf");
-            black_box(read_world(flattening.as_ref(), &leaf, Read::View));
+            black_box(read_world(flattening.as_ref(), &leaf));
         }
     });
     total.as_nanos() as f64 / edits as f64

@@ -4,7 +4,10 @@
 //! `None` when the field is missing **or has the wrong type** (a field declared as a matrix
 //! that holds a double is treated as absent, never converted). Each top-level schema knows its
 //! default locator on a prim (`XformSchema::default_locator()` is `xform`) and has a builder
-//! that makes a retained container.
+//! that makes a retained container. Such a schema also has a [`Reader`] (`XformSchema::read`):
+//! its sampled fields read straight from the prim container by locator, with no counted
+//! handle per level, the read to use for a value at an offset; the view is for what only a
+//! handle gives (sample times, a data source to keep, nested containers).
 //!
 //! ```
 //! use glam::DMat4;
@@ -18,6 +21,13 @@
 //! let matrix = schema.matrix().unwrap().value(0.0).unwrap();
 //! assert_eq!(matrix.w_axis.x, 1.0);
 //! assert_eq!(XformSchema::default_locator().to_string(), "xform");
+//!
+//! let prim = hydra_core::data_source::retained::RetainedContainer::handle([(
+//!     hydra_core::tokens::tokens().xform,
+//!     hydra_core::data_source::DataSource::Container(schema.container().clone()),
+//! )]);
+//! assert_eq!(XformSchema::read(&prim).matrix(0.0), Some(matrix));
+//! assert_eq!(XformSchema::read(&prim).reset_xform_stack(0.0), Some(false));
 //! ```
 
 pub mod basis_curves;
