@@ -121,6 +121,7 @@ const _: () = {
     send_sync::<recording::RecordingObserver>();
     send_sync::<recording::Notice>();
     send_sync::<schema::XformSchema>();
+    send_sync::<schema::Reader<'static, schema::XformSchema>>();
     send_sync::<schema::MeshSchema>();
     send_sync::<schema::MeshTopologySchema>();
     send_sync::<schema::BasisCurvesSchema>();

@@ -103,6 +103,15 @@ pub struct Reader<'a, S> {
     schema: PhantomData<fn() -> S>,
 }
 
+// By hand: a derive would ask `S: Copy`, and the reader holds no `S`.
+impl<S> Clone for Reader<'_, S> {
+    fn clone(&self) -> Self {
+        *self
+    }
+}
+
+impl<S> Copy for Reader<'_, S> {}
+
 impl<'a, S> Reader<'a, S> {
     #[inline]
     fn new(prim: &'a ContainerHandle) -> Self {
