@@ -1,12 +1,13 @@
 //! The read path, candidate by candidate: reading one field of 100k prims (a local matrix, a
 //! flattened world matrix) through the schema's view (`XformSchema::from_prim(..).matrix()`, a
 //! handle, a virtual call and a lookup per level) and through the schema's reader
-//! (`XformSchema::read(..).matrix(t)`, the locator-addressed read
-//! `ContainerDataSource::sample_at`), beside the prim lookup alone, the three taking turns
-//! within each repeat (the best of each kept), for the three kinds of prim the pipeline serves: retained (native),
-//! legacy (a delegate call behind the field) and flattened (cold: a new flattening per run,
-//! so each read computes and caches); retained prims as cubes (a mesh, primvars and a
-//! transform each) and as prims holding only a transform (the filters bench's wide scene). Also the sizes of the types a read moves.
+//! (`XformSchema::read(..).matrix(t)`, the container's transform group read, no handle per
+//! level), beside the prim lookup alone, the three taking turns within each repeat (the best
+//! of each kept), for the three kinds of prim the pipeline serves: retained (native), legacy (a
+//! delegate call behind the field) and flattened (cold: a new flattening per run, so each read
+//! computes and caches); retained prims as cubes (a mesh, primvars and a transform each) and as
+//! prims holding only a transform (the filters bench's wide scene). Also the sizes of the
+//! types a read moves.
 //! Run: `cargo bench --bench read_path` (`-- --quick` for one repeat).
 
 use std::hint::black_box;

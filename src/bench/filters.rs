@@ -100,7 +100,8 @@ pub enum Read {
     /// The view: `XformSchema::from_prim(..).matrix()` then the value (a counted handle for
     /// the schema's container and one for the field).
     View,
-    /// The reader: `XformSchema::read(..).matrix(0.0)` (one locator-addressed read).
+    /// The reader: `XformSchema::read(..).matrix(0.0)` (the transform group read, no handle per
+    /// level).
     Reader,
 }
 

@@ -310,16 +310,6 @@ macro_rules! schema {
             $crate::schema::value_at(self.prim, &[$(t.$loc),+, t.$token], shutter_offset)
         }
     };
-    (@reader [$($loc:ident),+] $(#[$fdoc:meta])* $field:ident untyped $token:ident) => {
-        $(#[$fdoc])*
-        ///
-        /// Read at `shutter_offset` by the field's locator; `None` when it is missing.
-        #[inline]
-        pub fn $field(&self, shutter_offset: f32) -> Option<$crate::value::Value> {
-            let t = $crate::tokens::tokens();
-            self.prim.sample_at(&[$(t.$loc),+, t.$token], shutter_offset)
-        }
-    };
     (@reader [$($loc:ident),+] $(#[$fdoc:meta])* $field:ident transform $token:ident) => {
         $(#[$fdoc])*
         ///
@@ -332,8 +322,8 @@ macro_rules! schema {
             self.prim.sample_transform(shutter_offset)
         }
     };
-    // A container, vector or any-kind field has no value to read: its reader is its own
-    // schema's (`MeshTopologySchema::read` for `mesh/topology`), or the view.
+    // A container, vector, any-kind or untyped field has no typed value to read: its reader
+    // is its own schema's (`MeshTopologySchema::read` for `mesh/topology`), or the view.
     (@reader $locator:tt $(#[$fdoc:meta])* $field:ident $kind:ident $(<$ty:ty>)? $token:ident) => {};
     (@getter $(#[$fdoc:meta])* $field:ident sampled <$ty:ty> $token:ident) => {
         $(#[$fdoc])*

@@ -1,7 +1,8 @@
 //! `SceneIndexAdapterSceneDelegate`: any scene index answering the old pull API.
 //!
 //! Every method reads the prim's data sources through the schemas (a single field through the
-//! prim's locator-addressed read, `ContainerDataSource::sample_at`; a mesh topology, a
+//! schema's reader, `VisibilitySchema::read(&prim).visibility(0.0)`, the prim's
+//! locator-addressed read `ContainerDataSource::sample_at`; a mesh topology, a
 //! transform and a primvar's value through the container's group reads,
 //! `ContainerDataSource::sample_mesh_topology`, `sample_transform` and
 //! `sample_primvar_value`), with the

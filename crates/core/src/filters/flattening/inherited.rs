@@ -278,8 +278,9 @@ impl Inherited for Xform {
 }
 
 /// A prim's own matrix at shutter offset 0 (`xform/matrix`). By locator, not through the
-/// transform's group read (nor the schema's reader, which uses it): that one hands a retained prim's matrix back through one more
-/// 136-byte move, which cost the cold flatten 13% of its time (one call to `memcpy` a prim).
+/// transform's group read (nor the schema's reader, which uses it): that one hands a retained
+/// prim's matrix back through one more 136-byte move, which cost the cold flatten 13% of its
+/// time (one call to `memcpy` a prim).
 fn local_matrix(data: Option<&ContainerHandle>) -> Option<DMat4> {
     let t = tokens();
     value_at(data?, &[t.xform, t.matrix], 0.0)
