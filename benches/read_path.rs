@@ -49,7 +49,7 @@ fn lookup(scene: &dyn SceneIndex, ids: &[Path]) -> Duration {
     start.elapsed()
 }
 
-fn walked(scene: &dyn SceneIndex, ids: &[Path]) -> Duration {
+fn viewed(scene: &dyn SceneIndex, ids: &[Path]) -> Duration {
     let start = Instant::now();
     for id in ids {
         let data: Option<ContainerHandle> = scene.prim(id).data;
@@ -79,7 +79,7 @@ fn row(repeats: usize, scene: &dyn SceneIndex, ids: &[Path]) -> [f64; 3] {
         repeats,
         [
             &mut || lookup(scene, ids),
-            &mut || walked(scene, ids),
+            &mut || viewed(scene, ids),
             &mut || read(scene, ids),
         ],
     )
@@ -136,7 +136,7 @@ fn main() {
             let ids = &ids;
             move || read(FlatteningSceneIndex::new(input.clone()).as_ref(), ids)
         };
-        let (mut a, mut b, mut c) = (fresh(lookup), fresh(walked), fresh(read));
+        let (mut a, mut b, mut c) = (fresh(lookup), fresh(viewed), fresh(read));
         best(repeats, [&mut a, &mut b, &mut c])
     };
     let native_handle: SceneIndexHandle = retained.clone();

@@ -72,6 +72,8 @@ pub fn get(
 /// true), as [`get`] hands it out, without touching the one shared data source behind it (a
 /// read by locator of every prim would count references to it from every sync thread).
 pub fn constant(kind: u8, name: Token) -> Option<Value> {
+    // Built where it is returned: `then_some(Value::Bool(true))` builds the 144-byte value
+    // first and copies it out (a call to `memcpy` on every reset flag read).
     if kind == XFORM && name == tokens().reset_xform_stack {
         Some(Value::Bool(true))
     } else {
