@@ -242,8 +242,8 @@ macro_rules! schema_common {
 
 /// Defines a schema view, its typed getters and its builder.
 ///
-/// Field kinds: `sampled<T>` (a [`TypedSampled<T>`]), `transform` (a `sampled<DMat4>` whose
-/// reader is the container's transform group read), `untyped` (a sampled data source of any
+/// Field kinds: `sampled<T>` (a [`TypedSampled<T>`]), `transform` (`xform/matrix` only: a
+/// `sampled<DMat4>` whose reader is the container's transform group read), `untyped` (a sampled data source of any
 /// kind), `container<S>` (a nested schema `S`), `vector` and `any`.
 macro_rules! schema {
     (
@@ -310,7 +310,7 @@ macro_rules! schema {
             $crate::schema::value_at(self.prim, &[$(t.$loc),+, t.$token], shutter_offset)
         }
     };
-    (@reader [$($loc:ident),+] $(#[$fdoc:meta])* $field:ident transform $token:ident) => {
+    (@reader [xform] $(#[$fdoc:meta])* $field:ident transform matrix) => {
         $(#[$fdoc])*
         ///
         /// Read at `shutter_offset` with the container's transform group read
@@ -321,6 +321,11 @@ macro_rules! schema {
         pub fn $field(&self, shutter_offset: f32) -> Option<glam::DMat4> {
             self.prim.sample_transform(shutter_offset)
         }
+    };
+    // The group read answers `xform/matrix` alone: a `transform` field anywhere else would
+    // read the transform's matrix under its name.
+    (@reader $locator:tt $(#[$fdoc:meta])* $field:ident transform $token:ident) => {
+        compile_error!("a `transform` field is `xform/matrix`; declare any other matrix `sampled<DMat4>`");
     };
     // A container, vector, any-kind or untyped field has no typed value to read: its reader
     // is its own schema's (`MeshTopologySchema::read` for `mesh/topology`), or the view.
